@@ -1,0 +1,132 @@
+//! The one error type of vs-core: every fallible call says which input was wrong and why.
+
+/// Result alias used throughout vs-core.
+pub type Result<T, E = Error> = core::result::Result<T, E>;
+
+/// What was wrong with an input. Messages name the input and the value that was rejected.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A depth (`Z`) that is zero, negative or not finite: the point is not in front of the camera.
+    #[error("depth {input} must be finite and > 0, got {value}")]
+    NonPositiveDepth {
+        /// Which depth (e.g. `"Z"`, `"Z*"`, `"point 2 Z"`).
+        input: &'static str,
+        /// The rejected value.
+        value: f64,
+    },
+    /// A NaN or ±∞ where a finite number is required.
+    #[error("{input} must be finite, got {value}")]
+    NonFinite {
+        /// Which input.
+        input: &'static str,
+        /// The first non-finite value found.
+        value: f64,
+    },
+    /// A value outside its admissible domain (e.g. a negative radius, a zero focal length).
+    #[error("{input} is out of range: {why} (got {value})")]
+    OutOfRange {
+        /// Which input.
+        input: &'static str,
+        /// What the domain is.
+        why: &'static str,
+        /// The rejected value.
+        value: f64,
+    },
+    /// A 3×3 block that is not a rotation matrix.
+    #[error(
+        "{input} is not a rotation matrix: ‖RᵀR − I‖ = {orthogonality_error:.3e} (must be ≤ 1e-6), det R = {det} (must be > 0)"
+    )]
+    NotARotation {
+        /// Which input.
+        input: &'static str,
+        /// Frobenius norm of `RᵀR − I`.
+        orthogonality_error: f64,
+        /// Determinant.
+        det: f64,
+    },
+    /// A 4×4 matrix whose last row is not `[0 0 0 1]`.
+    #[error("{input} is not a rigid transform: last row must be [0, 0, 0, 1], got {last_row:?}")]
+    NotRigidTransform {
+        /// Which input.
+        input: &'static str,
+        /// The last row that was found.
+        last_row: [f64; 4],
+    },
+    /// A polygon with fewer than three vertices.
+    #[error("a polygon needs at least 3 vertices, got {count}")]
+    TooFewVertices {
+        /// Number of vertices given.
+        count: usize,
+    },
+    /// A degenerate object: zero area (polygon) or zero moment `m00`.
+    #[error("{input} is degenerate: {why}")]
+    Degenerate {
+        /// Which input.
+        input: &'static str,
+        /// What makes it degenerate.
+        why: &'static str,
+    },
+    /// More rows or elements than a fixed-capacity buffer holds.
+    #[error("{input} needs {needed} entries but its capacity is {capacity}")]
+    CapacityExceeded {
+        /// Which buffer.
+        input: &'static str,
+        /// Entries needed.
+        needed: usize,
+        /// Capacity.
+        capacity: usize,
+    },
+    /// A stack with no row selected.
+    #[error("the feature stack is empty: add at least one feature with at least one selected component")]
+    EmptyStack,
+    /// A current and a desired feature that cannot be compared.
+    #[error(
+        "stack entry {index}: current feature `{current}` ({current_dim} components) does not match desired feature `{desired}` ({desired_dim} components)"
+    )]
+    InconsistentStack {
+        /// Index of the entry in the stack.
+        index: usize,
+        /// Name of the current feature.
+        current: &'static str,
+        /// Its size.
+        current_dim: usize,
+        /// Name of the desired feature.
+        desired: &'static str,
+        /// Its size.
+        desired_dim: usize,
+    },
+    /// A selection naming a component the feature does not have.
+    #[error("selection of `{feature}` names component {component}, but the feature has {dim} components")]
+    SelectionOutOfRange {
+        /// Name of the feature.
+        feature: &'static str,
+        /// The component asked for.
+        component: usize,
+        /// The feature's size.
+        dim: usize,
+    },
+    /// Two sizes that must agree do not.
+    #[error("{input}: expected {expected} entries, got {got}")]
+    SizeMismatch {
+        /// Which input.
+        input: &'static str,
+        /// Size required.
+        expected: usize,
+        /// Size given.
+        got: usize,
+    },
+}
+
+/// Checks that every value is finite, naming `input` otherwise.
+pub(crate) fn check_finite(input: &'static str, values: &[f64]) -> Result<()> {
+    match values.iter().find(|v| !v.is_finite()) {
+        Some(&value) => Err(Error::NonFinite { input, value }),
+        None => Ok(()),
+    }
+}
+
+/// Checks a depth: finite and strictly positive.
+pub(crate) fn check_depth(input: &'static str, value: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 { Ok(()) } else { Err(Error::NonPositiveDepth { input, value }) }
+}

@@ -1,0 +1,43 @@
+//! Pinhole intrinsics and the pixel ↔ normalized conversion [6.17]–[6.18].
+
+use crate::error::{Error, Result, check_finite};
+use crate::math::Vec2;
+
+/// Pinhole intrinsics without distortion (ViSP's `vpCameraParameters(px, py, u0, v0)`):
+/// `u = u0 + px x`, `v = v0 + py y`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Intrinsics {
+    /// Focal length over pixel width (pixels).
+    pub px: f64,
+    /// Focal length over pixel height (pixels).
+    pub py: f64,
+    /// Principal point, column (pixels).
+    pub u0: f64,
+    /// Principal point, row (pixels).
+    pub v0: f64,
+}
+
+impl Intrinsics {
+    /// Checked intrinsics: finite, `px > 0`, `py > 0`.
+    pub fn new(px: f64, py: f64, u0: f64, v0: f64) -> Result<Self> {
+        check_finite("intrinsics", &[px, py, u0, v0])?;
+        for (input, value) in [("px", px), ("py", py)] {
+            if value <= 0.0 {
+                return Err(Error::OutOfRange { input, why: "must be > 0", value });
+            }
+        }
+        Ok(Self { px, py, u0, v0 })
+    }
+
+    /// Normalized coordinates `(x, y)` of pixel `(u, v)`.
+    #[inline]
+    pub fn to_normalized(&self, u: f64, v: f64) -> Vec2 {
+        Vec2::new((u - self.u0) / self.px, (v - self.v0) / self.py)
+    }
+
+    /// Pixel `(u, v)` of normalized coordinates `(x, y)`.
+    #[inline]
+    pub fn to_pixel(&self, x: f64, y: f64) -> Vec2 {
+        Vec2::new(self.u0 + self.px * x, self.v0 + self.py * y)
+    }
+}
