@@ -18,8 +18,10 @@ pub enum RotationKind {
 
 /// `θu` of a rotation matrix [6.44], valid over the whole range `θ ∈ [0, π]`.
 ///
-/// Away from `π` it is `vee(R − Rᵀ) / (2 sinc θ)`; within `1 + cos θ ≤ 1e-4` of `π` the axis comes from
-/// the diagonal (the eigenvector of eigenvalue 1), signed by the antisymmetric part, as ViSP 3.5.
+/// Below `θ = 2π/3` it is `vee(R − Rᵀ) / (2 sinc θ)`; above, the axis is the eigenvector of eigenvalue 1
+/// taken from the symmetric part and signed by the antisymmetric one. (ViSP 3.5 switches later, at
+/// `1 + cos θ = 1e-4`, and takes the axis magnitudes from `sqrt((R_ii − c)/(1 − c))`, which loses half the
+/// digits of small components; both agree to 1e-9 on ViSP's records.)
 ///
 /// ```
 /// # use vs_core::theta_u::{theta_u, rotation};
@@ -33,23 +35,27 @@ pub fn theta_u(r: &Rotation3<f64>) -> Vec3 {
     let s = 0.5 * w.norm();
     let c = 0.5 * (m.trace() - 1.0);
     let theta = libm::atan2(s, c);
-    if 1.0 + c > 1e-4 {
+    if c > -0.5 {
+        // θ < 2π/3: sin θ ≥ 0.87·θ/θ, the antisymmetric part is well conditioned.
         return w / (2.0 * sinc(theta));
     }
-    // Near π: |u_i| = sqrt((R_ii − c)/(1 − c)); the largest takes the sign of its antisymmetric part
-    // (positive when that is exactly 0), the others the sign of R_ij + R_ji relative to it.
-    let mut u = Vec3::zeros();
+    // θ ≥ 2π/3: the axis is the eigenvector of eigenvalue 1, read from the symmetric part
+    // (R + Rᵀ)/2 − c I = (1 − c) u uᵀ through its largest diagonal entry, which is accurate to the last
+    // digit up to θ = π. Its sign is that of the antisymmetric part (sin θ u); at θ = π exactly that part
+    // vanishes and the largest component of u is made positive.
+    let mut b = Mat3::zeros();
     for i in 0..3 {
-        u[i] = libm::sqrt(((m[(i, i)] - c) / (1.0 - c)).max(0.0));
-    }
-    let k = u.iamax();
-    if w[k] < 0.0 {
-        u[k] = -u[k];
-    }
-    for j in 0..3 {
-        if j != k && (m[(k, j)] + m[(j, k)]) * u[k] < 0.0 {
-            u[j] = -u[j];
+        for j in 0..3 {
+            b[(i, j)] = 0.5 * (m[(i, j)] + m[(j, i)]);
         }
+        b[(i, i)] -= c;
+    }
+    let k = b.diagonal().imax();
+    let mut u: Vec3 = b.column(k).into_owned() / libm::sqrt(b[(k, k)] * (1.0 - c));
+    u /= u.norm();
+    let side = u.dot(&w);
+    if side < 0.0 || (side == 0.0 && u[u.iamax()] < 0.0) {
+        u = -u;
     }
     u * theta
 }

@@ -1,0 +1,56 @@
+//! Per-call cost of feature values and interaction matrices (criterion medians go in the README).
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+use visual_servoing::vs_core::features::point::Point;
+use visual_servoing::vs_core::features::{Feature, Select};
+use visual_servoing::vs_core::math::Vec3;
+use visual_servoing::vs_core::stack::Stack;
+use visual_servoing::vs_core::theta_u::{RotationKind, l_omega, rotation, theta_u};
+
+fn points(n: usize) -> Vec<(f64, f64, f64)> {
+    (0..n).map(|i| (0.1 * (i as f64).cos(), 0.1 * (i as f64).sin(), 0.5 + 0.01 * i as f64)).collect()
+}
+
+fn bench_points(c: &mut Criterion) {
+    for n in [4usize, 8] {
+        let pts = points(n);
+        c.bench_function(&format!("points/{n}: s and L_s"), |b| {
+            b.iter(|| {
+                let mut s = [[0.0; 2]; 8];
+                let mut l = [[[0.0; 6]; 2]; 8];
+                for (i, &(x, y, z)) in black_box(&pts).iter().enumerate() {
+                    let p = Point::new(x, y, z).unwrap();
+                    let mut row = [0.0; 2];
+                    p.write(&mut row, &mut l[i]);
+                    s[i] = row;
+                }
+                black_box((s, l))
+            })
+        });
+        c.bench_function(&format!("points/{n}: stacked into Stack<8>"), |b| {
+            let desired = Point::new(0.0, 0.0, 0.5).unwrap();
+            let mut stack = Stack::<16>::new();
+            b.iter(|| {
+                stack.clear();
+                for &(x, y, z) in black_box(&pts) {
+                    stack.push(&Point::new(x, y, z).unwrap(), &desired, Select::ALL).unwrap();
+                }
+                black_box(stack.error_full());
+            })
+        });
+    }
+}
+
+fn bench_theta_u(c: &mut Criterion) {
+    let r = rotation(&Vec3::new(0.4, -0.3, 1.1));
+    c.bench_function("theta-u: θu(R) and L_ω", |b| {
+        b.iter(|| {
+            let tu = theta_u(black_box(&r));
+            black_box(l_omega(&tu, RotationKind::CdRc))
+        })
+    });
+}
+
+criterion_group!(benches, bench_points, bench_theta_u);
+criterion_main!(benches);

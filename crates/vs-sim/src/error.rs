@@ -1,0 +1,185 @@
+//! The error type of vs-sim: every fallible call says which element or input was wrong and why.
+//!
+//! URDF errors name the element (`joint \`elbow\` <origin rpy>`, `link \`tool0\``) so that a bad file can be
+//! fixed from the message alone. Errors of the underlying math ([`vs_core::Error`]) are wrapped, not
+//! flattened. Dependency error types (urdf-rs, quick-xml…) never appear in the public API: their message is
+//! kept as text.
+
+use std::path::PathBuf;
+
+/// Result alias used throughout vs-sim.
+pub type Result<T, E = Error> = core::result::Result<T, E>;
+
+/// What went wrong in vs-sim. Messages name the offending element or input and the rejected value.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// An error of the vs-core math (a pose that is not rigid, a non-finite value…).
+    #[error(transparent)]
+    Core(#[from] vs_core::Error),
+
+    /// A URDF file that could not be read from disk.
+    #[error("cannot read URDF file `{}`: {source}", path.display())]
+    Io {
+        /// The file that was asked for.
+        path: PathBuf,
+        /// What the operating system said.
+        #[source]
+        source: std::io::Error,
+    },
+
+    /// A document that is not well-formed XML, or not a URDF `<robot>` urdf-rs can read (a missing required
+    /// attribute, a vector with the wrong number of numbers, a number that does not parse…).
+    #[error("malformed URDF ({origin}): {message}")]
+    MalformedUrdf {
+        /// Where the text came from: a file path, or `"<string>"`.
+        origin: String,
+        /// The parser's message.
+        message: String,
+    },
+
+    /// Two `<link>` elements with the same name.
+    #[error("link `{link}` is declared more than once")]
+    DuplicateLink {
+        /// The repeated link name.
+        link: String,
+    },
+
+    /// Two `<joint>` elements with the same name.
+    #[error("joint `{joint}` is declared more than once")]
+    DuplicateJoint {
+        /// The repeated joint name.
+        joint: String,
+    },
+
+    /// A joint whose `<parent link>` or `<child link>` names no declared `<link>`.
+    #[error("joint `{joint}`: its {role} link `{link}` is not declared by any <link>")]
+    MissingLink {
+        /// The joint that refers to the link.
+        joint: String,
+        /// `"parent"` or `"child"`.
+        role: &'static str,
+        /// The link name that was not found.
+        link: String,
+    },
+
+    /// A link that is the child of two joints: the URDF is not a tree.
+    #[error("link `{link}` is the child of both joint `{first}` and joint `{second}`: a URDF must be a tree")]
+    MultipleParents {
+        /// The link with two parents.
+        link: String,
+        /// The first joint naming it as child.
+        first: String,
+        /// The second joint naming it as child.
+        second: String,
+    },
+
+    /// Joints whose parent/child links form a closed loop.
+    #[error("the joints form a cycle through links {}: a URDF must be a tree", links.join(" -> "))]
+    Cycle {
+        /// The links on the cycle, in parent order, the first repeated at the end.
+        links: Vec<String>,
+    },
+
+    /// A base or tip link that the URDF does not declare.
+    #[error("{role} link `{link}` is not declared in robot `{robot}`")]
+    LinkNotFound {
+        /// `"base"` or `"tip"`.
+        role: &'static str,
+        /// The link that was asked for.
+        link: String,
+        /// The URDF robot name.
+        robot: String,
+    },
+
+    /// A tip link whose ancestors do not include the base link.
+    #[error("tip link `{tip}` is not below base link `{base}`: walking parents up from the tip reaches root `{root}`")]
+    TipNotBelowBase {
+        /// The requested base link.
+        base: String,
+        /// The requested tip link.
+        tip: String,
+        /// The root link reached from the tip.
+        root: String,
+    },
+
+    /// A joint type a serial chain cannot hold (`floating`, `planar`, `spherical`) on the base→tip chain.
+    #[error(
+        "joint `{joint}` on the chain has type `{joint_type}`; only revolute, continuous, prismatic and fixed are supported"
+    )]
+    UnsupportedJointType {
+        /// The joint.
+        joint: String,
+        /// Its URDF `type` attribute.
+        joint_type: String,
+    },
+
+    /// A NaN or infinite number in a URDF element on the chain.
+    #[error("{element}: value {value} must be finite")]
+    NonFiniteValue {
+        /// The element and attribute, e.g. ``joint `elbow` <origin rpy>``.
+        element: String,
+        /// The first rejected value.
+        value: f64,
+    },
+
+    /// A movable joint whose `<axis xyz>` is the zero vector.
+    #[error("joint `{joint}` <axis xyz>: the axis {axis:?} has zero length")]
+    ZeroAxis {
+        /// The joint.
+        joint: String,
+        /// The axis that was given.
+        axis: [f64; 3],
+    },
+
+    /// A `<limit>` that makes no sense: `upper < lower`, a negative velocity, an unbounded value on the wrong
+    /// side.
+    #[error("joint `{joint}` <limit {attribute}>: {why} (got {value})")]
+    InvalidLimit {
+        /// The joint.
+        joint: String,
+        /// The attribute (`lower`, `upper`, `velocity`).
+        attribute: &'static str,
+        /// What is wrong.
+        why: &'static str,
+        /// The rejected value.
+        value: f64,
+    },
+
+    /// A joint vector (or a Jacobian's column count) that does not match the chain's number of joints.
+    #[error("{input}: the chain has {expected} movable joints, got {got}")]
+    JointCountMismatch {
+        /// Which input (`"q"`, `"qdot"`, `"jacobian columns"`…).
+        input: &'static str,
+        /// The chain's number of movable joints.
+        expected: usize,
+        /// The size given.
+        got: usize,
+    },
+
+    /// A NaN or infinite joint value.
+    #[error("{input}[{index}] must be finite, got {value}")]
+    NonFiniteJointValue {
+        /// Which input (`"q"`, `"qdot"`).
+        input: &'static str,
+        /// Index of the joint (chain order, base to tip).
+        index: usize,
+        /// The rejected value.
+        value: f64,
+    },
+
+    /// A link name that is not on the base→tip chain.
+    #[error("link `{link}` is not on the chain from `{base}` to `{tip}`")]
+    LinkNotOnChain {
+        /// The link that was asked for.
+        link: String,
+        /// The chain's base link.
+        base: String,
+        /// The chain's tip link.
+        tip: String,
+    },
+
+    /// A camera helper called on a chain without a camera.
+    #[error("no camera is mounted on this chain: call `set_camera` first")]
+    NoCamera,
+}
