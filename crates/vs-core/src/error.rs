@@ -116,10 +116,18 @@ pub enum Error {
         /// Size given.
         got: usize,
     },
+    /// A configuration asks for an input that was never supplied (e.g. a user-defined interaction matrix).
+    #[error("{input} is required but was not set: {why}")]
+    NotSet {
+        /// Which input.
+        input: &'static str,
+        /// How to supply it.
+        why: &'static str,
+    },
 }
 
 /// Checks that every value is finite, naming `input` otherwise.
-pub(crate) fn check_finite(input: &'static str, values: &[f64]) -> Result<()> {
+pub fn check_finite(input: &'static str, values: &[f64]) -> Result<()> {
     match values.iter().find(|v| !v.is_finite()) {
         Some(&value) => Err(Error::NonFinite { input, value }),
         None => Ok(()),
@@ -127,6 +135,6 @@ pub(crate) fn check_finite(input: &'static str, values: &[f64]) -> Result<()> {
 }
 
 /// Checks a depth: finite and strictly positive.
-pub(crate) fn check_depth(input: &'static str, value: f64) -> Result<()> {
+pub fn check_depth(input: &'static str, value: f64) -> Result<()> {
     if value.is_finite() && value > 0.0 { Ok(()) } else { Err(Error::NonPositiveDepth { input, value }) }
 }

@@ -1,0 +1,56 @@
+"""θu, rotations, poses, twist transforms and the SE(3) exponential from Python."""
+
+import numpy as np
+import pytest
+
+import visual_servoing as vs
+
+
+def test_version_matches_the_crate():
+    import tomllib
+    from pathlib import Path
+
+    cargo = tomllib.loads((Path(__file__).parents[2] / "Cargo.toml").read_text())
+    assert vs.__version__ == cargo["workspace"]["package"]["version"]
+
+
+def test_theta_u_round_trip_any_dtype_and_layout():
+    tu = np.array([0.3, -1.2, 2.0])
+    R = vs.rotation(tu)
+    assert R.shape == (3, 3) and R.dtype == np.float64
+    np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-15)
+    np.testing.assert_allclose(vs.theta_u(R), tu, atol=1e-14)
+    np.testing.assert_allclose(vs.theta_u(np.asfortranarray(R)), tu, atol=1e-14)
+    np.testing.assert_allclose(vs.theta_u(R.astype(np.float32)), tu, atol=1e-5)
+    np.testing.assert_allclose(vs.theta_u(R.tolist()), tu, atol=1e-14)
+
+
+def test_pose_and_twist_transform():
+    T = vs.pose([0.1, 0.2, 0.3], [0.0, 0.0, np.pi / 2])
+    assert T.shape == (4, 4)
+    np.testing.assert_allclose(T[:3, 3], [0.1, 0.2, 0.3])
+    V = vs.twist_transform(T)
+    R, t = T[:3, :3], T[:3, 3]
+    np.testing.assert_allclose(V[:3, :3], R)
+    np.testing.assert_allclose(V[:3, 3:], vs.skew(t) @ R)
+    np.testing.assert_allclose(V[3:, :3], 0)
+
+
+def test_exp_and_log():
+    v = np.array([0.1, -0.2, 0.3, 0.4, 0.5, -0.6])
+    M = vs.exp_se3(v, 0.5)
+    np.testing.assert_allclose(vs.log_se3(M, 0.5), v, atol=1e-14)
+    np.testing.assert_allclose(vs.exp_se3(np.zeros(6), 1.0), np.eye(4))
+
+
+def test_errors_are_value_errors_with_the_core_message():
+    with pytest.raises(ValueError, match="not a rotation matrix"):
+        vs.theta_u(np.diag([1.0, 1.0, -1.0]))
+    with pytest.raises(vs.VisualServoingError, match=r"expected shape \(3, 3\)"):
+        vs.theta_u(np.eye(4))
+    bad = np.eye(4)
+    bad[3, 0] = 0.5
+    with pytest.raises(ValueError, match=r"last row must be \[0, 0, 0, 1\]"):
+        vs.twist_transform(bad)
+    with pytest.raises(ValueError, match="must be finite"):
+        vs.exp_se3([np.nan, 0, 0, 0, 0, 0], 1.0)
