@@ -7,6 +7,7 @@
 //! matrix are always finite.
 
 pub mod generic;
+pub mod moments;
 pub mod point;
 pub mod pose3d;
 pub mod range;
