@@ -6,11 +6,18 @@
 //! Constructors validate their inputs and return [`crate::Error`]; once built, a feature's value and
 //! matrix are always finite.
 
+pub mod affine;
+pub mod cylinder;
+pub mod ellipse;
 pub mod generic;
+pub mod line;
 pub mod moments;
 pub mod point;
+pub mod polar;
 pub mod pose3d;
 pub mod range;
+pub mod segment;
+pub mod vanishing;
 
 /// Largest number of components one feature may have (the stack's scratch size).
 pub const MAX_FEATURE_DIM: usize = 16;
