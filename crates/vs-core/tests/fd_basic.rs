@@ -23,9 +23,8 @@ fn dv<const R: usize>(v: &nalgebra::SVector<f64, R>) -> DVector<f64> {
 
 /// A camera pose looking at the object origin from 0.5–2 m, tilted up to ~1 rad.
 fn pose_strategy() -> impl Strategy<Value = Pose> {
-    (prop::array::uniform3(-0.3..0.3f64), 0.6..2.0f64, prop::array::uniform3(-0.6..0.6f64)).prop_map(|(t, z, r)| {
-        Pose::from_parts(nalgebra::Translation3::new(t[0], t[1], z), rotation(&Vec3::from(r)))
-    })
+    (prop::array::uniform3(-0.3..0.3f64), 0.6..2.0f64, prop::array::uniform3(-0.6..0.6f64))
+        .prop_map(|(t, z, r)| Pose::from_parts(nalgebra::Translation3::new(t[0], t[1], z), rotation(&Vec3::from(r))))
 }
 
 fn twist_strategy() -> impl Strategy<Value = Vec6> {

@@ -3,15 +3,17 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
-static CALLS: AtomicUsize = AtomicUsize::new(0);
-thread_local! { static ACTIVE: Cell<bool> = const { Cell::new(false) }; }
+thread_local! {
+    static ACTIVE: Cell<bool> = const { Cell::new(false) };
+    static CALLS: Cell<usize> = const { Cell::new(0) };
+}
 
+/// Counts a heap call of this thread while counting is on (per thread, so parallel tests do not mix).
 fn note() {
     if ACTIVE.with(|a| a.get()) {
-        CALLS.fetch_add(1, Ordering::Relaxed);
+        CALLS.with(|c| c.set(c.get() + 1));
     }
 }
 
@@ -40,16 +42,27 @@ static GLOBAL: Counting = Counting;
 
 /// Heap calls made by `f` on this thread.
 fn allocations(f: impl FnOnce()) -> usize {
-    let before = CALLS.load(Ordering::Relaxed);
+    let before = CALLS.with(|c| c.get());
     ACTIVE.with(|a| a.set(true));
     f();
     ACTIVE.with(|a| a.set(false));
-    CALLS.load(Ordering::Relaxed) - before
+    CALLS.with(|c| c.get()) - before
 }
 
 use nalgebra::{SMatrix, SVector};
 use std::hint::black_box;
+use vs_core::features::affine::Affine;
+use vs_core::features::cylinder::Cylinder;
+use vs_core::features::ellipse::Ellipse;
 use vs_core::features::generic::Generic;
+use vs_core::features::line::Line;
+use vs_core::features::moments::{
+    DepthPlane, MomentAlpha, MomentArea, MomentAreaNormalized, MomentBasic, MomentCentered, MomentCentroid,
+    MomentCentroidNormalized, Moments, Normalization,
+};
+use vs_core::features::polar::PointPolar;
+use vs_core::features::segment::{NormalizedSegment, Segment};
+use vs_core::features::vanishing::VanishingPoint;
 use vs_core::features::point::{PixelPoint, Point};
 use vs_core::features::pose3d::{LogDepth, Plane, Point3d, ThetaU, Translation};
 use vs_core::features::range::Range;
@@ -114,6 +127,34 @@ fn per_iteration_calls_allocate_nothing() {
             black_box(l_omega(&tuv, RotationKind::CdRc) * l_omega_inverse(&tuv, RotationKind::CdRc));
             black_box(log_se3(&exp_se3(&Vec6::repeat(0.1), 0.04), 0.04));
             black_box(velocity_twist(&c_from_o) * force_twist(&c_from_o));
+            let planes = ([0.0, 0.0, 1.0, -0.8], [1.0, 0.2, 0.0, 0.05]);
+            let line = Line::from_planes(&planes.0, &planes.1).unwrap();
+            black_box((line.s(), line.interaction()));
+            let l2 = Line::new(0.1, 0.4, 0.0, 0.0, 2.0).unwrap();
+            black_box(line.error(&l2));
+            let seg = Segment::new(-0.1, 0.0, 0.8, 0.1, 0.05, 0.9).unwrap();
+            black_box(NormalizedSegment::from_segment(&seg).unwrap().interaction());
+            let ell = Ellipse::from_circle(&Vec3::new(0.05, 0.0, 0.8), &Vec3::new(0.1, 0.0, 1.0), 0.1).unwrap();
+            black_box((ell.s(), ell.interaction()));
+            black_box(Ellipse::from_sphere(&Vec3::new(0.0, 0.1, 1.0), 0.1).unwrap().interaction());
+            let cyl = Cylinder::new(&Vec3::new(0.0, 0.0, 1.0), &Vec3::new(0.0, 1.0, 0.1), 0.05).unwrap();
+            black_box((cyl.s(), cyl.interaction(), cyl.limbs()));
+            black_box(PointPolar::from_point(0.1, 0.2, 0.9).unwrap().interaction());
+            black_box(VanishingPoint::from_lines(&line, &l2).map(|v| v.interaction()).ok());
+            let aff = Affine::new(&[1.01, 0.02, 0.01, -0.01, 0.99, 0.0], &Vec3::new(0.1, 0.0, 2.0)).unwrap();
+            black_box(aff.interaction());
+            let mo = Moments::from_polygon_xy(&[[-0.2, -0.1], [0.25, -0.2], [0.2, 0.2], [-0.15, 0.15]]).unwrap();
+            let mo_star = Moments::from_polygon_xy(&[[-0.2, -0.2], [0.2, -0.2], [0.2, 0.2], [-0.2, 0.2]]).unwrap();
+            let plane = DepthPlane::new(0.1, -0.05, 1.8).unwrap();
+            let norm = Normalization::from_desired(&mo_star, 0.5).unwrap();
+            black_box(MomentBasic::new(&mo, 2, 1, &plane).unwrap().interaction());
+            black_box(MomentCentered::new(&mo, 1, 2, &plane).unwrap().interaction());
+            black_box(MomentArea::new(&mo, &plane).unwrap().interaction());
+            black_box(MomentCentroid::new(&mo, &plane).unwrap().interaction());
+            black_box(MomentAlpha::new(&mo, &plane).unwrap().interaction());
+            black_box(MomentAreaNormalized::new(&mo, &plane, &norm).unwrap().interaction());
+            black_box(MomentCentroidNormalized::new(&mo, &plane, &norm).unwrap().interaction());
+            black_box(Moments::from_points_xy(&[[0.1, 0.2], [0.3, -0.1], [-0.2, 0.0]]).unwrap().alpha());
             // Errors are values too: no allocation on the error path.
             black_box(Point::new(0.0, 0.0, -1.0).unwrap_err());
         }

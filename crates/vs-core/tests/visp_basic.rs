@@ -63,10 +63,9 @@ fn point_from_pixel() {
 
 #[test]
 fn theta_u_features() {
-    for (tag, key, kind) in [
-        ("vpFeatureThetaU_cdRc", "cdRc", RotationKind::CdRc),
-        ("vpFeatureThetaU_cRcd", "cRcd", RotationKind::CRcd),
-    ] {
+    for (tag, key, kind) in
+        [("vpFeatureThetaU_cdRc", "cdRc", RotationKind::CdRc), ("vpFeatureThetaU_cRcd", "cRcd", RotationKind::CRcd)]
+    {
         check(tag, |c| {
             let r = rotation_from_matrix("R", &mat3(&c["inputs"][key])).unwrap();
             let f = ThetaU::from_rotation(&r, kind).unwrap();
