@@ -2,6 +2,8 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
+use visual_servoing::vs_core::features::line::Line;
+use visual_servoing::vs_core::features::moments::{DepthPlane, MomentAlpha, MomentArea, MomentCentroid, Moments};
 use visual_servoing::vs_core::features::point::Point;
 use visual_servoing::vs_core::features::{Feature, Select};
 use visual_servoing::vs_core::math::Vec3;
@@ -42,6 +44,34 @@ fn bench_points(c: &mut Criterion) {
     }
 }
 
+fn bench_lines(c: &mut Criterion) {
+    let lines = [(0.1, 0.0), (0.1, 1.5708), (-0.1, 0.2), (-0.1, 1.8)];
+    c.bench_function("lines/4: s and L_s", |b| {
+        b.iter(|| {
+            let mut out = [(0.0, [[0.0; 6]; 2]); 4];
+            for (i, &(rho, theta)) in black_box(&lines).iter().enumerate() {
+                let l = Line::new(rho, theta, 0.0, 0.0, 2.0).unwrap();
+                out[i] = (l.s()[0], l.interaction().transpose().into());
+            }
+            black_box(out)
+        })
+    });
+}
+
+fn bench_moments(c: &mut Criterion) {
+    let square = [[-0.1, -0.12], [0.11, -0.1], [0.1, 0.1], [-0.1, 0.1]];
+    let plane = DepthPlane::new(0.05, -0.02, 2.0).unwrap();
+    c.bench_function("moments: 4-vertex polygon, area + centroid + α with their L", |b| {
+        b.iter(|| {
+            let m = Moments::from_polygon_xy(black_box(&square)).unwrap();
+            let a = MomentArea::new(&m, &plane).unwrap();
+            let g = MomentCentroid::new(&m, &plane).unwrap();
+            let al = MomentAlpha::new(&m, &plane).unwrap();
+            black_box((a.interaction(), g.interaction(), al.interaction()))
+        })
+    });
+}
+
 fn bench_theta_u(c: &mut Criterion) {
     let r = rotation(&Vec3::new(0.4, -0.3, 1.1));
     c.bench_function("theta-u: θu(R) and L_ω", |b| {
@@ -52,5 +82,5 @@ fn bench_theta_u(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_points, bench_theta_u);
+criterion_group!(benches, bench_points, bench_lines, bench_moments, bench_theta_u);
 criterion_main!(benches);

@@ -1,7 +1,7 @@
 //! The error type of vs-sim: every fallible call says which element or input was wrong and why.
 //!
-//! URDF errors name the element (`joint \`elbow\` <origin rpy>`, `link \`tool0\``) so that a bad file can be
-//! fixed from the message alone. Errors of the underlying math ([`vs_core::Error`]) are wrapped, not
+//! URDF errors name the element (``joint `elbow` <origin rpy>``, ``<joint name="elbow"> at line 12``) so that a
+//! bad file can be fixed from the message alone. Errors of the underlying math ([`vs_core::Error`]) are wrapped, not
 //! flattened. Dependency error types (urdf-rs, quick-xml…) never appear in the public API: their message is
 //! kept as text.
 
@@ -28,12 +28,16 @@ pub enum Error {
         source: std::io::Error,
     },
 
-    /// A document that is not well-formed XML, or not a URDF `<robot>` urdf-rs can read (a missing required
-    /// attribute, a vector with the wrong number of numbers, a number that does not parse…).
-    #[error("malformed URDF ({origin}): {message}")]
+    /// A document that is not well-formed XML, or not a URDF `<robot>` urdf-rs can read (an unknown joint
+    /// type, a missing required element or attribute, a vector with the wrong number of numbers, a number
+    /// that does not parse…).
+    #[error("malformed URDF ({origin}){}: {message}", at_element(element))]
     MalformedUrdf {
         /// Where the text came from: a file path, or `"<string>"`.
         origin: String,
+        /// The element to blame with its line, e.g. ``<joint name="elbow"> at line 12``, when it could be
+        /// found.
+        element: Option<String>,
         /// The parser's message.
         message: String,
     },
@@ -182,4 +186,129 @@ pub enum Error {
     /// A camera helper called on a chain without a camera.
     #[error("no camera is mounted on this chain: call `set_camera` first")]
     NoCamera,
+
+    /// Fewer inputs than a method needs: point correspondences for a pose, robot/camera poses for a hand-eye
+    /// calibration.
+    #[error("{input}: at least {needed} are needed, got {got}")]
+    TooFewInputs {
+        /// Which input (`"point correspondences"`, `"pose pairs"`…).
+        input: &'static str,
+        /// The minimum number.
+        needed: usize,
+        /// The number given.
+        got: usize,
+    },
+
+    /// Two inputs that pair up one to one have different lengths.
+    #[error("{first} has {first_len} entries but {second} has {second_len}: they must pair up one to one")]
+    LengthMismatch {
+        /// The first input.
+        first: &'static str,
+        /// Its length.
+        first_len: usize,
+        /// The second input.
+        second: &'static str,
+        /// Its length.
+        second_len: usize,
+    },
+
+    /// A NaN or infinite value in an element of an input list (an image point, a 3-D point, a pose).
+    #[error("{input}[{index}] must be finite, got {value}")]
+    NonFiniteInput {
+        /// Which input (`"image points"`, `"object points"`, `"fMe"`…).
+        input: &'static str,
+        /// Index of the element.
+        index: usize,
+        /// The first rejected value.
+        value: f64,
+    },
+
+    /// A pose in an input list whose rotation block is not a rotation.
+    #[error("{input}[{index}]: {source}")]
+    InvalidPose {
+        /// Which input (`"fMe"`, `"cMo"`…).
+        input: &'static str,
+        /// Index of the pose.
+        index: usize,
+        /// What vs-core's check found.
+        source: vs_core::Error,
+    },
+
+    /// A 3-D point on or behind the camera's image plane (depth `Z ≤ 0`) under an initial or estimated pose.
+    #[error("{input}[{index}] is not in front of the camera: depth Z = {depth} (must be > 0)")]
+    PointBehindCamera {
+        /// Which input (`"object points"`).
+        input: &'static str,
+        /// Index of the point.
+        index: usize,
+        /// Its depth in the camera frame.
+        depth: f64,
+    },
+
+    /// An input whose geometry admits no unique solution (collinear points, rotations all about one axis…).
+    #[error("{input} is degenerate: {why}")]
+    DegenerateConfiguration {
+        /// Which input.
+        input: &'static str,
+        /// What makes it degenerate.
+        why: &'static str,
+    },
+
+    /// An iterative refinement that reached its iteration limit before its update became small.
+    #[error(
+        "{method} did not converge in {iterations} iterations: last update norm {update_norm:.3e} (tolerance {tolerance:.1e}), residual {residual:.3e}"
+    )]
+    NotConverged {
+        /// The method (`"pose refinement (VVS)"`, `"hand-eye refinement"`).
+        method: &'static str,
+        /// Iterations done.
+        iterations: usize,
+        /// Norm of the last update.
+        update_norm: f64,
+        /// The tolerance it had to go below.
+        tolerance: f64,
+        /// The residual reached.
+        residual: f64,
+    },
+
+    /// RANSAC found no hypothesis with enough inliers.
+    #[error(
+        "RANSAC found no pose with at least {needed} inliers among {points} points in {trials} trials (best: {best_inliers}); raise the threshold ({threshold}) or max_trials"
+    )]
+    RansacFailed {
+        /// Trials drawn.
+        trials: usize,
+        /// Number of correspondences.
+        points: usize,
+        /// Inliers of the best hypothesis.
+        best_inliers: usize,
+        /// Inliers required.
+        needed: usize,
+        /// The inlier threshold used.
+        threshold: f64,
+    },
+
+    /// An option outside its domain.
+    #[error("option `{option}` is out of range: {why} (got {value})")]
+    InvalidOption {
+        /// The option's name.
+        option: &'static str,
+        /// Its domain.
+        why: &'static str,
+        /// The rejected value.
+        value: f64,
+    },
+
+    /// A simulator input outside its domain (image size, noise level, run settings...).
+    #[error("{input} is invalid: {why}")]
+    Invalid {
+        /// Which input.
+        input: &'static str,
+        /// What is wrong with it.
+        why: String,
+    },
+}
+
+fn at_element(element: &Option<String>) -> String {
+    element.as_ref().map(|e| format!(", in {e}")).unwrap_or_default()
 }

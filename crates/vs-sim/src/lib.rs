@@ -1,1 +1,34 @@
-//! placeholder
+//! # vs-sim
+//!
+//! The simulator side of visual servoing: robots as URDF kinematic chains (and, as they land, the projective
+//! camera, the scene, pose estimation and the closed-loop servo simulator). It uses `std`; the per-iteration
+//! math lives in allocation-free vs-core.
+//!
+//! - [`chain`]: a serial [`Chain`] from a base link to a tip link of a URDF — forward kinematics, `6 × n`
+//!   Jacobians (linear rows first) in the base, tip or spatial frame, joint-limit helpers, and a camera on
+//!   the tip (`eMc`) or fixed in the base frame (`fMc`). Built once; the hot path allocates nothing.
+//! - [`error`]: the crate's [`Error`], which names the offending URDF element or input.
+//! - [`pose_estimation`]: `cMo` from `n ≥ 4` point correspondences (DLT, P3P/POSIT or the planar homography,
+//!   refined by virtual visual servoing), both poses of the planar ambiguity, and RANSAC.
+//! - [`hand_eye`]: hand-eye calibration of `eMc` (or `fMc`) from robot and camera poses (Park–Martin, least
+//!   squares, then a joint Gauss–Newton refinement).
+//!
+//! ```
+//! use vs_sim::{Chain, JacobianFrame};
+//! let ur = Chain::ur5e_like()?;
+//! let q = [0.0, -1.2, 1.4, -1.7, -1.57, 0.3];
+//! let (base_from_tool, j) = ur.jacobian(&q, JacobianFrame::Base)?;
+//! assert_eq!((j.nrows(), j.ncols()), (6, 6));
+//! assert!(base_from_tool.translation.vector.norm() < 1.2);
+//! # Ok::<(), vs_sim::Error>(())
+//! ```
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+pub mod camera;
+pub mod chain;
+pub mod error;
+mod urdf;
+
+pub use chain::{CameraMount, Chain, JacobianFrame, Joint, JointType, PositionLimits};
+pub use error::{Error, Result};

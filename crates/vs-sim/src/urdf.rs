@@ -60,9 +60,132 @@ pub(crate) fn rotation_from_rpy(rpy: [f64; 3]) -> Rotation3<f64> {
 
 /// Parses `text` (a URDF document; `origin` names it in messages) and extracts the chain `base → tip`.
 pub(crate) fn parse_chain(text: &str, origin: &str, base: &str, tip: &str) -> Result<ChainSpec> {
-    let robot = urdf_rs::read_from_string(text)
-        .map_err(|e| Error::MalformedUrdf { origin: origin.to_owned(), message: e.to_string() })?;
+    check_root(text).map_err(|(element, message)| Error::MalformedUrdf {
+        origin: origin.to_owned(),
+        element,
+        message,
+    })?;
+    let robot = urdf_rs::read_from_string(text).map_err(|e| {
+        let (element, message) = match locate_failure(text) {
+            Some((element, message)) => (element, message),
+            None => (None, e.to_string()),
+        };
+        Error::MalformedUrdf { origin: origin.to_owned(), element, message }
+    })?;
     extract_chain(&robot, base, tip)
+}
+
+/// Checks that the root element is `<robot>` (urdf-rs accepts any root tag). XML errors are left to urdf-rs.
+fn check_root(text: &str) -> core::result::Result<(), (Option<String>, String)> {
+    use quick_xml::events::Event;
+    let mut reader = quick_xml::Reader::from_str(text);
+    loop {
+        let before = reader.buffer_position() as usize;
+        match reader.read_event() {
+            Ok(Event::Start(e) | Event::Empty(e)) => {
+                return if e.name().as_ref() == b"robot" {
+                    Ok(())
+                } else {
+                    let tag = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+                    let (line, _) = line_col(text, before);
+                    Err((Some(format!("<{tag}> at line {line}")), "the root element must be <robot>".to_owned()))
+                };
+            }
+            Ok(Event::Eof) | Err(_) => return Ok(()),
+            Ok(_) => {}
+        }
+    }
+}
+
+/// Line and column (1-based) of byte `pos` of `text`.
+fn line_col(text: &str, pos: usize) -> (usize, usize) {
+    let before = &text.as_bytes()[..pos.min(text.len())];
+    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+    let col = before.iter().rev().take_while(|&&b| b != b'\n').count() + 1;
+    (line, col)
+}
+
+/// After urdf-rs rejected `text`, finds what to blame (error path only, best effort): an XML error with its
+/// position, or the first top-level `<link>`/`<joint>`/`<material>` that urdf-rs rejects on its own.
+/// Returns `(element, message)`, or `None` to keep urdf-rs's message.
+fn locate_failure(text: &str) -> Option<(Option<String>, String)> {
+    use quick_xml::events::{BytesStart, Event};
+
+    fn describe(e: &BytesStart<'_>) -> String {
+        let tag = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+        match e.try_get_attribute("name") {
+            Ok(Some(a)) => format!("<{tag} name=\"{}\">", String::from_utf8_lossy(&a.value)),
+            _ => format!("<{tag}>"),
+        }
+    }
+
+    let mut reader = quick_xml::Reader::from_str(text);
+    reader.config_mut().check_end_names = true;
+    let mut open: Vec<(String, usize)> = Vec::new(); // (element, start byte)
+    let mut root_tag: Option<&str> = None;
+    let mut root_name = String::new();
+    let mut top: Vec<(String, usize, usize)> = Vec::new(); // (element, start, end) of <robot>'s children
+    loop {
+        let before = reader.buffer_position() as usize;
+        let event = match reader.read_event() {
+            Ok(event) => event,
+            Err(e) => {
+                let (line, col) = line_col(text, reader.error_position() as usize);
+                return Some((None, format!("XML error at line {line}, column {col}: {e}")));
+            }
+        };
+        let after = reader.buffer_position() as usize;
+        match event {
+            Event::Start(e) => {
+                if open.is_empty() {
+                    root_tag = text.get(before..after);
+                    root_name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+                }
+                open.push((describe(&e), before));
+            }
+            Event::Empty(e) => {
+                if open.is_empty() {
+                    root_name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+                } else if open.len() == 1 {
+                    top.push((describe(&e), before, after));
+                }
+            }
+            Event::End(_) => {
+                if let Some((element, start)) = open.pop()
+                    && open.len() == 1
+                {
+                    top.push((element, start, after));
+                }
+            }
+            Event::Eof => {
+                if let Some((element, start)) = open.last() {
+                    let (line, _) = line_col(text, *start);
+                    return Some((Some(format!("{element} at line {line}")), "the element is never closed".into()));
+                }
+                break;
+            }
+            _ => {}
+        }
+    }
+    if root_name != "robot" {
+        let found = if root_name.is_empty() { "no element".to_owned() } else { format!("<{root_name}>") };
+        return Some((None, format!("the root element must be <robot>, found {found}")));
+    }
+    let root_tag = root_tag?;
+    for (element, start, end) in top {
+        let is_urdf = ["<link", "<joint", "<material"].iter().any(|t| element.starts_with(t));
+        if !is_urdf {
+            continue;
+        }
+        let single = format!("{root_tag}{}</robot>", text.get(start..end)?);
+        if let Err(e) = urdf_rs::read_from_string(&single) {
+            let (line, _) = line_col(text, start);
+            let message = e.to_string();
+            let message = message.strip_prefix("custom: ").unwrap_or(&message).to_owned();
+            return Some((Some(format!("{element} at line {line}")), message));
+        }
+    }
+    None
 }
 
 /// Validates the tree of `robot` and extracts the chain `base → tip`.

@@ -1,0 +1,101 @@
+<?xml version="1.0"?>
+<!--
+  panda_like.urdf: a 7-joint arm with the kinematics of the Franka Emika Panda, written for vs-sim.
+
+  Source of the parameters: Franka Control Interface documentation, "Robot and interface specifications"
+  (https://frankaemika.github.io/docs/control_parameters.html), modified (proximal, Craig) DH:
+      joint    a [m]     d [m]    alpha [rad]   theta
+      1        0         0.333    0             q1
+      2        0         0        -pi/2         q2
+      3        0         0.316    pi/2          q3
+      4        0.0825    0        pi/2          q4
+      5        -0.0825   0.384    -pi/2         q5
+      6        0         0        pi/2          q6
+      7        0.088     0        pi/2          q7
+      flange   0         0.107    0             0
+  and from the same page the joint limits q_min/q_max, the velocity limits dq_max (2.1750 rad/s for joints
+  1-4, 2.6100 rad/s for 5-7) and the torque limits (87 N m, 12 N m); the default end effector (Franka Hand)
+  frame F_T_EE: rotated -pi/4 about z of the flange, its TCP 0.1034 m along z.
+
+  Construction: with modified DH, frame i = frame (i-1) . Rx(alpha) . Tx(a) . Tz(d) . Rz(q_i), and
+  Rx(alpha) Tx(a) Tz(d) = <origin xyz="a  -d sin(alpha)  d cos(alpha)" rpy="alpha 0 0">, so each table row is
+  one URDF joint about z and the link frames are the DH frames. No meshes, no inertias: kinematics only.
+-->
+<robot name="panda_like">
+  <link name="panda_link0"/>
+  <link name="panda_link1"/>
+  <link name="panda_link2"/>
+  <link name="panda_link3"/>
+  <link name="panda_link4"/>
+  <link name="panda_link5"/>
+  <link name="panda_link6"/>
+  <link name="panda_link7"/>
+  <link name="panda_link8"/>
+  <link name="panda_hand"/>
+  <link name="panda_hand_tcp"/>
+
+  <joint name="panda_joint1" type="revolute">
+    <parent link="panda_link0"/>
+    <child link="panda_link1"/>
+    <origin xyz="0 0 0.333" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.8973" upper="2.8973" effort="87" velocity="2.1750"/>
+  </joint>
+  <joint name="panda_joint2" type="revolute">
+    <parent link="panda_link1"/>
+    <child link="panda_link2"/>
+    <origin xyz="0 0 0" rpy="-1.5707963267948966 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-1.7628" upper="1.7628" effort="87" velocity="2.1750"/>
+  </joint>
+  <joint name="panda_joint3" type="revolute">
+    <parent link="panda_link2"/>
+    <child link="panda_link3"/>
+    <origin xyz="0 -0.316 0" rpy="1.5707963267948966 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.8973" upper="2.8973" effort="87" velocity="2.1750"/>
+  </joint>
+  <joint name="panda_joint4" type="revolute">
+    <parent link="panda_link3"/>
+    <child link="panda_link4"/>
+    <origin xyz="0.0825 0 0" rpy="1.5707963267948966 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-3.0718" upper="-0.0698" effort="87" velocity="2.1750"/>
+  </joint>
+  <joint name="panda_joint5" type="revolute">
+    <parent link="panda_link4"/>
+    <child link="panda_link5"/>
+    <origin xyz="-0.0825 0.384 0" rpy="-1.5707963267948966 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.8973" upper="2.8973" effort="12" velocity="2.6100"/>
+  </joint>
+  <joint name="panda_joint6" type="revolute">
+    <parent link="panda_link5"/>
+    <child link="panda_link6"/>
+    <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-0.0175" upper="3.7525" effort="12" velocity="2.6100"/>
+  </joint>
+  <joint name="panda_joint7" type="revolute">
+    <parent link="panda_link6"/>
+    <child link="panda_link7"/>
+    <origin xyz="0.088 0 0" rpy="1.5707963267948966 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.8973" upper="2.8973" effort="12" velocity="2.6100"/>
+  </joint>
+  <joint name="panda_joint8" type="fixed">
+    <parent link="panda_link7"/>
+    <child link="panda_link8"/>
+    <origin xyz="0 0 0.107" rpy="0 0 0"/>
+  </joint>
+  <joint name="panda_hand_joint" type="fixed">
+    <parent link="panda_link8"/>
+    <child link="panda_hand"/>
+    <origin xyz="0 0 0" rpy="0 0 -0.7853981633974483"/>
+  </joint>
+  <joint name="panda_hand_tcp_joint" type="fixed">
+    <parent link="panda_hand"/>
+    <child link="panda_hand_tcp"/>
+    <origin xyz="0 0 0.1034" rpy="0 0 0"/>
+  </joint>
+</robot>

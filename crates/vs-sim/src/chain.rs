@@ -1,0 +1,649 @@
+//! A serial kinematic chain built from a URDF: forward kinematics, Jacobians, joint limits and a camera.
+//!
+//! Like pinocchio's model/data split, a [`Chain`] is the constant description of the robot from a base link
+//! to a tip link, built once ([`Chain::from_urdf_str`], [`Chain::from_urdf_file`]); each call of the hot path
+//! ([`Chain::fkine`], [`Chain::jacobian_into`]) keeps its intermediate transforms on the stack and writes into
+//! caller-owned output, so it allocates nothing.
+//!
+//! Conventions:
+//! - `q` holds one value per movable joint (revolute, continuous: radians; prismatic: metres), base to tip.
+//!   Kinematics never enforces limits; [`Chain::integrate`] and [`Chain::clamp_to_limits`] are the helpers
+//!   that do.
+//! - Poses are `a_from_b` (ViSP's `aMb`); [`Chain::fkine`] returns `base_from_tip`.
+//! - Jacobians are `6 × n`, **linear rows first** (`v`, then `ω`, pinocchio's and ViSP's order), in one of
+//!   the frames of [`JacobianFrame`].
+//! - Fixed joints are folded into the placement of the next movable joint (or into [`Chain::tip_offset`]).
+//!
+//! ```
+//! use vs_sim::chain::{Chain, JacobianFrame};
+//! let panda = Chain::panda_like()?;
+//! let q = [0.1, -0.3, 0.2, -2.0, 0.1, 1.8, 0.7];
+//! let mut e_j_e = nalgebra::SMatrix::<f64, 6, 7>::zeros(); // caller-owned, on the stack
+//! let base_from_tip = panda.jacobian_into(&q, JacobianFrame::Tip, &mut e_j_e)?;
+//! assert!((base_from_tip.translation.vector - panda.fkine(&q)?.translation.vector).norm() < 1e-15);
+//! # Ok::<(), vs_sim::Error>(())
+//! ```
+
+use crate::error::{Error, Result};
+use crate::urdf::{self, ChainSpec};
+use nalgebra::{Dim, Matrix, Matrix6xX, RawStorageMut, Rotation3, Translation3, U6, Unit};
+use std::path::Path;
+use vs_core::math::{Mat3, Pose, Vec3, skew};
+
+/// The shipped UR5e-like arm (6 revolute joints, `base_link` → `tool0`), authored from Universal Robots'
+/// published DH parameters (see the header of `data/ur5e_like.urdf`).
+pub const UR5E_LIKE_URDF: &str = include_str!("../data/ur5e_like.urdf");
+
+/// The shipped Panda-like arm (7 revolute joints, `panda_link0` → `panda_hand`, also `panda_hand_tcp`),
+/// authored from Franka's published modified-DH parameters (see the header of `data/panda_like.urdf`).
+pub const PANDA_LIKE_URDF: &str = include_str!("../data/panda_like.urdf");
+
+/// The type of a movable joint (URDF `<joint type>`, <http://wiki.ros.org/urdf/XML/joint>).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum JointType {
+    /// A hinge with position limits; `q` in radians.
+    Revolute,
+    /// A hinge without position limits (any `<limit lower/upper>` is ignored); `q` in radians, never wrapped.
+    Continuous,
+    /// A slider along the axis; `q` in metres.
+    Prismatic,
+}
+
+/// Position limits `lower ≤ q ≤ upper` as written in the URDF `<limit>` (an omitted bound of a URDF ≥ 1.2
+/// file is infinite).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PositionLimits {
+    /// Lower bound (rad or m).
+    pub lower: f64,
+    /// Upper bound (rad or m).
+    pub upper: f64,
+}
+
+impl PositionLimits {
+    /// Whether `lower ≤ x ≤ upper`.
+    #[inline]
+    pub fn contains(&self, x: f64) -> bool {
+        self.lower <= x && x <= self.upper
+    }
+
+    /// `x` moved into `[lower, upper]` (never panics, unlike `f64::clamp`, even if the bounds were edited
+    /// into disorder).
+    #[inline]
+    pub fn clamp(&self, x: f64) -> f64 {
+        x.max(self.lower).min(self.upper)
+    }
+}
+
+/// A movable joint of a [`Chain`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    name: String,
+    joint_type: JointType,
+    parent_link: String,
+    child_link: String,
+    placement: Pose,
+    axis: Unit<Vec3>,
+    position_limits: Option<PositionLimits>,
+    velocity_limit: Option<f64>,
+}
+
+impl Joint {
+    /// The URDF joint name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Revolute, continuous or prismatic.
+    pub fn joint_type(&self) -> JointType {
+        self.joint_type
+    }
+
+    /// The URDF `<parent link>`.
+    pub fn parent_link(&self) -> &str {
+        &self.parent_link
+    }
+
+    /// The URDF `<child link>`: its frame is the joint frame moved by `q`.
+    pub fn child_link(&self) -> &str {
+        &self.child_link
+    }
+
+    /// The joint frame at `q = 0` in the frame of the previous movable joint's child link (or the base):
+    /// the URDF `<origin>` with the fixed joints in between folded in.
+    pub fn placement(&self) -> &Pose {
+        &self.placement
+    }
+
+    /// The unit axis in the joint frame (URDF `<axis xyz>`, normalised).
+    pub fn axis(&self) -> &Unit<Vec3> {
+        &self.axis
+    }
+
+    /// Position limits: `None` for a continuous joint.
+    pub fn position_limits(&self) -> Option<PositionLimits> {
+        self.position_limits
+    }
+
+    /// Velocity limit `|q̇| ≤ v` (rad/s or m/s): `None` when the URDF gives none (no `<limit>`, `velocity="0"`
+    /// as urdf-rs reports a missing tag, or infinite).
+    pub fn velocity_limit(&self) -> Option<f64> {
+        self.velocity_limit
+    }
+}
+
+/// The frame of a [`Chain`] Jacobian. The columns map `q̇` to the tip's twist `(v, ω)`, linear first.
+///
+/// With `R, p` the rotation and translation of `base_from_tip`: `J_base = diag(R, R) · J_tip` and
+/// `J_spatial = [[R, [p]×R], [0, R]] · J_tip` (pinocchio's `ReferenceFrame`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum JacobianFrame {
+    /// Velocity of the tip origin and angular velocity, both in **base** axes: the textbook "geometric
+    /// Jacobian" (pinocchio's `LOCAL_WORLD_ALIGNED`, Robotics Toolbox's `jacob0`).
+    #[doc(alias = "LOCAL_WORLD_ALIGNED")]
+    Base,
+    /// The tip's body twist in **tip** axes (pinocchio's `LOCAL`, ViSP's `eJe`).
+    #[doc(alias = "LOCAL")]
+    Tip,
+    /// The spatial twist in the base frame: `ω` in base axes, `v = v_tip − ω × p_tip` the velocity of the
+    /// body point at the base origin (pinocchio's `WORLD`).
+    #[doc(alias = "WORLD")]
+    Spatial,
+}
+
+/// Where the camera is: on the tip (eye-in-hand) or fixed in the base frame (eye-to-hand).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CameraMount {
+    /// Eye-in-hand: the camera pose in the tip frame, ViSP's `eMc`.
+    OnTip {
+        /// `tip_from_camera` (`eMc`).
+        e_from_c: Pose,
+    },
+    /// Eye-to-hand: the camera pose in the chain's base frame `f`, ViSP's `fMc`.
+    Fixed {
+        /// `base_from_camera` (`fMc`).
+        f_from_c: Pose,
+    },
+}
+
+/// How a joint moves its frame, specialised for speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Motion {
+    /// Rotation about `sign ·` the joint frame's `e_axis` (the common case: `<axis xyz="0 0 1"/>`). The
+    /// rotated frame is `M · R_e(sign · q)` with `M = R · R_placement`: two columns of `M` turn ([`turn`]).
+    RevoluteAligned { axis: usize, sign: f64 },
+    /// Rotation about any unit axis `a`: `R_placement · R_a(q) = r0 + sin q · r_sin + (1 − cos q) · r_vers`
+    /// (Rodrigues' formula premultiplied by the placement rotation `r0`).
+    Revolute { r_sin: Mat3, r_vers: Mat3 },
+    /// Translation by `q · axis_parent`.
+    Prismatic,
+}
+
+/// Per-joint constants of the hot path: the local transform of a joint is `placement · motion(q)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Kin {
+    /// The placement rotation.
+    r0: Mat3,
+    /// The placement translation.
+    t: Vec3,
+    /// The axis in the parent frame: `r0 · axis`.
+    axis_parent: Vec3,
+    motion: Motion,
+}
+
+impl Kin {
+    fn new(placement: &Pose, axis: &Unit<Vec3>, joint_type: JointType) -> Self {
+        let r0 = *placement.rotation.matrix();
+        let motion = if joint_type == JointType::Prismatic {
+            Motion::Prismatic
+        } else if let Some(i) =
+            (0..3).find(|&i| axis[i].abs() == 1.0 && axis[(i + 1) % 3] == 0.0 && axis[(i + 2) % 3] == 0.0)
+        {
+            Motion::RevoluteAligned { axis: i, sign: axis[i] }
+        } else {
+            let k = skew(axis);
+            Motion::Revolute { r_sin: r0 * k, r_vers: r0 * k * k }
+        };
+        Self { r0, t: placement.translation.vector, axis_parent: r0 * axis.into_inner(), motion }
+    }
+}
+
+/// A link of the chain, with where its frame is: `offset` after the first `after` movable joints.
+#[derive(Debug, Clone, PartialEq)]
+struct ChainLink {
+    name: String,
+    after: usize,
+    offset: Pose,
+}
+
+/// A serial chain from a base link to a tip link of a URDF: the constant model, built once.
+///
+/// The hot path ([`fkine`](Self::fkine), [`jacobian_into`](Self::jacobian_into)) allocates nothing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chain {
+    robot_name: String,
+    base_link: String,
+    tip_link: String,
+    joints: Vec<Joint>,
+    kin: Vec<Kin>,
+    links: Vec<ChainLink>,
+    tip_offset: Pose,
+    camera: Option<CameraMount>,
+}
+
+impl Chain {
+    /// Builds the chain `base_link → tip_link` from URDF text.
+    ///
+    /// The chain is found by walking parent links up from the tip, so the file order does not matter and the
+    /// base need not be the URDF root. Errors name the offending element: malformed XML, a link declared
+    /// twice, a joint naming an undeclared link, a cycle, a base or tip not declared or a tip not below the
+    /// base, a `floating`/`planar`/`spherical` joint on the chain, a non-finite `<origin>`, `<axis>` or
+    /// `<limit>` number (NaN included; only an omitted URDF ≥ 1.2 bound may be infinite) or a zero axis on the
+    /// chain, `upper < lower` or a negative velocity limit. Meshes are ignored (`package://` paths are never
+    /// resolved); a `<mimic>` joint on the chain is an independent joint (pinocchio's default).
+    ///
+    /// ```
+    /// # use vs_sim::chain::Chain;
+    /// let ur = Chain::from_urdf_str(vs_sim::chain::UR5E_LIKE_URDF, "base_link", "tool0")?;
+    /// assert_eq!(ur.dof(), 6);
+    /// assert!(Chain::from_urdf_str(vs_sim::chain::UR5E_LIKE_URDF, "tool0", "base_link").is_err());
+    /// # Ok::<(), vs_sim::Error>(())
+    /// ```
+    pub fn from_urdf_str(urdf: &str, base_link: &str, tip_link: &str) -> Result<Self> {
+        urdf::parse_chain(urdf, "<string>", base_link, tip_link).map(Self::from_spec)
+    }
+
+    /// Builds the chain `base_link → tip_link` from a URDF file (plain URDF: xacro is not run).
+    /// See [`from_urdf_str`](Self::from_urdf_str).
+    pub fn from_urdf_file(path: impl AsRef<Path>, base_link: &str, tip_link: &str) -> Result<Self> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        urdf::parse_chain(&text, &path.display().to_string(), base_link, tip_link).map(Self::from_spec)
+    }
+
+    /// The shipped UR5e-like arm, `base_link → tool0` ([`UR5E_LIKE_URDF`]).
+    pub fn ur5e_like() -> Result<Self> {
+        Self::from_urdf_str(UR5E_LIKE_URDF, "base_link", "tool0")
+    }
+
+    /// The shipped Panda-like arm, `panda_link0 → panda_hand` ([`PANDA_LIKE_URDF`]).
+    pub fn panda_like() -> Result<Self> {
+        Self::from_urdf_str(PANDA_LIKE_URDF, "panda_link0", "panda_hand")
+    }
+
+    fn from_spec(spec: ChainSpec) -> Self {
+        let mut joints = Vec::new();
+        let mut kin = Vec::new();
+        let mut links = vec![ChainLink { name: spec.base_link.clone(), after: 0, offset: Pose::identity() }];
+        let mut pending = Pose::identity();
+        let mut parent_link = spec.base_link.clone();
+        for js in spec.joints {
+            match js.joint_type {
+                None => {
+                    pending *= js.origin;
+                    links.push(ChainLink { name: js.child.clone(), after: joints.len(), offset: pending });
+                }
+                Some(joint_type) => {
+                    let placement = pending * js.origin;
+                    pending = Pose::identity();
+                    kin.push(Kin::new(&placement, &js.axis, joint_type));
+                    joints.push(Joint {
+                        name: js.name,
+                        joint_type,
+                        parent_link: parent_link.clone(),
+                        child_link: js.child.clone(),
+                        placement,
+                        axis: js.axis,
+                        position_limits: js.position_limits,
+                        velocity_limit: js.velocity_limit,
+                    });
+                    links.push(ChainLink { name: js.child.clone(), after: joints.len(), offset: pending });
+                }
+            }
+            parent_link = js.child;
+        }
+        Self {
+            robot_name: spec.robot_name,
+            base_link: spec.base_link,
+            tip_link: spec.tip_link,
+            joints,
+            kin,
+            links,
+            tip_offset: pending,
+            camera: None,
+        }
+    }
+
+    /// The URDF `<robot name>`.
+    pub fn robot_name(&self) -> &str {
+        &self.robot_name
+    }
+
+    /// The base link: poses and [`JacobianFrame::Base`] Jacobians are expressed in its frame.
+    pub fn base_link(&self) -> &str {
+        &self.base_link
+    }
+
+    /// The tip link: [`fkine`](Self::fkine) gives its pose.
+    pub fn tip_link(&self) -> &str {
+        &self.tip_link
+    }
+
+    /// The number of movable joints `n` (the length of `q`).
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The movable joints, base to tip (column `k` of a Jacobian belongs to `joints()[k]`).
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+
+    /// The names of the movable joints, base to tip.
+    pub fn joint_names(&self) -> impl Iterator<Item = &str> {
+        self.joints.iter().map(|j| j.name.as_str())
+    }
+
+    /// The links of the chain, base to tip (links reached through fixed joints included).
+    pub fn link_names(&self) -> impl Iterator<Item = &str> {
+        self.links.iter().map(|l| l.name.as_str())
+    }
+
+    /// The fixed transform from the last movable joint's child link (or the base) to the tip: the fixed
+    /// joints at the end of the chain folded together.
+    pub fn tip_offset(&self) -> &Pose {
+        &self.tip_offset
+    }
+
+    /// Checks a joint vector: `n` entries, all finite.
+    fn check_joint_vector(&self, input: &'static str, x: &[f64]) -> Result<()> {
+        if x.len() != self.joints.len() {
+            return Err(Error::JointCountMismatch { input, expected: self.joints.len(), got: x.len() });
+        }
+        match x.iter().position(|v| !v.is_finite()) {
+            Some(index) => Err(Error::NonFiniteJointValue { input, index, value: x[index] }),
+            None => Ok(()),
+        }
+    }
+
+    /// The forward pass over the first `n` joints: returns `base_from_(child link of joint n−1)` as
+    /// `(R, t)` and calls `column(k, v, ω)` with joint `k`'s spatial (WORLD) twist per unit `q̇_k`.
+    #[inline(always)]
+    fn forward(&self, q: &[f64], n: usize, mut column: impl FnMut(usize, Vec3, Vec3)) -> (Mat3, Vec3) {
+        let mut r = Mat3::identity();
+        let mut t = Vec3::zeros();
+        for (k, (kin, &qk)) in self.kin[..n].iter().zip(q).enumerate() {
+            // The joint origin: the axis passes through it.
+            t += r * kin.t;
+            match kin.motion {
+                Motion::RevoluteAligned { axis, sign } => {
+                    let (s, c) = libm::sincos(qk);
+                    let m = r * kin.r0;
+                    let (turned, z) = match axis {
+                        0 => (turn::<1, 2>(&m, c, sign * s), m.column(0) * sign),
+                        1 => (turn::<2, 0>(&m, c, sign * s), m.column(1) * sign),
+                        _ => (turn::<0, 1>(&m, c, sign * s), m.column(2) * sign),
+                    };
+                    r = turned;
+                    // The base-origin point moves with t × axis.
+                    column(k, t.cross(&z), z);
+                }
+                Motion::Revolute { r_sin, r_vers } => {
+                    let (s, c) = libm::sincos(qk);
+                    let z = r * kin.axis_parent;
+                    r *= kin.r0 + r_sin * s + r_vers * (1.0 - c);
+                    column(k, t.cross(&z), z);
+                }
+                Motion::Prismatic => {
+                    let z = r * kin.axis_parent;
+                    t += z * qk;
+                    r *= kin.r0;
+                    column(k, z, Vec3::zeros());
+                }
+            }
+        }
+        (r, t)
+    }
+
+    /// `(R, t) · offset` as a pose.
+    #[inline(always)]
+    fn compose(r: &Mat3, t: &Vec3, offset: &Pose) -> Pose {
+        let t = t + r * offset.translation.vector;
+        let r = r * offset.rotation.matrix();
+        Pose::from_parts(Translation3::from(t), Rotation3::from_matrix_unchecked(r))
+    }
+
+    /// Forward kinematics: `base_from_tip` at `q` (URDF: each joint moves its child link by
+    /// `origin · motion(q)`). Allocation-free.
+    ///
+    /// Errors: `q.len() != dof()` ([`Error::JointCountMismatch`]), a non-finite entry
+    /// ([`Error::NonFiniteJointValue`]). Limits are not enforced.
+    pub fn fkine(&self, q: &[f64]) -> Result<Pose> {
+        self.check_joint_vector("q", q)?;
+        let (r, t) = self.forward(q, self.joints.len(), |_, _, _| {});
+        Ok(Self::compose(&r, &t, &self.tip_offset))
+    }
+
+    /// The pose `base_from_link` of any link of the chain (see [`link_names`](Self::link_names)) at `q`.
+    ///
+    /// Errors: as [`fkine`](Self::fkine), and [`Error::LinkNotOnChain`].
+    pub fn link_pose(&self, q: &[f64], link: &str) -> Result<Pose> {
+        self.check_joint_vector("q", q)?;
+        let l = self.links.iter().find(|l| l.name == link).ok_or_else(|| Error::LinkNotOnChain {
+            link: link.to_owned(),
+            base: self.base_link.clone(),
+            tip: self.tip_link.clone(),
+        })?;
+        let (r, t) = self.forward(q, l.after, |_, _, _| {});
+        Ok(Self::compose(&r, &t, &l.offset))
+    }
+
+    /// The `6 × n` Jacobian of the tip in `frame`, written into `out` (any `6 × n` nalgebra matrix or view:
+    /// `SMatrix<f64, 6, N>` on the stack, a reused `Matrix6xX`, a view of a `[[f64; 6]]` buffer…); returns
+    /// `base_from_tip` (forward kinematics comes for free). Allocation-free.
+    ///
+    /// Rows 0–2 are the linear velocity, rows 3–5 the angular velocity; column `k` is joint `k`. For a
+    /// revolute joint with unit axis `z_k` through `o_k` (base frame) the [`JacobianFrame::Base`] column is
+    /// `(z_k × (p_tip − o_k), z_k)`, for a prismatic one `(z_k, 0)` (Siciliano et al., *Robotics*, §3.1).
+    ///
+    /// Errors: as [`fkine`](Self::fkine), and [`Error::JointCountMismatch`] if `out` has not `n` columns.
+    pub fn jacobian_into<C: Dim, S: RawStorageMut<f64, U6, C>>(
+        &self,
+        q: &[f64],
+        frame: JacobianFrame,
+        out: &mut Matrix<f64, U6, C, S>,
+    ) -> Result<Pose> {
+        self.check_joint_vector("q", q)?;
+        let n = self.joints.len();
+        if out.ncols() != n {
+            return Err(Error::JointCountMismatch { input: "jacobian columns", expected: n, got: out.ncols() });
+        }
+        let (r, t) = self.forward(q, n, |k, v, w| write_column(out, k, &v, &w));
+        let pose = Self::compose(&r, &t, &self.tip_offset);
+        let p = pose.translation.vector;
+        let rot = pose.rotation.matrix();
+        match frame {
+            JacobianFrame::Spatial => {}
+            JacobianFrame::Base => {
+                for k in 0..n {
+                    let (v, w) = read_column(out, k);
+                    write_column(out, k, &(v + w.cross(&p)), &w);
+                }
+            }
+            JacobianFrame::Tip => {
+                for k in 0..n {
+                    let (v, w) = read_column(out, k);
+                    let v_tip = v + w.cross(&p);
+                    write_column(out, k, &rot.tr_mul(&v_tip), &rot.tr_mul(&w));
+                }
+            }
+        }
+        Ok(pose)
+    }
+
+    /// [`jacobian_into`](Self::jacobian_into) into a new `6 × n` matrix (allocates; for setup code and tests).
+    pub fn jacobian(&self, q: &[f64], frame: JacobianFrame) -> Result<(Pose, Matrix6xX<f64>)> {
+        let mut j = Matrix6xX::zeros(self.joints.len());
+        let pose = self.jacobian_into(q, frame, &mut j)?;
+        Ok((pose, j))
+    }
+
+    // ---------------------------------------------------------------- joint limits
+
+    /// Whether every revolute and prismatic joint is within its position limits (continuous joints always
+    /// are). Errors on a wrong-sized or non-finite `q`.
+    pub fn within_limits(&self, q: &[f64]) -> Result<bool> {
+        self.check_joint_vector("q", q)?;
+        Ok(self.joints.iter().zip(q).all(|(j, &x)| j.position_limits.is_none_or(|l| l.contains(x))))
+    }
+
+    /// Moves every revolute and prismatic joint into its position limits (continuous joints are untouched).
+    pub fn clamp_to_limits(&self, q: &mut [f64]) -> Result<()> {
+        self.check_joint_vector("q", q)?;
+        for (j, x) in self.joints.iter().zip(q.iter_mut()) {
+            if let Some(l) = j.position_limits {
+                *x = l.clamp(*x);
+            }
+        }
+        Ok(())
+    }
+
+    /// The largest `s ∈ (0, 1]` with `|s q̇_k| ≤ v_k` for every joint with a velocity limit.
+    fn velocity_scale(&self, qdot: &[f64]) -> f64 {
+        self.joints.iter().zip(qdot).fold(1.0_f64, |s, (j, &v)| match j.velocity_limit {
+            Some(vmax) if v.abs() > vmax => s.min(vmax / v.abs()),
+            _ => s,
+        })
+    }
+
+    /// Scales `qdot` by one factor so that every joint respects its velocity limit, keeping the direction of
+    /// the motion (as ViSP's `vpRobot::saturateVelocities`); returns the factor (1 if nothing was saturated).
+    pub fn saturate_velocity(&self, qdot: &mut [f64]) -> Result<f64> {
+        self.check_joint_vector("qdot", qdot)?;
+        let s = self.velocity_scale(qdot);
+        if s < 1.0 {
+            qdot.iter_mut().for_each(|v| *v *= s);
+        }
+        Ok(s)
+    }
+
+    /// One Euler step `q ← clamp(q + s · q̇ · dt)` that respects the limits: `q̇` is first scaled by the
+    /// factor `s` of [`saturate_velocity`](Self::saturate_velocity) (returned), then revolute and prismatic
+    /// joints are clamped to their position limits. Continuous joints are not wrapped.
+    ///
+    /// Errors: wrong-sized or non-finite `q`/`qdot`; `dt` negative or not finite
+    /// ([`vs_core::Error::OutOfRange`]).
+    pub fn integrate(&self, q: &mut [f64], qdot: &[f64], dt: f64) -> Result<f64> {
+        self.check_joint_vector("q", q)?;
+        self.check_joint_vector("qdot", qdot)?;
+        if !(dt.is_finite() && dt >= 0.0) {
+            return Err(vs_core::Error::OutOfRange { input: "dt", why: "must be finite and ≥ 0", value: dt }.into());
+        }
+        let s = self.velocity_scale(qdot);
+        for ((j, x), &v) in self.joints.iter().zip(q.iter_mut()).zip(qdot) {
+            let next = *x + s * v * dt;
+            *x = match j.position_limits {
+                Some(l) => l.clamp(next),
+                None => next,
+            };
+        }
+        Ok(s)
+    }
+
+    // ---------------------------------------------------------------- camera
+
+    /// Mounts a camera (replacing any previous one). The pose must be rigid (finite, a rotation block);
+    /// otherwise [`Error::Core`] names `eMc` or `fMc`.
+    pub fn set_camera(&mut self, mount: CameraMount) -> Result<()> {
+        let (input, pose) = match &mount {
+            CameraMount::OnTip { e_from_c } => ("eMc", e_from_c),
+            CameraMount::Fixed { f_from_c } => ("fMc", f_from_c),
+        };
+        vs_core::math::pose_from_matrix(input, &pose.to_homogeneous())?;
+        self.camera = Some(mount);
+        Ok(())
+    }
+
+    /// [`set_camera`](Self::set_camera) in builder style.
+    pub fn with_camera(mut self, mount: CameraMount) -> Result<Self> {
+        self.set_camera(mount)?;
+        Ok(self)
+    }
+
+    /// Removes the camera.
+    pub fn clear_camera(&mut self) {
+        self.camera = None;
+    }
+
+    /// The mounted camera, if any.
+    pub fn camera(&self) -> Option<&CameraMount> {
+        self.camera.as_ref()
+    }
+
+    fn mount(&self) -> Result<&CameraMount> {
+        self.camera.as_ref().ok_or(Error::NoCamera)
+    }
+
+    /// The camera pose `base_from_camera` at `q`: `fMe(q) · eMc` on the tip, `fMc` when fixed.
+    pub fn camera_pose(&self, q: &[f64]) -> Result<Pose> {
+        match *self.mount()? {
+            CameraMount::OnTip { e_from_c } => Ok(self.fkine(q)? * e_from_c),
+            CameraMount::Fixed { f_from_c } => {
+                self.check_joint_vector("q", q)?;
+                Ok(f_from_c)
+            }
+        }
+    }
+
+    /// `cVe · eJe`: the tip Jacobian ([`JacobianFrame::Tip`]) mapped by the velocity twist transform of
+    /// `c_from_e`, written into `out`; returns `base_from_camera`. Allocation-free.
+    ///
+    /// Eye-in-hand (`c_from_e = eMc⁻¹`), `out · q̇` is the camera twist `(v, ω)` in the camera frame, the
+    /// velocity a feature's interaction matrix takes. Eye-to-hand (`c_from_e = fMc⁻¹ · fMe(q)`), it is the
+    /// tip's twist expressed in the camera frame (ViSP's `cVf · fVe · eJe`).
+    pub fn camera_jacobian_into<C: Dim, S: RawStorageMut<f64, U6, C>>(
+        &self,
+        q: &[f64],
+        out: &mut Matrix<f64, U6, C, S>,
+    ) -> Result<Pose> {
+        let mount = *self.mount()?;
+        let base_from_tip = self.jacobian_into(q, JacobianFrame::Tip, out)?;
+        let (c_from_e, base_from_c) = match mount {
+            CameraMount::OnTip { e_from_c } => (e_from_c.inverse(), base_from_tip * e_from_c),
+            CameraMount::Fixed { f_from_c } => (f_from_c.inverse() * base_from_tip, f_from_c),
+        };
+        let r = c_from_e.rotation.matrix();
+        let p = c_from_e.translation.vector;
+        for k in 0..out.ncols() {
+            let (v, w) = read_column(out, k);
+            let w_c = r * w;
+            write_column(out, k, &(r * v + p.cross(&w_c)), &w_c);
+        }
+        Ok(base_from_c)
+    }
+}
+
+/// `m · R_e(θ)` for the rotation about the frame axis `e` with `(I, J, e)` cyclic: columns `I` and `J` turn,
+/// `c_I ← cos θ · c_I + sin θ · c_J`, `c_J ← cos θ · c_J − sin θ · c_I`.
+#[inline(always)]
+fn turn<const I: usize, const J: usize>(m: &Mat3, c: f64, s: f64) -> Mat3 {
+    let mut r = *m;
+    for row in 0..3 {
+        let (a, b) = (m[(row, I)], m[(row, J)]);
+        r[(row, I)] = c * a + s * b;
+        r[(row, J)] = c * b - s * a;
+    }
+    r
+}
+
+#[inline(always)]
+fn write_column<C: Dim, S: RawStorageMut<f64, U6, C>>(out: &mut Matrix<f64, U6, C, S>, k: usize, v: &Vec3, w: &Vec3) {
+    for i in 0..3 {
+        out[(i, k)] = v[i];
+        out[(i + 3, k)] = w[i];
+    }
+}
+
+#[inline(always)]
+fn read_column<C: Dim, S: RawStorageMut<f64, U6, C>>(out: &Matrix<f64, U6, C, S>, k: usize) -> (Vec3, Vec3) {
+    (Vec3::new(out[(0, k)], out[(1, k)], out[(2, k)]), Vec3::new(out[(3, k)], out[(4, k)], out[(5, k)]))
+}
