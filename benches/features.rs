@@ -45,7 +45,7 @@ fn bench_points(c: &mut Criterion) {
 }
 
 fn bench_lines(c: &mut Criterion) {
-    let lines = [(0.1, 0.0), (0.1, 1.5708), (-0.1, 0.2), (-0.1, 1.8)];
+    let lines = [(0.1, 0.0), (0.1, 1.5), (-0.1, 0.2), (-0.1, 1.8)];
     c.bench_function("lines/4: s and L_s", |b| {
         b.iter(|| {
             let mut out = [(0.0, [[0.0; 6]; 2]); 4];

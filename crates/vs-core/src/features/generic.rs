@@ -82,3 +82,57 @@ impl<const N: usize> Feature for Generic<N> {
         i < 32 && self.angles & (1 << i) != 0
     }
 }
+
+/// A feature computed by a closure `f(s, L)` that writes its `dim` values and rows; the closure is called by
+/// [`Feature::write`], so it may read state updated per iteration (through a `Cell` or a reference).
+///
+/// ```
+/// # use vs_core::features::{Feature, Select, generic::FnFeature, point::Point};
+/// # use vs_core::stack::Stack;
+/// let height = 0.3;
+/// // The camera height above a floor, ḣ = −v_y: a datum the library does not know.
+/// let f = FnFeature::new("height", 1, |s: &mut [f64], l: &mut [[f64; 6]]| {
+///     s[0] = height;
+///     l[0] = [0.0, -1.0, 0.0, 0.0, 0.0, 0.0];
+/// })?;
+/// let goal = FnFeature::new("height", 1, |s: &mut [f64], l: &mut [[f64; 6]]| {
+///     s[0] = 0.5;
+///     l[0] = [0.0, -1.0, 0.0, 0.0, 0.0, 0.0];
+/// })?;
+/// let mut stack = Stack::<4>::new();
+/// stack.push(&f, &goal, Select::ALL)?;
+/// assert!((stack.error()[0] + 0.2).abs() < 1e-15);
+/// # Ok::<(), vs_core::Error>(())
+/// ```
+pub struct FnFeature<F> {
+    name: &'static str,
+    dim: usize,
+    f: F,
+}
+
+impl<F: Fn(&mut [f64], &mut [[f64; 6]])> FnFeature<F> {
+    /// A feature of `dim` components (1..=16) named `name`, computed by `f`. Non-finite values written by
+    /// `f` are rejected when the feature is stacked.
+    pub fn new(name: &'static str, dim: usize, f: F) -> Result<Self> {
+        if dim == 0 || dim > MAX_FEATURE_DIM {
+            return Err(Error::SizeMismatch {
+                input: "closure feature size (1..=16)",
+                expected: MAX_FEATURE_DIM,
+                got: dim,
+            });
+        }
+        Ok(Self { name, dim, f })
+    }
+}
+
+impl<F: Fn(&mut [f64], &mut [[f64; 6]])> Feature for FnFeature<F> {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn dim(&self) -> usize {
+        self.dim
+    }
+    fn write(&self, s: &mut [f64], l: &mut [[f64; 6]]) {
+        (self.f)(s, l)
+    }
+}
