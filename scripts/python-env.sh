@@ -8,6 +8,6 @@ if [ ! -x .venv/bin/python ]; then
   "$PY" -m venv .venv
 fi
 .venv/bin/python -m pip install -q --upgrade pip
-.venv/bin/python -m pip install -q "maturin>=1.9.4,<2" numpy pytest matplotlib
+.venv/bin/python -m pip install -q "maturin>=1.9.4,<2" numpy pytest matplotlib mypy tqdm
 # The same build `pip install .` does, without its isolated copy of maturin.
 .venv/bin/python -m pip install -q --no-build-isolation .

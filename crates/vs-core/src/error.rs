@@ -127,7 +127,17 @@ pub enum Error {
 }
 
 /// Checks that every value is finite, naming `input` otherwise.
+#[inline]
 pub fn check_finite(input: &'static str, values: &[f64]) -> Result<()> {
+    // `v · 0` is ±0 for a finite `v` and NaN for ±∞ or NaN: one multiply-add per value and no branch; the
+    // slow search only runs on failure.
+    let mut acc = 0.0f64;
+    for v in values {
+        acc += v * 0.0;
+    }
+    if acc == 0.0 {
+        return Ok(());
+    }
     match values.iter().find(|v| !v.is_finite()) {
         Some(&value) => Err(Error::NonFinite { input, value }),
         None => Ok(()),
@@ -135,6 +145,7 @@ pub fn check_finite(input: &'static str, values: &[f64]) -> Result<()> {
 }
 
 /// Checks a depth: finite and strictly positive.
+#[inline]
 pub fn check_depth(input: &'static str, value: f64) -> Result<()> {
     if value.is_finite() && value > 0.0 { Ok(()) } else { Err(Error::NonPositiveDepth { input, value }) }
 }

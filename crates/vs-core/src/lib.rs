@@ -25,11 +25,17 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod diagnostics;
 pub mod error;
 pub mod features;
+pub mod gain;
 pub mod intrinsics;
+pub mod law;
 pub mod math;
+pub mod pbvs;
+pub mod robot;
 pub mod se3;
+pub mod solve;
 pub mod stack;
 pub mod theta_u;
 pub mod twist;

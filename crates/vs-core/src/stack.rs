@@ -54,20 +54,42 @@ impl<const K: usize> Stack<K> {
     }
 
     /// Empties the stack (zeroes the rows that were used).
+    #[inline]
     pub fn clear(&mut self) {
-        for i in 0..self.len {
-            self.s[i] = 0.0;
-            self.s_star[i] = 0.0;
-            self.e[i] = 0.0;
-            self.l.row_mut(i).fill(0.0);
-            self.l_star.row_mut(i).fill(0.0);
+        let n = self.len.min(K);
+        if 2 * n >= K {
+            // Mostly full: zero the whole fixed-size storage (inline vector stores, no memset calls).
+            self.s.as_mut_slice().fill(0.0);
+            self.s_star.as_mut_slice().fill(0.0);
+            self.e.as_mut_slice().fill(0.0);
+            self.l.as_mut_slice().fill(0.0);
+            self.l_star.as_mut_slice().fill(0.0);
+        } else if K > 0 {
+            // Column by column (contiguous in the column-major storage).
+            self.s.as_mut_slice()[..n].fill(0.0);
+            self.s_star.as_mut_slice()[..n].fill(0.0);
+            self.e.as_mut_slice()[..n].fill(0.0);
+            for m in [&mut self.l, &mut self.l_star] {
+                for col in m.as_mut_slice().chunks_exact_mut(K) {
+                    col[..n].fill(0.0);
+                }
+            }
         }
         self.len = 0;
     }
 
     /// Appends the selected components of `current` with their desired values from `desired` (same kind
     /// and size). Returns the number of rows added. On error the stack is unchanged.
-    pub fn push(&mut self, current: &dyn Feature, desired: &dyn Feature, select: Select) -> Result<usize> {
+    ///
+    /// Generic (and inlined) so that a concrete feature's `write` is specialised in place; `&dyn Feature`
+    /// arguments work as well.
+    #[inline]
+    pub fn push<C: Feature + ?Sized, D: Feature + ?Sized>(
+        &mut self,
+        current: &C,
+        desired: &D,
+        select: Select,
+    ) -> Result<usize> {
         let (dim, dim_star) = (current.dim(), desired.dim());
         if current.name() != desired.name() || dim != dim_star {
             return Err(Error::InconsistentStack {
@@ -81,14 +103,34 @@ impl<const K: usize> Stack<K> {
         if dim > MAX_FEATURE_DIM {
             return Err(Error::CapacityExceeded { input: current.name(), needed: dim, capacity: MAX_FEATURE_DIM });
         }
-        let rows = select.check(current.name(), dim)?;
+        let rows = if select == Select::ALL { dim } else { select.check(current.name(), dim)? };
         if self.len + rows > K {
             return Err(Error::CapacityExceeded { input: "stack", needed: self.len + rows, capacity: K });
         }
-        let mut s = [0.0; MAX_FEATURE_DIM];
-        let mut l = [[0.0; 6]; MAX_FEATURE_DIM];
-        let mut s_star = [0.0; MAX_FEATURE_DIM];
-        let mut l_star = [[0.0; 6]; MAX_FEATURE_DIM];
+        // A scratch sized for the feature: zeroing the largest one (1.8 KB) for every 2-row point would
+        // dominate the cost of a 4-point IBVS iteration.
+        match dim {
+            0..=2 => self.push_rows::<2, C, D>(current, desired, select, dim)?,
+            3..=4 => self.push_rows::<4, C, D>(current, desired, select, dim)?,
+            5..=8 => self.push_rows::<8, C, D>(current, desired, select, dim)?,
+            _ => self.push_rows::<MAX_FEATURE_DIM, C, D>(current, desired, select, dim)?,
+        }
+        Ok(rows)
+    }
+
+    /// The copy of [`Stack::push`] with a scratch of `N ≥ dim` rows.
+    #[inline(always)]
+    fn push_rows<const N: usize, C: Feature + ?Sized, D: Feature + ?Sized>(
+        &mut self,
+        current: &C,
+        desired: &D,
+        select: Select,
+        dim: usize,
+    ) -> Result<()> {
+        let mut s = [0.0; N];
+        let mut l = [[0.0; 6]; N];
+        let mut s_star = [0.0; N];
+        let mut l_star = [[0.0; 6]; N];
         current.write(&mut s[..dim], &mut l[..dim]);
         desired.write(&mut s_star[..dim], &mut l_star[..dim]);
         check_finite("feature s", &s[..dim])?;
@@ -108,7 +150,7 @@ impl<const K: usize> Stack<K> {
             r += 1;
         }
         self.len = r;
-        Ok(rows)
+        Ok(())
     }
 
     /// Number of rows in use.
@@ -142,6 +184,16 @@ impl<const K: usize> Stack<K> {
     /// `L_{s*}` at the desired features (used rows).
     pub fn interaction_desired(&self) -> StackMatrix<'_, K> {
         self.l_star.rows(0, self.len)
+    }
+    /// The whole `K`-row `s` (rows past `len` are zero).
+    #[inline]
+    pub fn s_full(&self) -> &SVector<f64, K> {
+        &self.s
+    }
+    /// The whole `K`-row `s*` (rows past `len` are zero).
+    #[inline]
+    pub fn s_star_full(&self) -> &SVector<f64, K> {
+        &self.s_star
     }
     /// The whole `K`-row error vector (rows past `len` are zero).
     #[inline]

@@ -60,12 +60,12 @@ use vs_core::features::moments::{
     DepthPlane, MomentAlpha, MomentArea, MomentAreaNormalized, MomentBasic, MomentCentered, MomentCentroid,
     MomentCentroidNormalized, Moments, Normalization,
 };
-use vs_core::features::polar::PointPolar;
-use vs_core::features::segment::{NormalizedSegment, Segment};
-use vs_core::features::vanishing::VanishingPoint;
 use vs_core::features::point::{PixelPoint, Point};
+use vs_core::features::polar::PointPolar;
 use vs_core::features::pose3d::{LogDepth, Plane, Point3d, ThetaU, Translation};
 use vs_core::features::range::Range;
+use vs_core::features::segment::{NormalizedSegment, Segment};
+use vs_core::features::vanishing::VanishingPoint;
 use vs_core::features::{Feature, Select};
 use vs_core::intrinsics::Intrinsics;
 use vs_core::math::{Pose, Vec3, Vec6};

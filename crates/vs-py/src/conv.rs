@@ -1,17 +1,52 @@
 //! numpy in, numpy out: arrays of any float dtype and layout are converted once into fixed-size nalgebra
-//! types, and results come back as C-ordered float64 arrays.
+//! types (or row slices), and results come back as C-ordered float64 arrays.
 
 use crate::errors::to_py;
 use nalgebra::{SMatrix, SVector};
-use numpy::ndarray::Array2;
-use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLike1, PyArrayLike2};
+use numpy::ndarray::{Array2, Array3, ArrayView, ArrayView2, Dimension, Ix1, Ix2};
+use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLike};
 use pyo3::prelude::*;
-use vs_core::math::{Mat4, Pose, pose_from_matrix};
+use vs_core::math::{Mat4, Pose, Vec3, pose_from_matrix};
 
-/// A 1-D array-like of length `N`.
-pub type In1<'py> = PyArrayLike1<'py, f64, AllowTypeChange>;
+/// An array-like of float64 of `D` dimensions, any dtype and layout accepted (converted once; a float64
+/// array is read in place). What cannot be read as one is a `ValueError` that says what was given.
+pub struct ArrayIn<'py, D: Dimension>(PyArrayLike<'py, f64, D, AllowTypeChange>);
+
+/// A 1-D array-like.
+pub type In1<'py> = ArrayIn<'py, Ix1>;
 /// A 2-D array-like.
-pub type In2<'py> = PyArrayLike2<'py, f64, AllowTypeChange>;
+pub type In2<'py> = ArrayIn<'py, Ix2>;
+
+impl<D: Dimension> ArrayIn<'_, D> {
+    /// The array's view.
+    pub fn as_array(&self) -> ArrayView<'_, f64, D> {
+        self.0.as_array()
+    }
+}
+
+impl<'a, 'py, D: Dimension + 'py> FromPyObject<'a, 'py> for ArrayIn<'py, D> {
+    type Error = PyErr;
+
+    fn extract(ob: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        match PyArrayLike::<f64, D, AllowTypeChange>::extract(ob) {
+            Ok(a) => Ok(Self(a)),
+            Err(_) => {
+                let ndim = D::NDIM.unwrap_or(0);
+                let what = ob
+                    .py()
+                    .import("numpy")
+                    .and_then(|np| np.call_method1("asarray", (ob,)))
+                    .and_then(|a| {
+                        Ok(format!("an array of shape {} and dtype {}", a.getattr("shape")?, a.getattr("dtype")?))
+                    })
+                    .unwrap_or_else(|e| {
+                        format!("{} ({e})", ob.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string()))
+                    });
+                Err(to_py(format!("expected a {ndim}-D array of numbers, got {what}")))
+            }
+        }
+    }
+}
 
 /// Reads a length-`N` vector named `name`.
 pub fn vector<const N: usize>(a: &In1<'_>, name: &str) -> PyResult<SVector<f64, N>> {
@@ -20,6 +55,11 @@ pub fn vector<const N: usize>(a: &In1<'_>, name: &str) -> PyResult<SVector<f64, 
         return Err(to_py(format!("{name}: expected shape ({N},), got ({},)", view.len())));
     }
     Ok(SVector::<f64, N>::from_fn(|i, _| view[i]))
+}
+
+/// Reads a 1-D vector of any length.
+pub fn vec_any(a: &In1<'_>) -> Vec<f64> {
+    a.as_array().iter().copied().collect()
 }
 
 /// Reads an `R × C` matrix named `name`.
@@ -32,18 +72,49 @@ pub fn matrix<const R: usize, const C: usize>(a: &In2<'_>, name: &str) -> PyResu
     Ok(SMatrix::<f64, R, C>::from_fn(|i, j| view[(i, j)]))
 }
 
+/// Reads an `(n, C)` array of rows named `name` (`n ≥ 0`).
+pub fn rows<const C: usize>(a: &In2<'_>, name: &str) -> PyResult<Vec<[f64; C]>> {
+    let view = a.as_array();
+    let (n, c) = view.dim();
+    if c != C {
+        return Err(to_py(format!("{name}: expected shape (n, {C}), got ({n}, {c})")));
+    }
+    Ok((0..n).map(|i| core::array::from_fn(|j| view[(i, j)])).collect())
+}
+
+/// Reads an `(n, 3)` array of 3-D points named `name`.
+pub fn points3(a: &In2<'_>, name: &str) -> PyResult<Vec<Vec3>> {
+    Ok(rows::<3>(a, name)?.into_iter().map(Vec3::from).collect())
+}
+
 /// Reads a 4×4 rigid transform named `name` (checked: rotation block, last row `[0 0 0 1]`).
 pub fn pose(a: &In2<'_>, name: &'static str) -> PyResult<Pose> {
     let m: Mat4 = matrix(a, name)?;
     pose_from_matrix(name, &m).map_err(to_py)
 }
 
-/// A fixed-size matrix as a C-ordered `(R, C)` array.
-pub fn out2<'py, const R: usize, const C: usize>(
-    py: Python<'py>,
-    m: &SMatrix<f64, R, C>,
-) -> Bound<'py, PyArray2<f64>> {
-    Array2::from_shape_fn((R, C), |(i, j)| m[(i, j)]).into_pyarray(py)
+/// A fixed-size matrix as a C-ordered `(R, C)` array (one numpy allocation, one copy).
+pub fn out2<'py, const R: usize, const C: usize>(py: Python<'py>, m: &SMatrix<f64, R, C>) -> Bound<'py, PyArray2<f64>> {
+    // The transpose's column-major storage is `m` in row-major order.
+    let t = m.transpose();
+    match ArrayView2::from_shape((R, C), t.as_slice()) {
+        Ok(view) => PyArray2::from_array(py, &view),
+        Err(_) => Array2::from_shape_fn((R, C), |(i, j)| m[(i, j)]).into_pyarray(py),
+    }
+}
+
+/// Rows of 6 as a C-ordered `(k, 6)` array.
+pub fn out_rows6<'py>(py: Python<'py>, l: &[[f64; 6]]) -> Bound<'py, PyArray2<f64>> {
+    let flat = l.as_flattened();
+    match ArrayView2::from_shape((l.len(), 6), flat) {
+        Ok(view) => PyArray2::from_array(py, &view),
+        Err(_) => Array2::from_shape_fn((l.len(), 6), |(i, j)| l[i][j]).into_pyarray(py),
+    }
+}
+
+/// A row-major buffer as a C-ordered `(n, c)` array (moved, not copied).
+pub fn out_flat<'py>(py: Python<'py>, data: Vec<f64>, n: usize, c: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    Array2::from_shape_vec((n, c), data).map(|a| a.into_pyarray(py)).map_err(to_py)
 }
 
 /// A fixed-size vector as a 1-D array.
@@ -54,4 +125,18 @@ pub fn out1<'py, const N: usize>(py: Python<'py>, v: &SVector<f64, N>) -> Bound<
 /// A pose as a C-ordered 4×4 array.
 pub fn out_pose<'py>(py: Python<'py>, p: &Pose) -> Bound<'py, PyArray2<f64>> {
     out2(py, &p.to_homogeneous())
+}
+
+/// Poses as a C-ordered `(N, 4, 4)` array.
+pub fn out_poses<'py>(py: Python<'py>, poses: &[Pose]) -> Bound<'py, PyArray3<f64>> {
+    let mut a = Array3::<f64>::zeros((poses.len(), 4, 4));
+    for (k, p) in poses.iter().enumerate() {
+        let m = p.to_homogeneous();
+        for i in 0..4 {
+            for j in 0..4 {
+                a[(k, i, j)] = m[(i, j)];
+            }
+        }
+    }
+    a.into_pyarray(py)
 }

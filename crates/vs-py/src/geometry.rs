@@ -9,8 +9,9 @@ use vs_core::math::{Mat3, Vec3, Vec6, pose_from_parts, rotation_from_matrix};
 
 /// θu of a 3×3 rotation matrix [6.44]; θ ∈ [0, π].
 #[pyfunction]
-pub fn theta_u<'py>(py: Python<'py>, r: In2<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let m: Mat3 = matrix(&r, "R")?;
+#[allow(non_snake_case)]
+pub fn theta_u<'py>(py: Python<'py>, R: In2<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let m: Mat3 = matrix(&R, "R")?;
     let rot = rotation_from_matrix("R", &m).py()?;
     Ok(out1(py, &vs_core::theta_u::theta_u(&rot)))
 }
@@ -42,8 +43,9 @@ pub fn skew<'py>(py: Python<'py>, v: In1<'py>) -> PyResult<Bound<'py, PyArray2<f
 
 /// The 6×6 velocity twist transform `aVb` of a pose `aMb` [6.6] (ViSP's vpVelocityTwistMatrix).
 #[pyfunction]
-pub fn twist_transform<'py>(py: Python<'py>, a_m_b: In2<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = read_pose(&a_m_b, "aMb")?;
+#[allow(non_snake_case)]
+pub fn twist_transform<'py>(py: Python<'py>, T: In2<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = read_pose(&T, "aMb")?;
     Ok(out2(py, &vs_core::twist::velocity_twist(&p)))
 }
 
@@ -55,14 +57,17 @@ pub fn exp_se3<'py>(py: Python<'py>, v: In1<'py>, dt: f64) -> PyResult<Bound<'py
     let v: Vec6 = vector(&v, "v")?;
     check_finite("v", v.as_slice()).py()?;
     check_finite("dt", &[dt]).py()?;
-    Ok(out_pose(py, &vs_core::se3::exp_se3(&v, dt)))
+    let m = vs_core::se3::exp_se3(&v, dt).to_homogeneous();
+    check_finite("exp_se3(v, dt) (overflow: v dt too large)", m.as_slice()).py()?;
+    Ok(out2(py, &m))
 }
 
 /// The twist that moves a frame by `M` in `dt` (principal logarithm; ViSP's vpExponentialMap::inverse).
 #[pyfunction]
-#[pyo3(signature = (m, dt = 1.0))]
-pub fn log_se3<'py>(py: Python<'py>, m: In2<'py>, dt: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let p = read_pose(&m, "M")?;
+#[pyo3(signature = (M, dt = 1.0))]
+#[allow(non_snake_case)]
+pub fn log_se3<'py>(py: Python<'py>, M: In2<'py>, dt: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let p = read_pose(&M, "M")?;
     if !(dt.is_finite() && dt > 0.0) {
         return Err(crate::errors::to_py(format!("dt must be finite and > 0, got {dt}")));
     }

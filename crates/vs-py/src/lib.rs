@@ -1,10 +1,15 @@
 //! Python bindings of visual-servoing: the `visual_servoing._vs` extension module. A thin layer: it converts
 //! numpy arrays and maps errors; the logic stays in vs-core and vs-sim.
 
+mod control;
 mod conv;
 mod errors;
+mod features;
 mod geometry;
 mod interaction;
+mod moments;
+mod robot;
+mod sim;
 
 use pyo3::prelude::*;
 
@@ -12,14 +17,23 @@ use pyo3::prelude::*;
 #[pymodule]
 mod _vs {
     #[pymodule_export]
+    use crate::control::{PyDiagnostics, PyGain, PyServo};
+    #[pymodule_export]
     use crate::errors::VisualServoingError;
+    #[pymodule_export]
+    use crate::features::{PyFeature, features};
     #[pymodule_export]
     use crate::geometry::{exp_se3, log_se3, pose, rotation, skew, theta_u, twist_transform};
     #[pymodule_export]
     use crate::interaction::interaction;
+    #[pymodule_export]
+    use crate::moments::{PyMoments, moments};
+    #[pymodule_export]
+    use crate::robot::PyRobot;
+    #[pymodule_export]
+    use crate::sim::{PyCamera, calibration_study, convergence_map, simulate_points};
 
     #[pymodule_export]
     #[allow(non_upper_case_globals)]
     const __version__: &str = env!("CARGO_PKG_VERSION");
 }
-

@@ -25,9 +25,14 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod batch;
 pub mod camera;
 pub mod chain;
 pub mod error;
+pub mod hand_eye;
+pub mod pose_estimation;
+pub mod robot_loop;
+pub mod simulator;
 mod urdf;
 
 pub use chain::{CameraMount, Chain, JacobianFrame, Joint, JointType, PositionLimits};

@@ -18,7 +18,6 @@
 //! ([`Affine::from_homography`]) makes their exact rate [`Affine::interaction_perspective`], which equals
 //! [`Affine::interaction`] when that centre is seen at the current image centre (`c = f = 0`).
 // `!(x > y)` is used on purpose: it rejects NaN as well.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::{Feature, write_rows, write_vec};
 use crate::error::{Error, Result, check_finite};

@@ -5,7 +5,6 @@
 //! Both generators lie in the polar plane of the optical centre, `X⊥ᵀX = |X⊥|² − R²` (`X⊥` the point of the
 //! axis nearest to the optical centre), which gives each line's `1/Z` and so its interaction matrix [6.31].
 // `!(x > y)` is used on purpose: it rejects NaN as well.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::line::Line;
 use super::{Feature, write_rows, write_vec};

@@ -8,7 +8,6 @@
 //! `n_ij` are ¼ of the parameters of Chaumette's 1990 thesis, and ViSP's deprecated `getMu20`... names
 //! mean these same `n_ij`.
 // `!(x > y)` is used on purpose: it rejects NaN as well.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::{Feature, write_rows, write_vec};
 use crate::error::{Error, Result, check_finite};

@@ -6,7 +6,6 @@
 //! `A' X + B' Y + C' Z + D' = 0`, i.e. `(A, B, C) = −(A', B', C')/D'`; [`Line::from_plane`] takes that form
 //! and [`Line::from_planes`] reproduces ViSP's `vpLine` + `vpFeatureBuilder::create` from two planes.
 // `!(x > y)` is used on purpose: it rejects NaN as well.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::{Feature, write_rows, write_vec};
 use crate::error::{Error, Result, check_finite};

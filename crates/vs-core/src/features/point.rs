@@ -23,6 +23,7 @@ pub struct Point {
 
 impl Point {
     /// A point from its normalized coordinates and depth; `Z` must be finite and > 0.
+    #[inline]
     pub fn new(x: f64, y: f64, z: f64) -> Result<Self> {
         check_finite("point (x, y)", &[x, y])?;
         check_depth("Z", z)?;
@@ -30,6 +31,7 @@ impl Point {
     }
 
     /// The image of a 3-D point given in the camera frame.
+    #[inline]
     pub fn from_camera_point(p_c: &Vec3) -> Result<Self> {
         check_finite("3-D point", p_c.as_slice())?;
         check_depth("Z", p_c.z)?;
@@ -82,12 +84,15 @@ impl Point {
 }
 
 impl Feature for Point {
+    #[inline]
     fn name(&self) -> &'static str {
         "point"
     }
+    #[inline]
     fn dim(&self) -> usize {
         2
     }
+    #[inline]
     fn write(&self, s: &mut [f64], l: &mut [[f64; 6]]) {
         write_vec(&self.s(), s);
         write_rows(&self.interaction(), l);

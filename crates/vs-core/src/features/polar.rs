@@ -1,7 +1,6 @@
 //! An image point in polar coordinates, `s = (ρ, θ)` with `x = ρ cos θ`, `y = ρ sin θ` (ViSP's
 //! `vpFeaturePointPolar`; Iwatsuki & Okiyama 2002).
 // `!(x > y)` is used on purpose: it rejects NaN as well.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::{Feature, write_rows, write_vec};
 use crate::error::{Error, Result, check_depth, check_finite};

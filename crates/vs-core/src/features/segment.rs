@@ -1,7 +1,6 @@
 //! An image segment between two points: `(xc, yc, l, α)` and its normalized variant `(xc/l, yc/l, 1/l, α)`
 //! (ViSP's `vpFeatureSegment`, after Chaumette's segment features).
 // `!(x > y)` is used on purpose: it rejects NaN as well.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::{Feature, write_rows, write_vec};
 use crate::error::{Error, Result, check_depth, check_finite};

@@ -4,7 +4,6 @@
 //! columns of `L` are zero. Select the slots you servo on with the stack's `Select` (ViSP's select bits
 //! 1, 2, 4, 8, 16; its records use all five, `select = 31`).
 // `!(x > y)` is used on purpose: it rejects NaN as well.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::line::Line;
 use super::{Feature, write_rows, write_vec};

@@ -1,0 +1,718 @@
+//! Task functions and the control laws that regulate them with `ė = −λ e`.
+//!
+//! The task function is `e = C (s − s*)` [6.59] and the law `v = (C L̂_s)⁻¹ (−λ e − ∂ê/∂t)` [6.64]. With
+//! `C = L̂⁺` (ViSP's `PSEUDO_INVERSE`), `C L̂ = I` and the law is ViSP's `v = −λ L̂⁺ (s − s*)`: for `k = 6`
+//! it is `v = −λ L̂⁻¹ e` [6.67], for `k > 6` the choice of `L̂` gives
+//! * [`InteractionSource::Desired`]: `L̂ = L_{s*}` [6.77]–[6.79], computed **once, at the first iteration**
+//!   (as ViSP does), together with its pseudo-inverse; [`Servo::refresh_desired`] forces a recomputation;
+//! * [`InteractionSource::Current`]: `L̂ = L_s` recomputed at every iteration [6.82]–[6.83];
+//! * [`InteractionSource::Mean`]: `L̂ = ½ (L_s + L_{s*})` [6.86];
+//! * [`InteractionSource::UserDefined`]: a matrix set with [`Servo::set_user_interaction`] (ViSP's
+//!   `USER_DEFINED`).
+//!
+//! [`Inversion`] chooses `C`: the pseudo-inverse (rank tolerance and fast path of [`Solver`]), damped least
+//! squares, ViSP's `TRANSPOSE` (`v = −λ L̂ᵀ (s − s*)`), or a `6 × k` matrix the user supplies (then
+//! `v = −λ (C L̂)⁺ C (s − s*)`, [6.64]).
+//!
+//! Continuous sequencing (ViSP's `computeControlLaw(t)`): `v = −λ e1 + λ e1(0) exp(−μ t)`, so that a new
+//! task starts with zero velocity ([`Servo::step_sequenced`]).
+//!
+//! Nothing allocates; every per-iteration call returns a typed error instead of panicking.
+//!
+//! ```
+//! use vs_core::{features::{point::Point, Select}, gain::Gain, law::{InteractionSource, Servo}, stack::Stack};
+//! let mut servo = Servo::<8>::new(Gain::constant(0.5)?, InteractionSource::Current);
+//! let mut stack = Stack::<8>::new();
+//! for (x, y) in [(-0.1, -0.1), (0.1, -0.1), (0.1, 0.1), (-0.1, 0.1)] {
+//!     stack.push(&Point::new(x + 0.01, y, 0.6)?, &Point::new(x, y, 0.5)?, Select::ALL)?;
+//! }
+//! let v = servo.step(&stack)?;
+//! assert!(v[0] > 0.0); // the points are to the right: move right
+//! assert_eq!(servo.diagnostics().rank, 6);
+//! # Ok::<(), vs_core::Error>(())
+//! ```
+
+use crate::diagnostics::{Diagnostics, DiagnosticsLevel, Positivity};
+use crate::error::{Error, Result, check_finite};
+use crate::gain::{Gain, GainInput};
+use crate::math::{Interaction, Mat6, Vec6};
+use crate::solve::{Method, SolveInfo, Solver, svd};
+use crate::stack::Stack;
+use nalgebra::{SMatrix, SVector};
+
+/// ViSP's default `μ` of continuous sequencing (`vpServo::setMu`).
+pub const VISP_MU: f64 = 4.0;
+
+/// Default threshold of [`Diagnostics::range_fraction`] under which `s − s*` is flagged as near `Ker C`.
+pub const DEFAULT_KERNEL_THRESHOLD: f64 = 1e-2;
+
+/// `‖s − s*‖` under which the `Ker C` flag is not raised (the task is done).
+const KERNEL_ERROR_FLOOR: f64 = 1e-9;
+
+/// Which interaction matrix `L̂` the law uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum InteractionSource {
+    /// `L̂ = L_s`, at the current features, every iteration [6.82].
+    Current,
+    /// `L̂ = L_{s*}`, at the desired features, computed once at the first iteration [6.77].
+    Desired,
+    /// `L̂ = ½ (L_s + L_{s*})` [6.86].
+    Mean,
+    /// A matrix supplied with [`Servo::set_user_interaction`].
+    UserDefined,
+}
+
+/// How `C` is formed from `L̂`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Inversion {
+    /// `C = L̂⁺` with the solver's rank tolerance (ViSP's `PSEUDO_INVERSE`): `v = −λ L̂⁺ (s − s*)`.
+    PseudoInverse,
+    /// `C = (L̂ᵀL̂ + μ²I)⁻¹ L̂ᵀ` (damped least squares, `μ = damping > 0`; ViSP has none).
+    DampedLeastSquares {
+        /// The damping `μ`.
+        damping: f64,
+    },
+    /// `C = L̂ᵀ` with `v = −λ L̂ᵀ (s − s*)` (ViSP's `TRANSPOSE`, a gradient descent on `‖s − s*‖²/2`).
+    Transpose,
+    /// A `6 × k` matrix supplied with [`Servo::set_combination`]: `v = −λ (C L̂)⁺ C (s − s*)` [6.64].
+    UserDefined,
+}
+
+/// A matrix set by the user, or computed once.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Cache {
+    /// Nothing stored.
+    Empty,
+    /// `l_const` is set (user matrix) but the gain matrix is not computed.
+    Matrix,
+    /// `l_const` and `g_const` are ready.
+    Ready,
+}
+
+/// A visual servo: a control law configured once (gain, interaction matrix, inversion, rank tolerance),
+/// stepped with a [`Stack`] of up to `K` feature rows. See the [module documentation](self).
+#[derive(Debug, Clone)]
+pub struct Servo<const K: usize> {
+    gain: Gain,
+    source: InteractionSource,
+    inversion: Inversion,
+    solver: Solver,
+    damped: Solver,
+    mu: f64,
+    kernel_threshold: f64,
+    level: DiagnosticsLevel,
+    limits: Option<Vec6>,
+    // A constant L̂ (desired or user-defined) and its gain matrix G with e1 = G (s − s*).
+    cache: Cache,
+    l_const: Interaction<K>,
+    l_const_rows: usize,
+    g_const: SMatrix<f64, 6, K>,
+    /// `L̂⁺` of the constant matrix (for the `Ker C` test of the damped and transpose laws).
+    p_const: SMatrix<f64, 6, K>,
+    info_const: SolveInfo,
+    // A user-defined C.
+    c_user: Option<UserC<K>>,
+    // Continuous sequencing.
+    e1_initial: Option<Vec6>,
+    // Outputs.
+    task_error: Vec6,
+    e1: Vec6,
+    diagnostics: Diagnostics,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct UserC<const K: usize> {
+    c: SMatrix<f64, 6, K>,
+    /// `C⁺` (K × 6), for the projector `C⁺C` on the row space of `C`.
+    c_pinv: Interaction<K>,
+    rows: usize,
+    rank: usize,
+    condition: f64,
+}
+
+/// The result of combining `L̂` and `s − s*`.
+struct Combined {
+    e_task: Vec6,
+    e1: Vec6,
+    info: SolveInfo,
+    c_rank: usize,
+    c_condition: f64,
+    /// `‖P (s − s*)‖`, `P` the projector on the row space of `C`.
+    projected_norm: f64,
+}
+
+impl<const K: usize> Servo<K> {
+    /// A servo with gain `gain` and interaction matrix `source`, ViSP's pseudo-inverse (tolerance 1e-6,
+    /// normal-equation fast path), `μ = 4` for sequencing and [`DiagnosticsLevel::Basic`].
+    pub fn new(gain: Gain, source: InteractionSource) -> Self {
+        let info = SolveInfo {
+            method: Method::Product,
+            rank: 0,
+            condition: 0.0,
+            condition_is_bound: false,
+            singular_values: None,
+        };
+        Self {
+            gain,
+            source,
+            inversion: Inversion::PseudoInverse,
+            solver: Solver::new(),
+            damped: Solver::new(),
+            mu: VISP_MU,
+            kernel_threshold: DEFAULT_KERNEL_THRESHOLD,
+            level: DiagnosticsLevel::Basic,
+            limits: None,
+            cache: Cache::Empty,
+            l_const: Interaction::zeros(),
+            l_const_rows: 0,
+            g_const: SMatrix::zeros(),
+            p_const: SMatrix::zeros(),
+            info_const: info,
+            c_user: None,
+            e1_initial: None,
+            task_error: Vec6::zeros(),
+            e1: Vec6::zeros(),
+            diagnostics: Diagnostics::empty(),
+        }
+    }
+
+    /// Chooses how `C` is formed (checks the damping of [`Inversion::DampedLeastSquares`]: finite, > 0).
+    pub fn with_inversion(mut self, inversion: Inversion) -> Result<Self> {
+        self.set_inversion(inversion)?;
+        Ok(self)
+    }
+
+    /// Sets the solver (rank tolerance, fast-path limit); its damping is ignored (use
+    /// [`Inversion::DampedLeastSquares`]).
+    pub fn with_solver(mut self, solver: Solver) -> Result<Self> {
+        self.solver = solver.with_damping(0.0)?;
+        let inversion = self.inversion;
+        self.set_inversion(inversion)?;
+        self.invalidate_cache();
+        Ok(self)
+    }
+
+    /// Sets `μ` of continuous sequencing (finite, ≥ 0).
+    pub fn with_mu(mut self, mu: f64) -> Result<Self> {
+        if !(mu.is_finite() && mu >= 0.0) {
+            return Err(Error::OutOfRange { input: "sequencing μ", why: "must be finite and ≥ 0", value: mu });
+        }
+        self.mu = mu;
+        Ok(self)
+    }
+
+    /// Velocity limits `|v_i| ≤ limit_i` (`> 0`, `+∞`: none) applied by scaling the whole twist, so its
+    /// direction is kept (ViSP applies them in the robot, `vpRobot::saturateVelocities`; off by default).
+    pub fn with_velocity_limits(mut self, limits: Vec6) -> Result<Self> {
+        crate::robot::scale_to_limits(&Vec6::zeros(), &limits)?;
+        self.limits = Some(limits);
+        Ok(self)
+    }
+
+    /// Sets the diagnostics level.
+    pub fn with_diagnostics(mut self, level: DiagnosticsLevel) -> Self {
+        self.level = level;
+        self
+    }
+
+    /// Sets the [`Diagnostics::range_fraction`] threshold of the `Ker C` flag (in `[0, 1]`).
+    pub fn with_kernel_threshold(mut self, threshold: f64) -> Result<Self> {
+        if !(0.0..=1.0).contains(&threshold) {
+            return Err(Error::OutOfRange { input: "Ker C threshold", why: "must be in [0, 1]", value: threshold });
+        }
+        self.kernel_threshold = threshold;
+        Ok(self)
+    }
+
+    /// Changes how `C` is formed; a cached constant gain matrix is recomputed at the next step.
+    pub fn set_inversion(&mut self, inversion: Inversion) -> Result<()> {
+        if let Inversion::DampedLeastSquares { damping } = inversion {
+            if !(damping.is_finite() && damping > 0.0) {
+                return Err(Error::OutOfRange {
+                    input: "damped least squares μ",
+                    why: "must be finite and > 0",
+                    value: damping,
+                });
+            }
+            self.damped = self.solver.with_damping(damping)?;
+        }
+        self.inversion = inversion;
+        self.invalidate_cache();
+        Ok(())
+    }
+
+    /// Changes the gain (takes effect at the next step).
+    pub fn set_gain(&mut self, gain: Gain) {
+        self.gain = gain;
+    }
+
+    /// The gain.
+    pub fn gain(&self) -> &Gain {
+        &self.gain
+    }
+
+    /// Sets the matrix of [`InteractionSource::UserDefined`]: its first `rows` rows (the others are ignored and
+    /// stored as zero). It must be finite and have as many rows as the stacks it will be used with.
+    pub fn set_user_interaction(&mut self, l: &Interaction<K>, rows: usize) -> Result<()> {
+        check_rows("user interaction matrix rows", rows, K)?;
+        check_finite("user interaction matrix", l.as_slice())?;
+        let mut m = *l;
+        for i in rows..K {
+            m.row_mut(i).fill(0.0);
+        }
+        self.l_const = m;
+        self.l_const_rows = rows;
+        self.cache = Cache::Matrix;
+        Ok(())
+    }
+
+    /// Sets the `6 × k` combination matrix `C` of [`Inversion::UserDefined`] (its first `rows` columns; the
+    /// others are ignored and stored as zero). Finite; `rows` must match the stacks.
+    pub fn set_combination(&mut self, c: &SMatrix<f64, 6, K>, rows: usize) -> Result<()> {
+        check_rows("combination matrix C columns", rows, K)?;
+        check_finite("combination matrix C", c.as_slice())?;
+        let mut m = *c;
+        for j in rows..K {
+            m.column_mut(j).fill(0.0);
+        }
+        // C's singular values are those of Cᵀ (K × 6).
+        let ct: Interaction<K> = m.transpose();
+        let s = svd(&ct);
+        let rank = s.rank(self.solver.tolerance());
+        let n = rows.min(6);
+        let sv = s.singular_values();
+        let condition = if rank == n && n > 0 { sv[0] / sv[n - 1] } else { f64::INFINITY };
+        let c_pinv: Interaction<K> = s.pseudo_inverse(self.solver.tolerance()).transpose();
+        self.c_user = Some(UserC { c: m, c_pinv, rows, rank, condition });
+        if self.source != InteractionSource::UserDefined {
+            self.invalidate_cache();
+        } else if self.cache == Cache::Ready {
+            self.cache = Cache::Matrix;
+        }
+        Ok(())
+    }
+
+    /// Forces `L_{s*}` (and its pseudo-inverse) to be recomputed at the next step (ViSP's
+    /// `setForceInteractionMatrixComputation` for one iteration), e.g. after the desired features changed.
+    pub fn refresh_desired(&mut self) {
+        if self.source == InteractionSource::Desired {
+            self.cache = Cache::Empty;
+        }
+    }
+
+    /// Forgets the iteration count, `e1(0)` of sequencing and the desired matrix computed at the first
+    /// iteration (a user-defined matrix is kept).
+    pub fn reset(&mut self) {
+        self.invalidate_cache();
+        self.e1_initial = None;
+        self.diagnostics = Diagnostics::empty();
+        self.task_error = Vec6::zeros();
+        self.e1 = Vec6::zeros();
+    }
+
+    /// Forgets `e1(0)`: the next [`Servo::step_sequenced`] starts a new task.
+    pub fn reset_sequencing(&mut self) {
+        self.e1_initial = None;
+    }
+
+    fn invalidate_cache(&mut self) {
+        self.cache = match (self.source, self.cache) {
+            (InteractionSource::UserDefined, Cache::Empty) => Cache::Empty,
+            (InteractionSource::UserDefined, _) => Cache::Matrix,
+            _ => Cache::Empty,
+        };
+    }
+
+    /// The diagnostics of the last step.
+    #[inline]
+    pub fn diagnostics(&self) -> &Diagnostics {
+        &self.diagnostics
+    }
+
+    /// The task function `e = C (s − s*)` of the last step [6.59].
+    #[inline]
+    pub fn task_error(&self) -> &Vec6 {
+        &self.task_error
+    }
+
+    /// `e1 = (C L̂)⁺ C (s − s*)` of the last step (ViSP's `e1`; `= L̂⁺(s − s*)` for the pseudo-inverse),
+    /// so that `v = −λ e1`.
+    #[inline]
+    pub fn e1(&self) -> &Vec6 {
+        &self.e1
+    }
+
+    /// One iteration: `v = −λ e1` (ViSP's `computeControlLaw()`).
+    pub fn step(&mut self, stack: &Stack<K>) -> Result<Vec6> {
+        let (e1, lambda) = self.compute(stack)?;
+        self.output(-lambda * e1)
+    }
+
+    /// One iteration of the general law with its feed-forward term [6.64]:
+    /// `v = (C L̂)⁻¹ (−λ e − ∂ê/∂t)`, with `de_dt = ∂ê/∂t` in task space (6 components, `C ∂(s − s*)/∂t`).
+    /// For the pseudo-inverse, damped and transpose laws `C L̂` is taken as `I` (as ViSP does), so
+    /// `v = −λ e1 − ∂ê/∂t`; for a user-defined `C`, `v = −λ e1 − (C L̂)⁺ ∂ê/∂t`.
+    pub fn step_with_feedforward(&mut self, stack: &Stack<K>, de_dt: &Vec6) -> Result<Vec6> {
+        check_finite("feed-forward ∂e/∂t", de_dt.as_slice())?;
+        let (e1, lambda) = self.compute(stack)?;
+        let ff = match self.inversion {
+            Inversion::UserDefined => self.j_pinv(stack)? * de_dt,
+            _ => *de_dt,
+        };
+        self.output(-lambda * e1 - ff)
+    }
+
+    /// Continuous sequencing (ViSP's `computeControlLaw(t)`): `v = −λ e1 + λ e1(0) exp(−μ t)`. `e1(0)` is
+    /// stored at the first sequenced call and whenever `|t| < ε`; `t` is the time since the task started.
+    pub fn step_sequenced(&mut self, stack: &Stack<K>, t: f64) -> Result<Vec6> {
+        check_finite("sequencing time t", &[t])?;
+        let (e1, lambda) = self.compute(stack)?;
+        let e1_0 = self.initial_e1(&e1, t);
+        self.output(-lambda * e1 + lambda * e1_0 * libm::exp(-self.mu * t))
+    }
+
+    /// Continuous sequencing with the initial task derivative (ViSP's `computeControlLaw(t, ė(0))`):
+    /// `v = −λ e1 + (ė(0) + λ e1(0)) exp(−μ t)`.
+    pub fn step_sequenced_with_rate(&mut self, stack: &Stack<K>, t: f64, e_dot_0: &Vec6) -> Result<Vec6> {
+        check_finite("sequencing time t", &[t])?;
+        check_finite("initial task derivative ė(0)", e_dot_0.as_slice())?;
+        let (e1, lambda) = self.compute(stack)?;
+        let e1_0 = self.initial_e1(&e1, t);
+        self.output(-lambda * e1 + (e_dot_0 + lambda * e1_0) * libm::exp(-self.mu * t))
+    }
+
+    /// Checks the velocity and scales it to the limits, if any.
+    #[inline]
+    fn output(&mut self, v: Vec6) -> Result<Vec6> {
+        let v = finite_velocity(v)?;
+        match &self.limits {
+            None => Ok(v),
+            Some(limits) => {
+                let (v, k) = crate::robot::scale_to_limits(&v, limits)?;
+                self.diagnostics.velocity_scale = k;
+                Ok(v)
+            }
+        }
+    }
+
+    fn initial_e1(&mut self, e1: &Vec6, t: f64) -> Vec6 {
+        match self.e1_initial {
+            Some(e) if t.abs() >= f64::EPSILON => e,
+            _ => {
+                self.e1_initial = Some(*e1);
+                *e1
+            }
+        }
+    }
+
+    /// The eigenvalues of `C L_s Ĵ⁺` for the true interaction matrix `true_l` (simulation), at the matrix
+    /// `L̂` this servo uses for `stack`: `Ĵ = C L̂` for a user-defined `C` [6.68], `Ĵ = I` for the
+    /// pseudo-inverse ([6.66] for `k = 6`, `L̂⁺ L_s` [6.81] for `k > 6`), damped and transpose laws, whose
+    /// closed loop is `ė = −λ C L_s e`. Call it after [`Servo::step`] with the same stack.
+    pub fn positivity(&self, stack: &Stack<K>, true_l: &Interaction<K>) -> Result<Positivity> {
+        check_finite("true interaction matrix", true_l.as_slice())?;
+        let rows = stack.len();
+        let l = self.l_hat(stack)?;
+        let c: SMatrix<f64, 6, K> = match self.inversion {
+            // Off the hot path: the SVD, for C L̂ = I to the last digits.
+            Inversion::PseudoInverse => self.solver.svd_only().pseudo_inverse(&l, rows).0,
+            Inversion::DampedLeastSquares { .. } => self.damped.svd_only().pseudo_inverse(&l, rows).0,
+            Inversion::Transpose => l.transpose(),
+            Inversion::UserDefined => self.user_c(rows)?.c,
+        };
+        let m: Mat6 = match self.inversion {
+            Inversion::UserDefined => {
+                let j: Mat6 = c * l;
+                let jp: Mat6 = self.solver.svd_only().pseudo_inverse(&j, 6).0;
+                c * true_l * jp
+            }
+            _ => c * true_l,
+        };
+        Positivity::of(&m)
+    }
+
+    fn j_pinv(&self, stack: &Stack<K>) -> Result<Mat6> {
+        let c = self.user_c(stack.len())?.c;
+        let l = self.l_hat(stack)?;
+        let j: Mat6 = c * l;
+        Ok(self.solver.pseudo_inverse(&j, 6).0)
+    }
+
+    fn user_c(&self, rows: usize) -> Result<&UserC<K>> {
+        let c = self.c_user.as_ref().ok_or(Error::NotSet {
+            input: "combination matrix C",
+            why: "Inversion::UserDefined needs Servo::set_combination",
+        })?;
+        if c.rows != rows {
+            return Err(Error::SizeMismatch {
+                input: "combination matrix C columns vs stack rows",
+                expected: rows,
+                got: c.rows,
+            });
+        }
+        Ok(c)
+    }
+
+    /// The matrix `L̂` for `stack` (a copy; used off the hot path).
+    fn l_hat(&self, stack: &Stack<K>) -> Result<Interaction<K>> {
+        match self.source {
+            InteractionSource::Current => Ok(*stack.interaction_full()),
+            InteractionSource::Mean => Ok((stack.interaction_full() + stack.interaction_desired_full()) * 0.5),
+            InteractionSource::Desired | InteractionSource::UserDefined => match self.cache {
+                Cache::Empty if self.source == InteractionSource::Desired => Ok(*stack.interaction_desired_full()),
+                Cache::Empty => Err(user_l_missing()),
+                _ => {
+                    self.check_const_rows(stack.len())?;
+                    Ok(self.l_const)
+                }
+            },
+        }
+    }
+
+    fn check_const_rows(&self, rows: usize) -> Result<()> {
+        if self.l_const_rows == rows {
+            return Ok(());
+        }
+        Err(Error::SizeMismatch {
+            input: match self.source {
+                InteractionSource::Desired => {
+                    "stack rows vs the desired L computed at the first iteration (call Servo::refresh_desired)"
+                }
+                _ => "stack rows vs the user-defined interaction matrix rows",
+            },
+            expected: self.l_const_rows,
+            got: rows,
+        })
+    }
+
+    /// Computes `e1` and `λ`, fills the outputs and diagnostics.
+    fn compute(&mut self, stack: &Stack<K>) -> Result<(Vec6, f64)> {
+        let rows = stack.len();
+        if rows == 0 {
+            return Err(Error::EmptyStack);
+        }
+        let e = stack.error_full();
+        check_finite("feature error s − s*", e.as_slice())?;
+
+        let combined = match self.source {
+            InteractionSource::Current => self.combine(stack.interaction_full(), rows, e)?,
+            InteractionSource::Mean => {
+                let l = (stack.interaction_full() + stack.interaction_desired_full()) * 0.5;
+                self.combine(&l, rows, e)?
+            }
+            InteractionSource::Desired | InteractionSource::UserDefined => {
+                match (self.source, self.cache) {
+                    (InteractionSource::Desired, Cache::Empty) => {
+                        self.l_const = *stack.interaction_desired_full();
+                        self.l_const_rows = rows;
+                        self.cache = Cache::Matrix;
+                    }
+                    (_, Cache::Empty) => return Err(user_l_missing()),
+                    _ => {}
+                }
+                self.check_const_rows(rows)?;
+                if self.cache == Cache::Matrix {
+                    self.prepare_const()?;
+                }
+                self.combine_const(rows, e)?
+            }
+        };
+
+        let error_norm = e.norm();
+        let mut info = combined.info;
+        if self.level == DiagnosticsLevel::Full && info.singular_values.is_none() {
+            let s = match self.source {
+                InteractionSource::Current => svd(stack.interaction_full()),
+                InteractionSource::Mean => svd(&((stack.interaction_full() + stack.interaction_desired_full()) * 0.5)),
+                _ => svd(&self.l_const),
+            };
+            info.rank = s.rank(self.solver.tolerance());
+            info.condition = s.condition(rows);
+            info.condition_is_bound = false;
+            info.singular_values = Some(s.singular_values());
+        }
+        let range_fraction = if error_norm > 0.0 { (combined.projected_norm / error_norm).min(1.0) } else { 1.0 };
+
+        let x = match self.gain.input() {
+            GainInput::VelocityInfNorm => combined.e1.as_slice().iter().fold(0.0, |m: f64, x| m.max(x.abs())),
+            GainInput::ErrorNorm => error_norm,
+        };
+        let lambda = self.gain.value(x);
+
+        self.task_error = combined.e_task;
+        self.e1 = combined.e1;
+        self.diagnostics = Diagnostics {
+            iteration: self.diagnostics.iteration + 1,
+            rows,
+            error_norm,
+            task_error_norm: combined.e_task.norm(),
+            gain: lambda,
+            method: info.method,
+            rank: info.rank,
+            condition: info.condition,
+            condition_is_bound: info.condition_is_bound,
+            singular_values: info.singular_values,
+            c_rank: combined.c_rank,
+            c_condition: combined.c_condition,
+            range_fraction,
+            near_kernel: error_norm > KERNEL_ERROR_FLOOR && range_fraction < self.kernel_threshold,
+            velocity_scale: 1.0,
+        };
+        Ok((combined.e1, lambda))
+    }
+
+    /// `L̂`'s rank and condition (fast factor when it applies, else the SVD).
+    fn l_info(&self, l: &Interaction<K>, rows: usize) -> SolveInfo {
+        match self.solver.fast_factor(l, rows) {
+            Some(f) => SolveInfo {
+                method: Method::NormalEquations,
+                rank: 6,
+                condition: f.condition_bound(),
+                condition_is_bound: true,
+                singular_values: None,
+            },
+            None => {
+                let s = svd(l);
+                SolveInfo {
+                    method: Method::Svd,
+                    rank: s.rank(self.solver.tolerance()),
+                    condition: s.condition(rows),
+                    condition_is_bound: false,
+                    singular_values: Some(s.singular_values()),
+                }
+            }
+        }
+    }
+
+    /// Rank and condition of `C` from those of `L̂` for the built-in combinations.
+    fn c_stats(&self, info: &SolveInfo, rows: usize) -> (usize, f64) {
+        let n = rows.min(6);
+        let full = info.rank == n;
+        match (self.inversion, info.singular_values) {
+            (Inversion::DampedLeastSquares { damping }, Some(sv)) => {
+                // σ_i(C) = σ_i / (σ_i² + μ²) for σ_i > 0.
+                let mu2 = damping * damping;
+                let (mut hi, mut lo, mut count) = (0.0f64, f64::INFINITY, 0);
+                for &s in sv.iter().take(n) {
+                    if s > 0.0 {
+                        let c = s / (s * s + mu2);
+                        hi = hi.max(c);
+                        lo = lo.min(c);
+                        count += 1;
+                    }
+                }
+                (count, if count == n && count > 0 { hi / lo } else { f64::INFINITY })
+            }
+            // cond(C_dls) ≤ cond(L̂): the fast path's bound on L̂ also bounds C.
+            _ => (info.rank, if full { info.condition } else { f64::INFINITY }),
+        }
+    }
+
+    fn combine(&self, l: &Interaction<K>, rows: usize, e: &SVector<f64, K>) -> Result<Combined> {
+        match self.inversion {
+            Inversion::PseudoInverse => {
+                // ‖P e‖² = ‖L̂ L̂⁺ e‖² = (L̂ᵀe)·e1 (P an orthogonal projector).
+                let (e1, info, pe2) = self.solver.solve_projected(l, rows, e);
+                let (c_rank, c_condition) = self.c_stats(&info, rows);
+                Ok(Combined { e_task: e1, e1, info, c_rank, c_condition, projected_norm: libm::sqrt(pe2.max(0.0)) })
+            }
+            Inversion::DampedLeastSquares { .. } => {
+                let (e1, info) = self.damped.solve(l, rows, e);
+                let (c_rank, c_condition) = self.c_stats(&info, rows);
+                // Ker C = Ker L̂ᵀ: project with the undamped pseudo-inverse.
+                let (x, _) = self.solver.solve(l, rows, e);
+                Ok(Combined { e_task: e1, e1, info, c_rank, c_condition, projected_norm: (l * x).norm() })
+            }
+            Inversion::Transpose => {
+                let e1 = l.tr_mul(e);
+                let info = self.l_info(l, rows);
+                let (c_rank, c_condition) = self.c_stats(&info, rows);
+                let (x, _) = self.solver.solve(l, rows, e);
+                Ok(Combined { e_task: e1, e1, info, c_rank, c_condition, projected_norm: (l * x).norm() })
+            }
+            Inversion::UserDefined => {
+                let uc = *self.user_c(rows)?;
+                let e_task = uc.c * e;
+                let j: Mat6 = uc.c * l;
+                let (e1, _) = self.solver.solve(&j, 6, &e_task);
+                let info = self.l_info(l, rows);
+                let pe = uc.c_pinv * e_task;
+                Ok(Combined { e_task, e1, info, c_rank: uc.rank, c_condition: uc.condition, projected_norm: pe.norm() })
+            }
+        }
+    }
+
+    /// Computes the gain matrix `G` of a constant `L̂` (`e1 = G (s − s*)`), once.
+    fn prepare_const(&mut self) -> Result<()> {
+        let rows = self.l_const_rows;
+        let l = self.l_const;
+        let (p, pinfo) = self.solver.pseudo_inverse(&l, rows);
+        let (g, info) = match self.inversion {
+            Inversion::PseudoInverse => (p, pinfo),
+            Inversion::DampedLeastSquares { .. } => self.damped.pseudo_inverse(&l, rows),
+            Inversion::Transpose => (l.transpose(), pinfo),
+            Inversion::UserDefined => {
+                let uc = *self.user_c(rows)?;
+                let j: Mat6 = uc.c * l;
+                let jp: Mat6 = self.solver.pseudo_inverse(&j, 6).0;
+                (jp * uc.c, pinfo)
+            }
+        };
+        self.g_const = g;
+        self.p_const = p;
+        self.info_const = info;
+        self.cache = Cache::Ready;
+        Ok(())
+    }
+
+    fn combine_const(&self, rows: usize, e: &SVector<f64, K>) -> Result<Combined> {
+        let e1 = self.g_const * e;
+        let mut info = self.info_const;
+        let (c_rank, c_condition) = match self.inversion {
+            Inversion::UserDefined => {
+                let uc = self.user_c(rows)?;
+                (uc.rank, uc.condition)
+            }
+            _ => self.c_stats(&info, rows),
+        };
+        info.method = Method::Product;
+        let (e_task, projected_norm) = match self.inversion {
+            Inversion::UserDefined => {
+                let uc = self.user_c(rows)?;
+                let et = uc.c * e;
+                (et, (uc.c_pinv * et).norm())
+            }
+            Inversion::PseudoInverse => (e1, (self.l_const * e1).norm()),
+            _ => (e1, (self.l_const * (self.p_const * e)).norm()),
+        };
+        Ok(Combined { e_task, e1, info, c_rank, c_condition, projected_norm })
+    }
+}
+
+fn user_l_missing() -> Error {
+    Error::NotSet {
+        input: "user-defined interaction matrix",
+        why: "InteractionSource::UserDefined needs Servo::set_user_interaction",
+    }
+}
+
+fn check_rows(input: &'static str, rows: usize, capacity: usize) -> Result<()> {
+    if rows == 0 {
+        return Err(Error::EmptyStack);
+    }
+    if rows > capacity {
+        return Err(Error::CapacityExceeded { input, needed: rows, capacity });
+    }
+    Ok(())
+}
+
+#[inline]
+fn finite_velocity(v: Vec6) -> Result<Vec6> {
+    if v.as_slice().iter().fold(0.0, |acc, x| acc + x * 0.0) == 0.0 {
+        return Ok(v);
+    }
+    match v.as_slice().iter().find(|x| !x.is_finite()) {
+        Some(&value) => Err(Error::NonFinite { input: "computed velocity", value }),
+        None => Ok(v),
+    }
+}

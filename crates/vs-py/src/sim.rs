@@ -1,0 +1,462 @@
+//! The simulator side: `Camera` and `simulate_points` (a free-flying camera servoing on object points).
+
+use crate::control::{PyGain, parse_source};
+use crate::conv::{ArrayIn, In1, In2, out_flat, out_pose, out_poses, points3, pose as read_pose, rows, vector};
+use crate::errors::{IntoPyResult, to_py};
+use numpy::ndarray::{Array2, Ix3};
+use numpy::{IntoPyArray, PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use vs_core::intrinsics::Intrinsics;
+use vs_core::math::Pose;
+use vs_core::math::Vec6;
+use vs_sim::batch::{self, CalibrationStudy, Outcome, Progress};
+use vs_sim::camera::{Camera, PixelNoise};
+use vs_sim::simulator::{Config, ControllerModel, Integration, Law, Status, simulate_points as sim_points};
+
+/// A pinhole camera with a `width × height` image and optional radial distortion (ViSP's model). The
+/// defaults are the scenario's: `px = py = 800`, `(u0, v0) = (320, 240)`, 640 × 480.
+#[pyclass(module = "visual_servoing", name = "Camera", frozen)]
+#[derive(Debug, Clone, Copy)]
+pub struct PyCamera {
+    pub inner: Camera,
+}
+
+#[pymethods]
+impl PyCamera {
+    #[new]
+    #[pyo3(signature = (px = 800.0, py = 800.0, u0 = 320.0, v0 = 240.0, width = 640, height = 480, k_ud = 0.0, k_du = 0.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(px: f64, py: f64, u0: f64, v0: f64, width: u32, height: u32, k_ud: f64, k_du: f64) -> PyResult<Self> {
+        let mut cam = Camera::new(px, py, u0, v0, width, height).py()?;
+        if k_ud != 0.0 || k_du != 0.0 {
+            cam = cam.with_distortion(k_ud, k_du).py()?;
+        }
+        Ok(Self { inner: cam })
+    }
+
+    /// `(px, py, u0, v0)`.
+    #[getter]
+    fn intrinsics(&self) -> (f64, f64, f64, f64) {
+        let i = self.inner.intrinsics;
+        (i.px, i.py, i.u0, i.v0)
+    }
+    #[getter]
+    fn px(&self) -> f64 {
+        self.inner.intrinsics.px
+    }
+    #[getter]
+    fn py(&self) -> f64 {
+        self.inner.intrinsics.py
+    }
+    #[getter]
+    fn u0(&self) -> f64 {
+        self.inner.intrinsics.u0
+    }
+    #[getter]
+    fn v0(&self) -> f64 {
+        self.inner.intrinsics.v0
+    }
+    #[getter]
+    fn width(&self) -> u32 {
+        self.inner.width
+    }
+    #[getter]
+    fn height(&self) -> u32 {
+        self.inner.height
+    }
+    /// `(k_ud, k_du)` of the radial distortion (zeros when there is none).
+    #[getter]
+    fn distortion(&self) -> (f64, f64) {
+        self.inner.distortion.map_or((0.0, 0.0), |d| (d.k_ud, d.k_du))
+    }
+
+    /// Pixels `(u, v)` (n, 2) of 3-D points in the camera frame (n, 3); ValueError for a point behind it.
+    fn project<'py>(&self, py: Python<'py>, points: In2<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let pts = points3(&points, "points")?;
+        let mut out = Vec::with_capacity(2 * pts.len());
+        for p in &pts {
+            let uv = self.inner.project(p).py()?;
+            out.extend_from_slice(&[uv.x, uv.y]);
+        }
+        out_flat(py, out, pts.len(), 2)
+    }
+
+    /// Pixels (n, 2) of normalized coordinates (n, 2) (distorted if the camera has distortion).
+    fn pixel<'py>(&self, py: Python<'py>, xy: In2<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let xy = rows::<2>(&xy, "xy")?;
+        let out: Vec<f64> = xy.iter().flat_map(|p| self.inner.pixel(p[0], p[1]).as_slice().to_vec()).collect();
+        out_flat(py, out, xy.len(), 2)
+    }
+
+    /// Normalized coordinates (n, 2) of pixels (n, 2) (undistorted if the camera has distortion).
+    fn normalized<'py>(&self, py: Python<'py>, uv: In2<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let uv = rows::<2>(&uv, "uv")?;
+        let out: Vec<f64> = uv.iter().flat_map(|p| self.inner.normalized(p[0], p[1]).as_slice().to_vec()).collect();
+        out_flat(py, out, uv.len(), 2)
+    }
+
+    /// Whether each 3-D point (n, 3) in the camera frame is in front of the camera and inside the image.
+    fn sees(&self, points: In2<'_>) -> PyResult<Vec<bool>> {
+        Ok(points3(&points, "points")?.iter().map(|p| self.inner.sees(p)).collect())
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let c = slf.get().inner;
+        let i = c.intrinsics;
+        let (k_ud, k_du) = c.distortion.map_or((0.0, 0.0), |d| (d.k_ud, d.k_du));
+        let args = (i.px, i.py, i.u0, i.v0, c.width, c.height, k_ud, k_du).into_pyobject(slf.py())?;
+        Ok((slf.get_type().into_any(), args))
+    }
+
+    fn __repr__(&self) -> String {
+        let i = self.inner.intrinsics;
+        format!(
+            "Camera(px={}, py={}, u0={}, v0={}, width={}, height={})",
+            i.px, i.py, i.u0, i.v0, self.inner.width, self.inner.height
+        )
+    }
+}
+
+fn status_parts(s: &Status) -> (&'static str, Option<usize>, Option<usize>) {
+    match s {
+        Status::Completed => ("completed", None, None),
+        Status::Converged { iteration } => ("converged", Some(*iteration), None),
+        Status::PointBehindCamera { iteration, point } => ("point_behind_camera", Some(*iteration), Some(*point)),
+        Status::Failed { iteration, .. } => ("failed", Some(*iteration), None),
+    }
+}
+
+/// The options of a run besides the law, gain and time step.
+pub struct Options<'py> {
+    camera: Option<Bound<'py, PyCamera>>,
+    model_intrinsics: Option<(f64, f64, f64, f64)>,
+    depth_scale: f64,
+    noise: f64,
+    quantize: bool,
+    seed: u64,
+    stop_error: Option<f64>,
+    target_twist: Option<In1<'py>>,
+    integration: &'py str,
+    substeps: usize,
+}
+
+/// Checks the settings of a run and builds its configuration.
+fn config(
+    law: &str,
+    interaction: &str,
+    gain: Option<&Bound<'_, PyAny>>,
+    dt: f64,
+    iterations: usize,
+    o: Options<'_>,
+) -> PyResult<Config> {
+    let law = Law::parse(law).py()?;
+    let source = parse_source(interaction)?;
+    if source == vs_core::law::InteractionSource::UserDefined {
+        return Err(to_py("interaction must be \"current\", \"desired\" or \"mean\" for a simulation"));
+    }
+    let gain = match gain {
+        Some(g) if !g.is_none() => PyGain::from_arg(g)?.inner,
+        _ => vs_core::gain::Gain::constant(0.5).py()?,
+    };
+    let model = ControllerModel {
+        intrinsics: o.model_intrinsics.map(|(a, b, c, d)| Intrinsics::new(a, b, c, d)).transpose().py()?,
+        depth_scale: o.depth_scale,
+    };
+    let target_twist: Option<Vec6> = o.target_twist.map(|t| vector(&t, "target_twist")).transpose()?;
+    if let Some(t) = &target_twist {
+        vs_core::error::check_finite("target_twist", t.as_slice()).py()?;
+    }
+    if let Some(tol) = o.stop_error
+        && !(tol.is_finite() && tol >= 0.0)
+    {
+        return Err(to_py(format!("stop_error must be finite and ≥ 0, got {tol}")));
+    }
+    if !(o.noise.is_finite() && o.noise >= 0.0) {
+        return Err(to_py(format!("noise (pixel σ) must be finite and ≥ 0, got {}", o.noise)));
+    }
+    let integration = match o.integration {
+        "exponential" => Integration::Exponential,
+        "continuous" if o.substeps >= 1 => Integration::Continuous { substeps: o.substeps },
+        "continuous" => return Err(to_py("substeps must be ≥ 1")),
+        other => {
+            return Err(to_py(format!("integration must be \"exponential\" or \"continuous\", got {other:?}")));
+        }
+    };
+    Ok(Config {
+        law,
+        interaction: source,
+        gain,
+        dt,
+        iterations,
+        camera: o.camera.map_or_else(Camera::scenario, |c| c.get().inner),
+        model,
+        noise: PixelNoise { sigma: o.noise, quantize: o.quantize },
+        seed: o.seed,
+        stop_error: o.stop_error,
+        target_twist,
+        integration,
+    })
+}
+
+/// Runs one closed-loop simulation of a free-flying camera and returns its record as a dict of arrays
+/// (wrapped by `visual_servoing.simulate_points` into a `Result`). The loop runs without the GIL.
+#[pyfunction]
+#[pyo3(signature = (
+    points, cMo, cdMo, law, interaction = "current", gain = None, dt = 0.04, iterations = 400, *,
+    camera = None, model_intrinsics = None, depth_scale = 1.0, noise = 0.0, quantize = false, seed = 0,
+    stop_error = None, target_twist = None, integration = "exponential", substeps = 4
+))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub fn simulate_points<'py>(
+    py: Python<'py>,
+    points: In2<'py>,
+    cMo: In2<'py>,
+    cdMo: In2<'py>,
+    law: &str,
+    interaction: &str,
+    gain: Option<&Bound<'py, PyAny>>,
+    dt: f64,
+    iterations: usize,
+    camera: Option<Bound<'py, PyCamera>>,
+    model_intrinsics: Option<(f64, f64, f64, f64)>,
+    depth_scale: f64,
+    noise: f64,
+    quantize: bool,
+    seed: u64,
+    stop_error: Option<f64>,
+    target_twist: Option<In1<'py>>,
+    integration: &'py str,
+    substeps: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let pts = points3(&points, "points")?;
+    let c_from_o = read_pose(&cMo, "cMo")?;
+    let cd_from_o = read_pose(&cdMo, "cdMo")?;
+    let opts = Options {
+        camera,
+        model_intrinsics,
+        depth_scale,
+        noise,
+        quantize,
+        seed,
+        stop_error,
+        target_twist,
+        integration,
+        substeps,
+    };
+    let cfg = config(law, interaction, gain, dt, iterations, opts)?;
+    let law = cfg.law;
+    let run = py.detach(|| sim_points(&pts, &c_from_o, &cd_from_o, &cfg)).py()?;
+
+    let n = run.len();
+    let d = PyDict::new(py);
+    let vel: Vec<f64> = run.velocities.iter().flat_map(|v| v.as_slice().to_vec()).collect();
+    d.set_item("velocity", out_flat(py, vel, n, 6)?)?;
+    d.set_item("features", out_flat(py, run.features.clone(), n, run.dim)?)?;
+    d.set_item("error", out_flat(py, run.errors.clone(), n, run.dim)?)?;
+    d.set_item("desired", PyArray1::from_slice(py, &run.desired))?;
+    d.set_item("cMo", out_poses(py, &run.poses))?;
+    d.set_item("final_cMo", out_pose(py, &run.final_pose))?;
+    let np = pts.len();
+    let visible = Array2::from_shape_fn((n, np), |(i, j)| run.visible[i * np + j]);
+    d.set_item("visible", visible.into_pyarray(py))?;
+    let (kind, at, point) = status_parts(&run.status);
+    d.set_item("status", run.status.describe())?;
+    d.set_item("status_kind", kind)?;
+    d.set_item("stop_iteration", at)?;
+    d.set_item("behind_point", point)?;
+    let diag = |f: &dyn Fn(&vs_core::diagnostics::Diagnostics) -> f64| -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, run.diagnostics.iter().map(f).collect())
+    };
+    d.set_item("rank", diag(&|x| x.rank as f64))?;
+    d.set_item("condition", diag(&|x| x.condition))?;
+    d.set_item("lambda", diag(&|x| x.gain))?;
+    d.set_item("near_kernel", diag(&|x| f64::from(u8::from(x.near_kernel))))?;
+    d.set_item("law", law.name())?;
+    d.set_item("interaction", if law == Law::Ibvs { interaction } else { "current" })?;
+    d.set_item("dt", dt)?;
+    Ok(d)
+}
+
+/// Runs a batch on a worker thread while this one (holding the GIL only briefly) reports progress to
+/// `callback(done, total)` and watches for Ctrl-C, which cancels the runs not yet started.
+fn run_batch<T: Send>(
+    py: Python<'_>,
+    total: usize,
+    callback: Option<&Bound<'_, PyAny>>,
+    job: impl FnOnce(&Progress) -> T + Send,
+) -> PyResult<T> {
+    let progress = Progress::new();
+    std::thread::scope(|s| {
+        let handle = s.spawn(|| job(&progress));
+        let mut last = usize::MAX;
+        while !handle.is_finished() {
+            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(20)));
+            let step = py.check_signals().and_then(|()| match callback {
+                Some(cb) if progress.done() != last => {
+                    last = progress.done();
+                    cb.call1((last, total)).map(|_| ())
+                }
+                _ => Ok(()),
+            });
+            if let Err(e) = step {
+                progress.cancel();
+                let _ = handle.join();
+                return Err(e);
+            }
+        }
+        let out = handle.join().map_err(|_| to_py("a batch worker panicked"))?;
+        if let Some(cb) = callback {
+            cb.call1((total, total))?;
+        }
+        Ok(out)
+    })
+}
+
+/// The outcomes of a batch as a dict of arrays.
+fn outcomes<'py>(py: Python<'py>, out: &[Option<Outcome>]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let f = |g: &dyn Fn(&Outcome) -> f64| -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, out.iter().map(|o| o.as_ref().map_or(f64::NAN, g)).collect())
+    };
+    d.set_item("converged", out.iter().map(|o| o.as_ref().is_some_and(|o| o.converged)).collect::<Vec<_>>())?;
+    d.set_item("iterations", f(&|o| o.iterations.map_or(f64::NAN, |k| k as f64)))?;
+    d.set_item("final_error", f(&|o| o.final_error))?;
+    d.set_item("final_translation_error", f(&|o| o.final_translation_error))?;
+    d.set_item("steps", f(&|o| o.steps as f64))?;
+    let status: Vec<String> =
+        out.iter().map(|o| o.as_ref().map_or_else(|| "skipped".to_string(), |o| o.status.describe())).collect();
+    d.set_item("status", status)?;
+    Ok(d)
+}
+
+/// A convergence-domain map: one run from each initial pose of `initial` (N, 4, 4) to `cdMo`, stopped at
+/// `‖e‖ < tol`, in parallel (rayon) without the GIL. `progress(done, total)` is called as runs finish;
+/// Ctrl-C cancels. Returns a dict of arrays (N,): converged, iterations (NaN when not reached),
+/// final_error, final_translation_error (m), steps, status.
+#[pyfunction]
+#[pyo3(signature = (
+    points, initial, cdMo, law, interaction = "current", gain = None, dt = 0.04, iterations = 400, *,
+    tol = 1e-3, camera = None, model_intrinsics = None, depth_scale = 1.0, noise = 0.0, quantize = false,
+    seed = 0, progress = None
+))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub fn convergence_map<'py>(
+    py: Python<'py>,
+    points: In2<'py>,
+    initial: Bound<'py, PyAny>,
+    cdMo: In2<'py>,
+    law: &str,
+    interaction: &str,
+    gain: Option<&Bound<'py, PyAny>>,
+    dt: f64,
+    iterations: usize,
+    tol: f64,
+    camera: Option<Bound<'py, PyCamera>>,
+    model_intrinsics: Option<(f64, f64, f64, f64)>,
+    depth_scale: f64,
+    noise: f64,
+    quantize: bool,
+    seed: u64,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let pts = points3(&points, "points")?;
+    let cd_from_o = read_pose(&cdMo, "cdMo")?;
+    let poses = poses_in(&initial, "initial")?;
+    if !(tol.is_finite() && tol >= 0.0) {
+        return Err(to_py(format!("tol must be finite and ≥ 0, got {tol}")));
+    }
+    let opts = Options {
+        camera,
+        model_intrinsics,
+        depth_scale,
+        noise,
+        quantize,
+        seed,
+        stop_error: None,
+        target_twist: None,
+        integration: "exponential",
+        substeps: 1,
+    };
+    let cfg = config(law, interaction, gain, dt, iterations, opts)?;
+    let out = run_batch(py, poses.len(), progress.as_ref(), |p| {
+        batch::convergence_map(&pts, &poses, &cd_from_o, &cfg, tol, p)
+    })?;
+    outcomes(py, &out)
+}
+
+/// A Monte-Carlo study of calibration errors: `runs` runs from `cMo`, the controller's `px, py` off by a
+/// relative error of σ `focal`, `u0, v0` by σ `principal_point` pixels and its depths by σ `depth`
+/// (relative), in parallel without the GIL. Same outputs as `convergence_map`.
+#[pyfunction]
+#[pyo3(signature = (
+    points, cMo, cdMo, law, interaction = "current", gain = None, dt = 0.04, iterations = 400, *,
+    runs = 100, focal = 0.0, principal_point = 0.0, depth = 0.0, tol = 1e-3, camera = None, noise = 0.0,
+    quantize = false, seed = 0, progress = None
+))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub fn calibration_study<'py>(
+    py: Python<'py>,
+    points: In2<'py>,
+    cMo: In2<'py>,
+    cdMo: In2<'py>,
+    law: &str,
+    interaction: &str,
+    gain: Option<&Bound<'py, PyAny>>,
+    dt: f64,
+    iterations: usize,
+    runs: usize,
+    focal: f64,
+    principal_point: f64,
+    depth: f64,
+    tol: f64,
+    camera: Option<Bound<'py, PyCamera>>,
+    noise: f64,
+    quantize: bool,
+    seed: u64,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let pts = points3(&points, "points")?;
+    let c_from_o = read_pose(&cMo, "cMo")?;
+    let cd_from_o = read_pose(&cdMo, "cdMo")?;
+    for (name, v) in [("focal", focal), ("principal_point", principal_point), ("depth", depth), ("tol", tol)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(to_py(format!("{name} must be finite and ≥ 0, got {v}")));
+        }
+    }
+    let opts = Options {
+        camera,
+        model_intrinsics: None,
+        depth_scale: 1.0,
+        noise,
+        quantize,
+        seed,
+        stop_error: None,
+        target_twist: None,
+        integration: "exponential",
+        substeps: 1,
+    };
+    let cfg = config(law, interaction, gain, dt, iterations, opts)?;
+    let study = CalibrationStudy { runs, tol, focal, principal_point, depth };
+    let out = run_batch(py, runs, progress.as_ref(), |p| {
+        batch::calibration_study(&pts, &c_from_o, &cd_from_o, &cfg, &study, p)
+    })?
+    .py()?;
+    outcomes(py, &out)
+}
+
+/// Reads poses (N, 4, 4).
+fn poses_in(a: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Pose>> {
+    let arr: ArrayIn<'_, Ix3> = a.extract()?;
+    let v = arr.as_array();
+    let (n, r, c) = v.dim();
+    if (r, c) != (4, 4) {
+        return Err(to_py(format!("{name}: expected shape (N, 4, 4), got ({n}, {r}, {c})")));
+    }
+    (0..n)
+        .map(|k| {
+            let m = vs_core::math::Mat4::from_fn(|i, j| v[(k, i, j)]);
+            vs_core::math::pose_from_matrix(name, &m).map_err(|e| to_py(format!("{name}[{k}]: {e}")))
+        })
+        .collect()
+}

@@ -1,0 +1,74 @@
+//! Batches: deterministic whatever the number of threads, in order, cancellable; a convergence map and a
+//! calibration study on the scenario.
+
+use nalgebra::Vector3;
+use vs_core::law::InteractionSource;
+use vs_core::math::{Pose, Vec3};
+use vs_sim::batch::{CalibrationStudy, Progress, calibration_study, convergence_map, run, run_seed};
+use vs_sim::camera::PixelNoise;
+use vs_sim::simulator::Config;
+
+fn square() -> Vec<Vec3> {
+    vec![Vec3::new(-0.1, -0.1, 0.0), Vec3::new(0.1, -0.1, 0.0), Vec3::new(0.1, 0.1, 0.0), Vec3::new(-0.1, 0.1, 0.0)]
+}
+
+fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap()
+}
+
+#[test]
+fn results_do_not_depend_on_the_number_of_threads() {
+    let cd = Pose::translation(0.0, 0.0, 0.5);
+    let initial: Vec<Pose> = (0..24)
+        .map(|i| Pose::new(Vector3::new(0.0, 0.0, 0.9), Vector3::new(0.0, 0.0, (i as f64 * 7.5).to_radians())))
+        .collect();
+    let cfg =
+        Config { noise: PixelNoise { sigma: 0.3, quantize: false }, seed: 42, iterations: 400, ..Config::default() };
+    let map = |threads: usize| {
+        pool(threads).install(|| convergence_map(&square(), &initial, &cd, &cfg, 1e-2, &Progress::new()))
+    };
+    let (one, two) = (map(1), map(2));
+    assert_eq!(one, two);
+    // Rotations about the optical axis up to 172.5°: IBVS (current) converges except near 180°.
+    let converged: Vec<bool> = one.iter().map(|o| o.as_ref().is_some_and(|o| o.converged)).collect();
+    let count = converged.iter().filter(|&&c| c).count();
+    let largest = converged.iter().position(|&c| !c).map_or(180.0, |i| i as f64 * 7.5);
+    println!("convergence map: {count}/24 initial rotations about z converge; the first failure is at {largest}°");
+    // The chapter's point: IBVS handles moderate rotations about the optical axis, not those near 180°.
+    assert!(count >= 20, "IBVS with the current interaction converges from most rotations about z");
+    assert_ne!(run_seed(42, 0), run_seed(42, 1));
+}
+
+#[test]
+fn cancellation_skips_the_remaining_runs() {
+    let progress = Progress::new();
+    let out = pool(1).install(|| {
+        run(100, &progress, |i| {
+            if i == 9 {
+                progress.cancel();
+            }
+            i
+        })
+    });
+    assert_eq!(out.iter().flatten().count(), 10);
+    assert_eq!(out[..10].iter().flatten().copied().collect::<Vec<_>>(), (0..10).collect::<Vec<_>>());
+    assert_eq!(progress.done(), 10);
+}
+
+#[test]
+fn ibvs_converges_under_calibration_errors() {
+    let c = Pose::new(Vector3::new(-0.1, -0.1, 1.0), Vector3::new(40f64, 10.0, 60.0).map(f64::to_radians));
+    let cd = Pose::translation(0.0, 0.0, 0.5);
+    let study = CalibrationStudy { runs: 64, tol: 1e-3, focal: 0.1, principal_point: 20.0, depth: 0.3 };
+    let cfg = Config { interaction: InteractionSource::Current, iterations: 600, seed: 3, ..Config::default() };
+    let ibvs = calibration_study(&square(), &c, &cd, &cfg, &study, &Progress::new()).unwrap();
+    let ok = ibvs.iter().flatten().filter(|o| o.converged).count();
+    let worst = ibvs.iter().flatten().filter(|o| o.converged).map(|o| o.final_translation_error).fold(0.0, f64::max);
+    println!(
+        "IBVS under 10 % focal, 20 px, 30 % depth errors: {ok}/64 converge, worst final position error of those {worst:.2e} m"
+    );
+    assert!(ok >= 60);
+    // Image-based: s* is taught through the same (wrong) model, so the camera still reaches the pose; the
+    // residual is that of stopping at ‖e‖ < 1e-3.
+    assert!(worst < 5e-3);
+}

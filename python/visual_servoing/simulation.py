@@ -1,0 +1,541 @@
+"""Closed-loop simulations of a free-flying camera: :func:`simulate_points` (the Rust simulator),
+:func:`simulate_lines` (line IBVS written on the bindings) and :func:`simulate_batch` (many runs, in
+threads: the Rust loop releases the GIL).
+
+Row ``i`` of every array of a :class:`Result` is the state **before** the ``i``-th velocity is applied;
+``final_cMo`` is the pose after the last one.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any, Callable, Dict, Iterable, List, Literal, Optional, Sequence, Tuple, Union, overload
+
+import numpy as np
+
+from . import _vs
+from ._vs import Camera, Gain, Servo, VisualServoingError
+
+__all__ = [
+    "Result",
+    "Outcomes",
+    "simulate_points",
+    "simulate_lines",
+    "simulate_batch",
+    "convergence_map",
+    "calibration_study",
+    "square",
+    "scenario_a",
+]
+
+GainLike = Union[float, Gain, tuple]
+
+
+def square(side: float = 0.2) -> np.ndarray:
+    """The scenario's planar square (4, 3) in the object frame, corners P1..P4."""
+    h = side / 2
+    return np.array([[-h, -h, 0.0], [h, -h, 0.0], [h, h, 0.0], [-h, h, 0.0]])
+
+
+def scenario_a() -> tuple:
+    """``(cMo, cdMo)`` of SCENARIO.md's scenario A: ``cMo = (-0.1, -0.1, 1.0, 40°, 10°, 60°)``,
+    ``cdMo = (0, 0, 0.5, 0, 0, 0)``."""
+    cMo = _vs.pose([-0.1, -0.1, 1.0], np.radians([40.0, 10.0, 60.0]))
+    cdMo = _vs.pose([0.0, 0.0, 0.5], [0.0, 0.0, 0.0])
+    return cMo, cdMo
+
+
+@dataclasses.dataclass
+class Result:
+    """The record of one run (see the module documentation for the row convention)."""
+
+    law: str
+    interaction: str
+    points: np.ndarray  #: object points (n, 3)
+    cdMo: np.ndarray  #: desired pose (4, 4)
+    camera: Camera
+    dt: float
+    velocity: np.ndarray  #: camera twist (N, 6), (v, ω) in the camera frame (m/s, rad/s)
+    features: np.ndarray  #: s (N, k)
+    error: np.ndarray  #: e = s − s* (N, k)
+    desired: np.ndarray  #: s* (k,)
+    cMo: np.ndarray  #: (N, 4, 4)
+    final_cMo: np.ndarray  #: (4, 4), after the last step
+    visible: np.ndarray  #: (N, n) whether each point is in the image
+    status: str  #: "completed", "converged at iteration 12", "point 2 behind the camera at iteration 31"...
+    status_kind: str  #: "completed", "converged", "point_behind_camera" or "failed"
+    stop_iteration: Optional[int]  #: the iteration where the run stopped (None when it completed)
+    behind_point: Optional[int] = None  #: the point that went behind the camera
+    rank: Optional[np.ndarray] = None  #: rank of L̂ per iteration
+    condition: Optional[np.ndarray] = None  #: condition number of L̂ per iteration
+    gain: Optional[np.ndarray] = None  #: λ per iteration
+    feature_kind: str = "points"  #: "points" or "lines"
+
+    def __len__(self) -> int:
+        return int(self.velocity.shape[0])
+
+    @property
+    def iterations(self) -> int:
+        """Number of recorded iterations."""
+        return len(self)
+
+    @property
+    def error_norm(self) -> np.ndarray:
+        """‖e‖ per iteration (N,)."""
+        return np.linalg.norm(self.error, axis=1) if len(self) else np.zeros(0)
+
+    @property
+    def completed(self) -> bool:
+        """Whether the run went through all its iterations (or stopped on convergence)."""
+        return self.status_kind in ("completed", "converged")
+
+    def first_below(self, tol: float = 1e-3) -> Optional[int]:
+        """The first iteration with ‖e‖ < tol, or None."""
+        below = np.flatnonzero(self.error_norm < tol)
+        return int(below[0]) if below.size else None
+
+    def poses(self) -> np.ndarray:
+        """Every pose of the run, ``cMo`` and then ``final_cMo`` (N + 1, 4, 4)."""
+        return np.concatenate([self.cMo, self.final_cMo[None]], axis=0)
+
+    def image_points(self) -> np.ndarray:
+        """Pixel trajectories of the object points (N + 1, n, 2) with :attr:`camera` (NaN behind it)."""
+        P = self.poses()
+        X = np.einsum("kij,nj->kni", P[:, :3, :3], self.points) + P[:, None, :3, 3]
+        Z = X[..., 2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xy = X[..., :2] / Z[..., None]
+        xy[Z <= 0] = np.nan
+        uv = self.camera.pixel(xy.reshape(-1, 2)) if xy.size else xy.reshape(-1, 2)
+        return np.asarray(uv).reshape(xy.shape)
+
+    def desired_image_points(self) -> np.ndarray:
+        """Pixels (n, 2) of the object points at the desired pose."""
+        X = self.points @ self.cdMo[:3, :3].T + self.cdMo[:3, 3]
+        return self.camera.pixel(X[:, :2] / X[:, 2:3])
+
+    def camera_centres(self) -> np.ndarray:
+        """The camera centre in the desired camera frame, ``c*t_c`` (N + 1, 3)."""
+        P = self.poses()
+        R, t = P[:, :3, :3], P[:, :3, 3]
+        o_t_c = -np.einsum("kji,kj->ki", R, t)  # oMc translation: −Rᵀ t
+        return o_t_c @ self.cdMo[:3, :3].T + self.cdMo[:3, 3]
+
+    def summary(self, tol: float = 1e-3) -> Dict[str, Any]:
+        """Iterations to ‖e‖ < tol, final ‖e‖, peak |v| (cm/s) and |ω| (deg/s), status."""
+        en = self.error_norm
+        v = self.velocity
+        return {
+            "law": self.law,
+            "interaction": self.interaction,
+            "features": self.feature_kind,
+            "iterations": len(self),
+            "iterations_to_tol": self.first_below(tol),
+            "final_error": float(en[-1]) if en.size else math.nan,
+            "peak_v_cm_s": float(np.abs(v[:, :3]).max() * 100) if v.size else math.nan,
+            "peak_w_deg_s": float(np.degrees(np.abs(v[:, 3:]).max())) if v.size else math.nan,
+            "status": self.status,
+        }
+
+    def plot(self, **kwargs: Any):
+        """The chapter's four panels of this run (see :func:`visual_servoing.plot.result_figure`)."""
+        from .plot import result_figure
+
+        return result_figure(self, **kwargs)
+
+
+def _intrinsics(m: Optional[Sequence[float]]) -> Optional[Tuple[float, float, float, float]]:
+    if m is None:
+        return None
+    if len(m) != 4:
+        raise VisualServoingError(f"model_intrinsics must be (px, py, u0, v0), got {len(m)} values")
+    return (float(m[0]), float(m[1]), float(m[2]), float(m[3]))
+
+
+def _camera(camera: Optional[Camera]) -> Camera:
+    return camera if camera is not None else Camera()
+
+
+def simulate_points(
+    points: Any,
+    cMo: Any,
+    cdMo: Any,
+    law: str,
+    interaction: str = "current",
+    gain: GainLike = 0.5,
+    dt: float = 0.04,
+    iterations: int = 400,
+    *,
+    camera: Optional[Camera] = None,
+    model_intrinsics: Optional[Sequence[float]] = None,
+    depth_scale: float = 1.0,
+    noise: float = 0.0,
+    quantize: bool = False,
+    seed: int = 0,
+    stop_error: Optional[float] = None,
+    target_twist: Any = None,
+    integration: str = "exponential",
+    substeps: int = 4,
+) -> Result:
+    """Simulates a free-flying camera servoing on object ``points`` (n, 3) from ``cMo`` to ``cdMo``.
+
+    ``law``: ``"ibvs"``, ``"pbvs_cdtc"`` (``s = (c*t_c, θu)``), ``"pbvs_cto"`` (``s = (c t_o, θu)``),
+    ``"2.5d"`` or ``"2.5d_second"``; ``interaction`` (IBVS): ``"current"``, ``"desired"`` (``L`` at the
+    desired pose with the desired depths, computed once) or ``"mean"``. Errors of the model:
+    ``model_intrinsics=(px, py, u0, v0)`` the controller believes, ``depth_scale`` on the depths it uses,
+    pixel ``noise`` (σ) and ``quantize``; ``target_twist`` a screw of the object (object frame);
+    ``integration="continuous"`` integrates the continuous-time closed loop (RKMK4, ``substeps`` per ``dt``).
+
+    Points behind the camera at the start raise ``ValueError``; a point passing behind it during the run
+    stops the run, and :attr:`Result.status` says so and when. The loop runs in Rust without the GIL.
+    """
+    cam = _camera(camera)
+    pts = np.asarray(points, dtype=np.float64)
+    d = _vs.simulate_points(
+        pts,
+        cMo,
+        cdMo,
+        law,
+        interaction,
+        gain,
+        dt,
+        iterations,
+        camera=cam,
+        model_intrinsics=_intrinsics(model_intrinsics),
+        depth_scale=depth_scale,
+        noise=noise,
+        quantize=quantize,
+        seed=seed,
+        stop_error=stop_error,
+        target_twist=target_twist,
+        integration=integration,
+        substeps=substeps,
+    )
+    return Result(
+        law=d["law"],
+        interaction=d["interaction"],
+        points=pts.reshape(-1, 3).copy(),
+        cdMo=np.asarray(cdMo, dtype=np.float64).copy(),
+        camera=cam,
+        dt=float(dt),
+        velocity=d["velocity"],
+        features=d["features"],
+        error=d["error"],
+        desired=d["desired"],
+        cMo=d["cMo"],
+        final_cMo=d["final_cMo"],
+        visible=d["visible"],
+        status=d["status"],
+        status_kind=d["status_kind"],
+        stop_iteration=d["stop_iteration"],
+        behind_point=d["behind_point"],
+        rank=d["rank"],
+        condition=d["condition"],
+        gain=d["lambda"],
+    )
+
+
+def _planes_of_edge(p: np.ndarray, q: np.ndarray, normal: np.ndarray) -> tuple:
+    """Two planes (object frame) whose intersection is the line through p and q: the object plane (normal
+    ``normal``) and the plane through the edge orthogonal to it."""
+    n1 = normal / np.linalg.norm(normal)
+    d1 = -n1 @ p
+    n2 = np.cross(q - p, n1)
+    n2 /= np.linalg.norm(n2)
+    d2 = -n2 @ p
+    return np.append(n1, d1), np.append(n2, d2)
+
+
+def _to_camera(plane: np.ndarray, cMo: np.ndarray) -> np.ndarray:
+    """A plane ``(n, d)`` with ``nᵀX + d = 0`` from the object frame into the camera frame."""
+    n_c = cMo[:3, :3] @ plane[:3]
+    return np.append(n_c, plane[3] - n_c @ cMo[:3, 3])
+
+
+def simulate_lines(
+    points: Any,
+    cMo: Any,
+    cdMo: Any,
+    interaction: str = "desired",
+    gain: GainLike = 0.5,
+    dt: float = 0.04,
+    iterations: int = 400,
+    *,
+    camera: Optional[Camera] = None,
+) -> Result:
+    """IBVS on the image lines ``(ρ, θ)`` of the edges of a planar polygon ``points`` (n, 3), closed.
+
+    Written in Python on the bindings (a :class:`~visual_servoing.Task` of line features from
+    :func:`visual_servoing.features.line_from_planes`, the servo's law, the SE(3) exponential), with the
+    same conventions and :class:`Result` as :func:`simulate_points`. The loop runs in Python (~40 µs an
+    iteration).
+    """
+    from .task import Task
+
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    if pts.shape[0] < 3:
+        raise VisualServoingError(f"simulate_lines needs a polygon of at least 3 points, got {pts.shape[0]}")
+    c = np.asarray(cMo, dtype=np.float64)
+    cd = np.asarray(cdMo, dtype=np.float64)
+    _vs.twist_transform(c)  # validates the poses with the core's messages
+    _vs.twist_transform(cd)
+    normal = np.cross(pts[1] - pts[0], pts[2] - pts[0])
+    if np.linalg.norm(normal) == 0:
+        raise VisualServoingError("simulate_lines: the polygon's first three points are collinear")
+    for name, M in (("cMo", c), ("cdMo", cd)):
+        z = pts @ M[2, :3] + M[2, 3]
+        if np.any(z <= 0):
+            i = int(np.flatnonzero(z <= 0)[0])
+            raise VisualServoingError(f"{name} is invalid: point {i} is behind the camera (Z = {z[i]}) at the start")
+    edges = [_planes_of_edge(pts[i], pts[(i + 1) % len(pts)], normal) for i in range(len(pts))]
+
+    def line(i: int, M: np.ndarray):
+        p1, p2 = edges[i]
+        return _vs.features.line_from_planes(_to_camera(p1, M), _to_camera(p2, M))
+
+    task = Task(Servo(gain, interaction))
+    for i in range(len(edges)):
+        task.add(lambda M, i=i: line(i, M), line(i, cd))
+
+    cam = _camera(camera)
+    vel: List[np.ndarray] = []
+    feats: List[np.ndarray] = []
+    errs: List[np.ndarray] = []
+    poses: List[np.ndarray] = []
+    status, kind, stop, behind = "completed", "completed", None, None
+    desired = np.zeros(0)
+    for k in range(iterations):
+        z = pts @ c[2, :3] + c[2, 3]
+        if np.any(z <= 0):
+            behind = int(np.flatnonzero(z <= 0)[0])
+            status, kind, stop = f"point {behind} behind the camera at iteration {k}", "point_behind_camera", k
+            break
+        try:
+            v = task.step(c)
+        except ValueError as exc:
+            status, kind, stop = f"failed at iteration {k}: {exc}", "failed", k
+            break
+        if k == 0:
+            desired = task.s_star.copy()
+        vel.append(v)
+        feats.append(task.s.copy())
+        errs.append(task.error)
+        poses.append(c)
+        c = np.linalg.inv(_vs.exp_se3(v, dt)) @ c
+    n = len(vel)
+    dim = 2 * len(edges)
+    P = np.array(poses).reshape(n, 4, 4)
+    X = np.einsum("kij,nj->kni", P[:, :3, :3], pts) + P[:, None, :3, 3] if n else np.zeros((0, len(pts), 3))
+    visible = np.array([cam.sees(x) for x in X], dtype=bool).reshape(n, len(pts))
+    return Result(
+        law="ibvs",
+        interaction=interaction,
+        points=pts.copy(),
+        cdMo=cd.copy(),
+        camera=cam,
+        dt=float(dt),
+        velocity=np.array(vel).reshape(n, 6),
+        features=np.array(feats).reshape(n, dim),
+        error=np.array(errs).reshape(n, dim),
+        desired=desired,
+        cMo=P,
+        final_cMo=c,
+        visible=visible,
+        status=status,
+        status_kind=kind,
+        stop_iteration=stop,
+        behind_point=behind,
+        feature_kind="lines",
+    )
+
+
+@overload
+def simulate_batch(
+    runs: Iterable[Dict[str, Any]],
+    *,
+    workers: Optional[int] = ...,
+    progress: Optional[bool] = ...,
+    keep_going: Literal[False] = ...,
+) -> List[Result]: ...
+
+
+@overload
+def simulate_batch(
+    runs: Iterable[Dict[str, Any]],
+    *,
+    workers: Optional[int] = ...,
+    progress: Optional[bool] = ...,
+    keep_going: bool,
+) -> List[Union[Result, Exception]]: ...
+
+
+def simulate_batch(
+    runs: Iterable[Dict[str, Any]],
+    *,
+    workers: Optional[int] = None,
+    progress: Optional[bool] = None,
+    keep_going: bool = False,
+) -> Sequence[Union[Result, Exception]]:
+    """Runs :func:`simulate_points` for each dict of keyword arguments in ``runs``, in ``workers`` threads
+    (the Rust loop releases the GIL; default: the number of CPUs), in order. Shows a tqdm progress bar when
+    tqdm is installed (``progress=None``: when there are more than 20 runs). Ctrl-C stops the batch. With
+    ``keep_going``, a run that raises gives its exception in the list instead of stopping the batch.
+    """
+    import os
+
+    cases = list(runs)
+    n_workers = workers if workers is not None else (os.cpu_count() or 1)
+    if n_workers < 1:
+        raise VisualServoingError(f"workers must be ≥ 1, got {n_workers}")
+    bar: Optional[Callable[[int], None]] = None
+    close: Callable[[], None] = lambda: None
+    if progress is None:
+        progress = len(cases) > 20
+    if progress:
+        try:
+            from tqdm.auto import tqdm  # type: ignore[import-not-found, import-untyped, unused-ignore]
+
+            t = tqdm(total=len(cases), desc="simulate_batch")
+            bar, close = t.update, t.close
+        except ImportError:
+            bar = None
+
+    def one(kw: Dict[str, Any]) -> Union[Result, Exception]:
+        try:
+            return simulate_points(**kw)
+        except ValueError as exc:
+            if keep_going:
+                return exc
+            raise
+
+    out: List[Union[Result, Exception]] = []
+    try:
+        if n_workers == 1:
+            for kw in cases:
+                out.append(one(kw))
+                if bar:
+                    bar(1)
+        else:
+            with ThreadPoolExecutor(max_workers=n_workers) as pool:
+                futures = [pool.submit(one, kw) for kw in cases]
+                try:
+                    for f in futures:
+                        out.append(f.result())
+                        if bar:
+                            bar(1)
+                except BaseException:
+                    for f in futures:
+                        f.cancel()
+                    raise
+    finally:
+        close()
+    return out
+
+
+@dataclasses.dataclass
+class Outcomes:
+    """What a batch study keeps of each run (arrays of length N, in input order)."""
+
+    converged: np.ndarray  #: ‖e‖ fell below the tolerance (bool)
+    iterations: np.ndarray  #: the first iteration with ‖e‖ < tol (NaN: never)
+    final_error: np.ndarray  #: ‖e‖ of the last recorded iteration
+    final_translation_error: np.ndarray  #: distance between the final and desired camera centres (m)
+    steps: np.ndarray  #: iterations simulated
+    status: List[str]  #: how each run ended ("skipped" after a cancellation)
+
+    def __len__(self) -> int:
+        return len(self.status)
+
+    @property
+    def converged_fraction(self) -> float:
+        return float(np.mean(self.converged)) if len(self) else math.nan
+
+    @classmethod
+    def _of(cls, d: Dict[str, Any]) -> "Outcomes":
+        return cls(
+            converged=np.asarray(d["converged"], dtype=bool),
+            iterations=d["iterations"],
+            final_error=d["final_error"],
+            final_translation_error=d["final_translation_error"],
+            steps=d["steps"].astype(int),
+            status=list(d["status"]),
+        )
+
+
+def _progress_callback(progress: Any, total: int, desc: str) -> Tuple[Optional[Callable[[int, int], None]], Callable[[], None]]:
+    """A ``callback(done, total)`` for the Rust batch: the user's, a tqdm bar, or none."""
+    if callable(progress):
+        return progress, lambda: None
+    if progress is None:
+        progress = total > 200
+    if not progress:
+        return None, lambda: None
+    try:
+        from tqdm.auto import tqdm  # type: ignore[import-not-found, import-untyped, unused-ignore]
+    except ImportError:
+        return None, lambda: None
+    bar = tqdm(total=total, desc=desc)
+
+    def update(done: int, _total: int) -> None:
+        bar.update(done - bar.n)
+
+    return update, bar.close
+
+
+def convergence_map(
+    points: Any,
+    initial: Any,
+    cdMo: Any,
+    law: str,
+    interaction: str = "current",
+    gain: GainLike = 0.5,
+    dt: float = 0.04,
+    iterations: int = 400,
+    *,
+    tol: float = 1e-3,
+    progress: Any = None,
+    **options: Any,
+) -> Outcomes:
+    """One run from each initial pose of ``initial`` (N, 4, 4) to ``cdMo``, stopped at ‖e‖ < ``tol``, in
+    parallel in Rust (rayon, without the GIL). ``progress``: a ``callback(done, total)``, True for a tqdm bar
+    (``None``: when N > 200 and tqdm is installed). Ctrl-C cancels. ``options`` as for
+    :func:`simulate_points` (camera, model_intrinsics, depth_scale, noise, quantize, seed)."""
+    P = np.asarray(initial, dtype=np.float64)
+    cb, close = _progress_callback(progress, int(P.shape[0]) if P.ndim == 3 else 0, "convergence_map")
+    try:
+        d = _vs.convergence_map(points, P, cdMo, law, interaction, gain, dt, iterations, tol=tol, progress=cb, **options)
+    finally:
+        close()
+    return Outcomes._of(d)
+
+
+def calibration_study(
+    points: Any,
+    cMo: Any,
+    cdMo: Any,
+    law: str,
+    interaction: str = "current",
+    gain: GainLike = 0.5,
+    dt: float = 0.04,
+    iterations: int = 400,
+    *,
+    runs: int = 100,
+    focal: float = 0.0,
+    principal_point: float = 0.0,
+    depth: float = 0.0,
+    tol: float = 1e-3,
+    progress: Any = None,
+    **options: Any,
+) -> Outcomes:
+    """A Monte-Carlo study of calibration errors: ``runs`` runs from ``cMo`` with the controller's focal
+    lengths off by a relative σ ``focal``, its principal point by σ ``principal_point`` pixels and its depths
+    by a relative σ ``depth``; in parallel in Rust, without the GIL, reproducible for a ``seed``."""
+    cb, close = _progress_callback(progress, runs, "calibration_study")
+    try:
+        d = _vs.calibration_study(points, cMo, cdMo, law, interaction, gain, dt, iterations, runs=runs, focal=focal,
+                                  principal_point=principal_point, depth=depth, tol=tol, progress=cb, **options)
+    finally:
+        close()
+    return Outcomes._of(d)
