@@ -91,3 +91,11 @@ fn bad_point_inputs_name_what_was_wrong() {
     let err = Point::new(f64::NAN, 0.0, 1.0).unwrap_err();
     assert!(matches!(err, Error::NonFinite { input: "point (x, y)", .. }));
 }
+
+#[test]
+fn theta_u_beyond_two_pi_is_refused_not_a_nan_matrix() {
+    let err = ThetaU::from_theta_u(&Vec3::new(1e308, 0.0, 0.0), RotationKind::CdRc).unwrap_err();
+    assert!(err.to_string().contains("< 2π"), "{err}");
+    let near = ThetaU::from_theta_u(&Vec3::new(0.0, 0.0, 6.28), RotationKind::CRcd).unwrap();
+    assert!(near.interaction().iter().all(|x| x.is_finite()));
+}

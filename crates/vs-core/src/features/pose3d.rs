@@ -34,9 +34,15 @@ impl ThetaU {
         Self { tu: theta_u(&r), kind: RotationKind::CRcd }
     }
 
-    /// From a `θu` vector directly; `|θ| ≤ π` is not required but `θu` must be finite.
+    /// From a `θu` vector directly. `θ = ‖θu‖ ≤ π` is not required, but `θ < 2π`, where `L_ω` is defined.
     pub fn from_theta_u(tu: &Vec3, kind: RotationKind) -> Result<Self> {
         check_finite("θu", tu.as_slice())?;
+        let theta = tu.norm();
+        if !(theta < 2.0 * core::f64::consts::PI) {
+            return Err(crate::Error::OutOfRange {
+                input: "θu", why: "its angle ‖θu‖ must be < 2π", value: theta
+            });
+        }
         Ok(Self { tu: *tu, kind })
     }
 
