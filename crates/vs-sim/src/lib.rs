@@ -10,6 +10,10 @@
 //! - [`error`]: the crate's [`Error`], which names the offending URDF element or input.
 //! - [`pose_estimation`]: `cMo` from `n ≥ 4` point correspondences (DLT, P3P/POSIT or the planar homography,
 //!   refined by virtual visual servoing), both poses of the planar ambiguity, and RANSAC.
+//! - [`projection`]: 3-D lines, circles, spheres, cylinders and planar polygons of the object frame, projected
+//!   from `cMo` into vs-core's line, ellipse, cylinder-limb and moment features.
+//! - [`scene`]: targets and obstacles (on parry3d): visibility of feature points (field of view and
+//!   occlusion) and range sensors for the proximity tasks.
 //! - [`hand_eye`]: hand-eye calibration of `eMc` (or `fMc`) from robot and camera poses (Park–Martin, least
 //!   squares, then a joint Gauss–Newton refinement).
 //!
@@ -31,7 +35,9 @@ pub mod chain;
 pub mod error;
 pub mod hand_eye;
 pub mod pose_estimation;
+pub mod projection;
 pub mod robot_loop;
+pub mod scene;
 pub mod simulator;
 mod urdf;
 
