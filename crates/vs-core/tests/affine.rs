@@ -4,23 +4,16 @@
 
 mod common;
 use common::*;
-use nalgebra::{DMatrix, DVector, Matrix6};
+use nalgebra::Matrix6;
 use proptest::prelude::*;
 use vs_core::Error;
 use vs_core::features::Select;
 use vs_core::features::affine::Affine;
-use vs_core::math::{Interaction, Mat3, Pose, Vec3, Vec6};
+use vs_core::math::{Interaction, Mat3, Pose, Vec3};
 use vs_core::stack::Stack;
 use vs_core::theta_u::rotation;
 
 const FD_TOL: f64 = 1e-7;
-
-fn dm<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> DMatrix<f64> {
-    DMatrix::from_column_slice(R, C, m.as_slice())
-}
-fn dv<const R: usize>(v: &nalgebra::SVector<f64, R>) -> DVector<f64> {
-    DVector::from_column_slice(v.as_slice())
-}
 
 /// Numerical rank: singular values above `1e-10 σmax`.
 fn rank(l: &Interaction<6>) -> usize {
@@ -49,20 +42,12 @@ fn affine_at(c_from_o: &Pose, cd_from_o: &Pose) -> Affine {
     Affine::from_homography(&homography(c_from_o, cd_from_o), &plane_abc(c_from_o)).unwrap()
 }
 
-fn pose_strategy() -> impl Strategy<Value = Pose> {
-    (prop::array::uniform3(-0.3..0.3f64), 0.6..2.0f64, prop::array::uniform3(-0.6..0.6f64))
-        .prop_map(|(t, z, r)| Pose::from_parts(nalgebra::Translation3::new(t[0], t[1], z), rotation(&Vec3::from(r))))
-}
 /// A camera whose optical axis passes through the object origin (so the desired centre, the origin, is seen
 /// at the current image centre: c = f = 0).
 fn centred_pose_strategy() -> impl Strategy<Value = Pose> {
     (0.6..2.0f64, prop::array::uniform3(-0.6..0.6f64))
         .prop_map(|(z, r)| Pose::from_parts(nalgebra::Translation3::new(0.0, 0.0, z), rotation(&Vec3::from(r))))
 }
-fn twist_strategy() -> impl Strategy<Value = Vec6> {
-    prop::array::uniform6(-1.0..1.0f64).prop_map(|a| Vec6::from_column_slice(&a))
-}
-
 #[test]
 fn closed_form_identity() {
     // Identity at a fronto-parallel plane Z = 0.5 (C = 2).
@@ -137,7 +122,7 @@ proptest! {
 
     /// The exact rate of the first-order expansion of the homography, at any pose.
     #[test]
-    fn perspective_rate_fd(c_from_o in pose_strategy(), cd_from_o in pose_strategy(), v in twist_strategy()) {
+    fn perspective_rate_fd(c_from_o in pose_strategy(), cd_from_o in pose_strategy(), v in twist_strategy(1.0)) {
         let s = affine_at(&c_from_o, &cd_from_o);
         let f = |m: &Pose| dv(&affine_at(m, &cd_from_o).s());
         assert_fd("affine (perspective)", f, &dm(&s.interaction_perspective()), &c_from_o, &v, FD_TOL);
@@ -146,7 +131,7 @@ proptest! {
     /// The affine-model matrix [6.32] is exact when the desired centre is seen at the current centre.
     #[test]
     fn affine_model_fd_centred(c_from_o in centred_pose_strategy(), cd_from_o in centred_pose_strategy(),
-                               v in twist_strategy()) {
+                               v in twist_strategy(1.0)) {
         let s = affine_at(&c_from_o, &cd_from_o);
         let p = s.params();
         prop_assert!(p[2].abs() < 1e-12 && p[5].abs() < 1e-12);

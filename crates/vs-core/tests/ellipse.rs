@@ -4,42 +4,27 @@
 
 mod common;
 use common::*;
-use nalgebra::{DMatrix, DVector, Point3};
+use nalgebra::Point3;
 use proptest::prelude::*;
 use vs_core::Error;
 use vs_core::features::ellipse::Ellipse;
-use vs_core::math::{Pose, Vec3, Vec6};
-use vs_core::theta_u::rotation;
+use vs_core::math::{Pose, Vec3};
 
-const TOL: f64 = 1e-9;
 const FD_TOL: f64 = 1e-7;
 
-fn dm<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> DMatrix<f64> {
-    DMatrix::from_column_slice(R, C, m.as_slice())
-}
-fn dv<const R: usize>(v: &nalgebra::SVector<f64, R>) -> DVector<f64> {
-    DVector::from_column_slice(v.as_slice())
-}
-fn row(v: &[f64]) -> DMatrix<f64> {
-    DMatrix::from_row_slice(1, v.len(), v)
-}
-fn close(a: f64, b: f64) -> bool {
-    (a - b).abs() < 1e-14 * (1.0 + b.abs())
-}
-
-fn check(tag: &str, f: impl Fn(&serde_json::Value) -> Ellipse) -> f64 {
-    let mut worst: f64 = 0.0;
-    for c in visp(tag) {
+/// [`check`] of the ellipse `f` builds from a record, with its plane of `1/Z` also checked.
+fn check_ellipse(tag: &str, f: impl Fn(&serde_json::Value) -> Ellipse) -> f64 {
+    let mut worst_abc: f64 = 0.0;
+    let worst = check(tag, |c| {
         let e = f(c);
         let id = &c["id"];
         let want_abc = row(&nums(&c["inputs"]["plane_inv_depth_ABC"]));
         let got_abc = dm(&e.plane_inv_depth().transpose());
-        worst = worst.max(assert_close(&format!("{tag} #{id} ABC"), &got_abc, &want_abc, TOL));
-        worst = worst.max(assert_close(&format!("{tag} #{id} s"), &dm(&e.s().transpose()), &row(&nums(&c["s"])), TOL));
-        worst = worst.max(assert_close(&format!("{tag} #{id} L"), &dm(&e.interaction()), &record_l(c), TOL));
-    }
-    println!("{tag}: max |Δ| = {worst:e} over {} records", visp(tag).len());
-    worst
+        worst_abc = worst_abc.max(assert_close(&format!("{tag} #{id} ABC"), &got_abc, &want_abc, VISP_TOL));
+        (dm(&e.s().transpose()), dm(&e.interaction()))
+    });
+    println!("{tag} ABC: max |Δ| = {worst_abc:e}");
+    worst.max(worst_abc)
 }
 
 /// Points of the circle (centre `c`, unit normal `n`, radius `r`) projected, for an independent check.
@@ -54,17 +39,6 @@ fn circle_image_points(c: &Vec3, n: &Vec3, r: f64, k: usize) -> Vec<(f64, f64)> 
             (p.x / p.z, p.y / p.z)
         })
         .collect()
-}
-
-fn pose_strategy() -> impl Strategy<Value = Pose> {
-    (prop::array::uniform3(-0.3..0.3f64), 0.6..2.0f64, prop::array::uniform3(-0.6..0.6f64))
-        .prop_map(|(t, z, r)| Pose::from_parts(nalgebra::Translation3::new(t[0], t[1], z), rotation(&Vec3::from(r))))
-}
-fn twist_strategy() -> impl Strategy<Value = Vec6> {
-    prop::array::uniform6(-1.0..1.0f64).prop_map(|a| Vec6::from_column_slice(&a))
-}
-fn vec_strategy(r: f64) -> impl Strategy<Value = Vec3> {
-    prop::array::uniform3(-r..r).prop_map(Vec3::from)
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -166,20 +140,20 @@ fn ellipse_errors() {
 
 #[test]
 fn visp_ellipse_from_circle() {
-    let worst = check("vpFeatureEllipse", |c| {
+    let worst = check_ellipse("vpFeatureEllipse", |c| {
         let p = nums(&c["inputs"]["circle_cP_ABC_X0Y0Z0_R"]);
         Ellipse::from_circle(&Vec3::new(p[3], p[4], p[5]), &Vec3::new(p[0], p[1], p[2]), p[6]).unwrap()
     });
-    assert!(worst <= TOL);
+    assert!(worst <= VISP_TOL);
 }
 
 #[test]
 fn visp_ellipse_from_sphere() {
-    let worst = check("vpFeatureEllipse_from_sphere", |c| {
+    let worst = check_ellipse("vpFeatureEllipse_from_sphere", |c| {
         let p = nums(&c["inputs"]["sphere_cP_X0Y0Z0_R"]);
         Ellipse::from_sphere(&Vec3::new(p[0], p[1], p[2]), p[3]).unwrap()
     });
-    assert!(worst <= TOL);
+    assert!(worst <= VISP_TOL);
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -189,7 +163,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(96))]
 
     #[test]
-    fn circle_fd(c_from_o in pose_strategy(), v in twist_strategy(), c in vec_strategy(0.2), n in vec_strategy(1.0),
+    fn circle_fd(c_from_o in pose_strategy(), v in twist_strategy(1.0), c in vec_strategy(0.2), n in vec_strategy(1.0),
                  r in 0.03..0.2f64) {
         prop_assume!(n.norm() > 0.2);
         let at = |m: &Pose| Ellipse::from_circle(&(m * Point3::from(c)).coords, &(m.rotation * n), r);
@@ -204,7 +178,7 @@ proptest! {
     }
 
     #[test]
-    fn sphere_fd(c_from_o in pose_strategy(), v in twist_strategy(), c in vec_strategy(0.2), r in 0.03..0.25f64) {
+    fn sphere_fd(c_from_o in pose_strategy(), v in twist_strategy(1.0), c in vec_strategy(0.2), r in 0.03..0.25f64) {
         let at = |m: &Pose| Ellipse::from_sphere(&(m * Point3::from(c)).coords, r);
         let e = at(&c_from_o);
         prop_assume!(e.is_ok());

@@ -3,43 +3,21 @@
 
 mod common;
 use common::*;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use proptest::prelude::*;
 use vs_core::features::point::{PixelPoint, Point};
 use vs_core::features::pose3d::{LogDepth, Plane, Point3d, ThetaU, Translation};
 use vs_core::features::range::Range;
 use vs_core::intrinsics::Intrinsics;
-use vs_core::math::{Pose, Vec3, Vec6};
-use vs_core::theta_u::rotation;
+use vs_core::math::{Pose, Vec3};
 
 const TOL: f64 = 1e-7;
-
-fn dm<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> DMatrix<f64> {
-    DMatrix::from_column_slice(R, C, m.as_slice())
-}
-fn dv<const R: usize>(v: &nalgebra::SVector<f64, R>) -> DVector<f64> {
-    DVector::from_column_slice(v.as_slice())
-}
-
-/// A camera pose looking at the object origin from 0.5–2 m, tilted up to ~1 rad.
-fn pose_strategy() -> impl Strategy<Value = Pose> {
-    (prop::array::uniform3(-0.3..0.3f64), 0.6..2.0f64, prop::array::uniform3(-0.6..0.6f64))
-        .prop_map(|(t, z, r)| Pose::from_parts(nalgebra::Translation3::new(t[0], t[1], z), rotation(&Vec3::from(r))))
-}
-
-fn twist_strategy() -> impl Strategy<Value = Vec6> {
-    prop::array::uniform6(-1.0..1.0f64).prop_map(|a| Vec6::from_column_slice(&a))
-}
-
-fn point_strategy() -> impl Strategy<Value = Vec3> {
-    prop::array::uniform3(-0.2..0.2f64).prop_map(Vec3::from)
-}
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
     #[test]
-    fn point_normalized_and_pixel(c_from_o in pose_strategy(), v in twist_strategy(), p_o in point_strategy()) {
+    fn point_normalized_and_pixel(c_from_o in pose_strategy(), v in twist_strategy(1.0), p_o in vec_strategy(0.2)) {
         let cam = Intrinsics::new(800.0, 780.0, 320.0, 240.0).unwrap();
         let s = |m: &Pose| dv(&Point::from_camera_point(&(m * nalgebra::Point3::from(p_o)).coords).unwrap().s());
         let p = Point::from_camera_point(&(c_from_o * nalgebra::Point3::from(p_o)).coords).unwrap();
@@ -52,7 +30,7 @@ proptest! {
     }
 
     #[test]
-    fn theta_u_both_kinds(c_from_o in pose_strategy(), cd_from_o in pose_strategy(), v in twist_strategy()) {
+    fn theta_u_both_kinds(c_from_o in pose_strategy(), cd_from_o in pose_strategy(), v in twist_strategy(1.0)) {
         let f = ThetaU::cd_r_c(&cd_from_o, &c_from_o);
         assert_fd("θu cdRc", |m| dv(&ThetaU::cd_r_c(&cd_from_o, m).s()), &dm(&f.interaction()), &c_from_o, &v, TOL);
         let f = ThetaU::c_r_cd(&cd_from_o, &c_from_o);
@@ -60,7 +38,7 @@ proptest! {
     }
 
     #[test]
-    fn translations(c_from_o in pose_strategy(), cd_from_o in pose_strategy(), v in twist_strategy()) {
+    fn translations(c_from_o in pose_strategy(), cd_from_o in pose_strategy(), v in twist_strategy(1.0)) {
         let cd_t_c = |m: &Pose| Translation::cd_t_c(&(cd_from_o * m.inverse()));
         assert_fd("cd t c", |m| dv(&cd_t_c(m).s()), &dm(&cd_t_c(&c_from_o).interaction()), &c_from_o, &v, TOL);
         let c_t_o = |m: &Pose| Translation::c_t_o(m);
@@ -72,7 +50,7 @@ proptest! {
     }
 
     #[test]
-    fn point_3d_and_log_depth(c_from_o in pose_strategy(), v in twist_strategy(), p_o in point_strategy()) {
+    fn point_3d_and_log_depth(c_from_o in pose_strategy(), v in twist_strategy(1.0), p_o in vec_strategy(0.2)) {
         let x_c = |m: &Pose| (m * nalgebra::Point3::from(p_o)).coords;
         let f = Point3d::new(&x_c(&c_from_o)).unwrap();
         assert_fd("3-D point", |m| dv(&Point3d::new(&x_c(m)).unwrap().s()), &dm(&f.interaction()), &c_from_o, &v, TOL);
@@ -85,7 +63,7 @@ proptest! {
     }
 
     #[test]
-    fn plane(c_from_o in pose_strategy(), v in twist_strategy()) {
+    fn plane(c_from_o in pose_strategy(), v in twist_strategy(1.0)) {
         // The object plane Z_o = 0 in the camera frame: normal cRo z, uᵀX = D with X any plane point.
         let plane = |m: &Pose| {
             let u = m.rotation * Vec3::z();
@@ -95,7 +73,7 @@ proptest! {
     }
 
     #[test]
-    fn range_sensor(c_from_o in pose_strategy(), v in twist_strategy(), origin in point_strategy(),
+    fn range_sensor(c_from_o in pose_strategy(), v in twist_strategy(1.0), origin in vec_strategy(0.2),
                     axis in prop::array::uniform2(-0.3..0.3f64)) {
         let axis = Vec3::new(axis[0], axis[1], 1.0).normalize();
         // Distance along the ray p + d a to the object plane Z_o = 0, and the plane normal.

@@ -1,6 +1,8 @@
 //! θu over its whole range, L_ω and its closed-form inverse, the SE(3) exponential and logarithm, and the
 //! validation of rotations and poses.
 
+mod common;
+use common::*;
 use core::f64::consts::PI;
 use proptest::prelude::*;
 use vs_core::Error;
@@ -9,9 +11,7 @@ use vs_core::se3::{exp_se3, log_se3};
 use vs_core::theta_u::{RotationKind, l_omega, l_omega_inverse, rotation, theta_u};
 
 fn axis() -> impl Strategy<Value = Vec3> {
-    prop::array::uniform3(-1.0..1.0f64)
-        .prop_filter("non-zero", |a| Vec3::from(*a).norm() > 1e-3)
-        .prop_map(|a| Vec3::from(a).normalize())
+    dir_strategy(1e-3).prop_map(|u| u.normalize())
 }
 
 proptest! {
@@ -56,8 +56,7 @@ proptest! {
     }
 
     #[test]
-    fn exp_log_round_trip(v in prop::array::uniform6(-2.0..2.0f64), dt in 0.01..1.0f64) {
-        let v = Vec6::from_column_slice(&v);
+    fn exp_log_round_trip(v in twist_strategy(2.0), dt in 0.01..1.0f64) {
         prop_assume!(v.fixed_rows::<3>(3).norm() * dt < PI - 1e-3);
         let m = exp_se3(&v, dt);
         prop_assert!((log_se3(&m, dt) - v).norm() < 1e-10 * (1.0 + v.norm()));

@@ -4,96 +4,17 @@
 
 mod common;
 use common::*;
-use nalgebra::{DMatrix, DVector, Point3};
+use nalgebra::Point3;
 use proptest::prelude::*;
 use vs_core::Error;
 use vs_core::features::cylinder::Cylinder;
 use vs_core::features::line::{Line, canonical_planes};
 use vs_core::features::segment::{NormalizedSegment, Segment};
 use vs_core::features::{Feature, Select};
-use vs_core::math::{Pose, Vec3, Vec6, wrap_angle};
+use vs_core::math::{Pose, Vec3, Vec6};
 use vs_core::stack::Stack;
-use vs_core::theta_u::rotation;
 
-const TOL: f64 = 1e-9;
 const FD_TOL: f64 = 1e-7;
-
-fn dm<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> DMatrix<f64> {
-    DMatrix::from_column_slice(R, C, m.as_slice())
-}
-fn dv<const R: usize>(v: &nalgebra::SVector<f64, R>) -> DVector<f64> {
-    DVector::from_column_slice(v.as_slice())
-}
-fn row(v: &[f64]) -> DMatrix<f64> {
-    DMatrix::from_row_slice(1, v.len(), v)
-}
-fn close(a: f64, b: f64) -> bool {
-    (a - b).abs() < 1e-14 * (1.0 + b.abs())
-}
-
-/// `L v` against `(s(+h) − s(−h))/2h`, angle components of the difference wrapped, relative to `1 + |L v|`.
-fn assert_fd_wrapped(
-    what: &str,
-    s: impl Fn(&Pose) -> DVector<f64>,
-    angles: &[usize],
-    l: &DMatrix<f64>,
-    c_from_o: &Pose,
-    v: &Vec6,
-    tol: f64,
-) {
-    let h = 1e-6;
-    let mut diff = s(&moved(c_from_o, v, h)) - s(&moved(c_from_o, v, -h));
-    for &i in angles {
-        diff[i] = wrap_angle(diff[i]);
-    }
-    let fd = diff / (2.0 * h);
-    let predicted = l * DVector::from_column_slice(v.as_slice());
-    let err = (&predicted - &fd).amax() / (1.0 + predicted.amax());
-    assert!(err <= tol, "{what}: |L v − ds/dt| / (1+|L v|) = {err:e} > {tol:e}\n L v {predicted}\n fd {fd}");
-}
-
-/// Checks `s` and `L` of every record of `tag`; returns the largest error.
-fn check(tag: &str, mut f: impl FnMut(&serde_json::Value) -> (DMatrix<f64>, DMatrix<f64>)) -> f64 {
-    let mut worst: f64 = 0.0;
-    for c in visp(tag) {
-        let (s, l) = f(c);
-        let id = &c["id"];
-        worst = worst.max(assert_close(&format!("{tag} #{id} s"), &s, &row(&nums(&c["s"])), TOL));
-        worst = worst.max(assert_close(&format!("{tag} #{id} L"), &l, &record_l(c), TOL));
-    }
-    println!("{tag}: max |Δ| = {worst:e} over {} records", visp(tag).len());
-    worst
-}
-
-/// A plane `[n, D]` (`nᵀX + D = 0`) of the object frame in the camera frame (ViSP's `vpLine::changeFrame`).
-fn plane_to_camera(c_from_o: &Pose, p: &[f64; 4]) -> [f64; 4] {
-    let n = c_from_o.rotation * Vec3::new(p[0], p[1], p[2]);
-    let d = p[3] - c_from_o.translation.vector.dot(&n);
-    [n.x, n.y, n.z, d]
-}
-
-/// Two planes through the 3-D line `p + λ u`.
-fn line_planes(p: &Vec3, u: &Vec3) -> ([f64; 4], [f64; 4]) {
-    let u = u.normalize();
-    let helper = if u.x.abs() < 0.6 { Vec3::x() } else { Vec3::y() };
-    let n1 = u.cross(&helper).normalize();
-    let n2 = u.cross(&n1);
-    ([n1.x, n1.y, n1.z, -n1.dot(p)], [n2.x, n2.y, n2.z, -n2.dot(p)])
-}
-
-fn pose_strategy() -> impl Strategy<Value = Pose> {
-    (prop::array::uniform3(-0.3..0.3f64), 0.6..2.0f64, prop::array::uniform3(-0.6..0.6f64))
-        .prop_map(|(t, z, r)| Pose::from_parts(nalgebra::Translation3::new(t[0], t[1], z), rotation(&Vec3::from(r))))
-}
-fn twist_strategy() -> impl Strategy<Value = Vec6> {
-    prop::array::uniform6(-1.0..1.0f64).prop_map(|a| Vec6::from_column_slice(&a))
-}
-fn vec_strategy(r: f64) -> impl Strategy<Value = Vec3> {
-    prop::array::uniform3(-r..r).prop_map(Vec3::from)
-}
-fn dir_strategy() -> impl Strategy<Value = Vec3> {
-    prop::array::uniform3(-1.0..1.0f64).prop_filter("non-zero", |a| Vec3::from(*a).norm() > 0.2).prop_map(Vec3::from)
-}
 
 // ---------------------------------------------------------------------------------------------------------
 // Closed forms.
@@ -227,7 +148,7 @@ fn visp_line() {
         let [q1, q2] = canonical_planes(&p1, &p2).unwrap();
         let canon: Vec<f64> = q1.iter().chain(q2.iter()).copied().collect();
         let want = nums(&c["inputs"]["planes_visp_canonical_cP"]);
-        let d = assert_close("canonical planes", &row(&canon), &row(&want), TOL);
+        let d = assert_close("canonical planes", &row(&canon), &row(&want), VISP_TOL);
         worst_planes = worst_planes.max(d);
         // The plane used is ViSP's "ABCD" (as 1/Z = −(A x + B y + C)/D).
         let abcd = nums(&c["inputs"]["ABCD"]);
@@ -237,7 +158,7 @@ fn visp_line() {
         (dm(&l.s().transpose()), dm(&l.interaction()))
     });
     println!("vpFeatureLine canonical planes: max |Δ| = {worst_planes:e}");
-    assert!(worst <= TOL);
+    assert!(worst <= VISP_TOL);
 }
 
 #[test]
@@ -266,7 +187,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(96))]
 
     #[test]
-    fn line_fd(c_from_o in pose_strategy(), v in twist_strategy(), p in vec_strategy(0.2), u in dir_strategy()) {
+    fn line_fd(c_from_o in pose_strategy(), v in twist_strategy(1.0), p in vec_strategy(0.2), u in dir_strategy(0.2)) {
         let (p1, p2) = line_planes(&p, &u);
         let line_at = |m: &Pose| Line::from_planes(&plane_to_camera(m, &p1), &plane_to_camera(m, &p2));
         let l = line_at(&c_from_o);
@@ -280,7 +201,8 @@ proptest! {
     }
 
     #[test]
-    fn segment_fd(c_from_o in pose_strategy(), v in twist_strategy(), p1 in vec_strategy(0.2), p2 in vec_strategy(0.2)) {
+    fn segment_fd(c_from_o in pose_strategy(), v in twist_strategy(1.0), p1 in vec_strategy(0.2),
+                  p2 in vec_strategy(0.2)) {
         prop_assume!((p1 - p2).norm() > 0.05);
         let ends = |m: &Pose| ((m * Point3::from(p1)).coords, (m * Point3::from(p2)).coords);
         let (a, b) = ends(&c_from_o);
@@ -294,8 +216,8 @@ proptest! {
     }
 
     #[test]
-    fn cylinder_fd(c_from_o in pose_strategy(), v in twist_strategy(), p in vec_strategy(0.2), u in dir_strategy(),
-                   r in 0.03..0.15f64) {
+    fn cylinder_fd(c_from_o in pose_strategy(), v in twist_strategy(1.0), p in vec_strategy(0.2),
+                   u in dir_strategy(0.2), r in 0.03..0.15f64) {
         let cyl_at = |m: &Pose| Cylinder::new(&(m * Point3::from(p)).coords, &(m.rotation * u), r);
         let cyl = cyl_at(&c_from_o);
         prop_assume!(cyl.is_ok());

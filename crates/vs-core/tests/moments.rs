@@ -3,7 +3,7 @@
 
 mod common;
 use common::*;
-use nalgebra::{DMatrix, DVector, Point3, Translation3};
+use nalgebra::{DMatrix, DVector, Point3};
 use proptest::prelude::*;
 use serde_json::Value;
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -15,9 +15,6 @@ use vs_core::features::moments::{
 use vs_core::features::{Feature, Select};
 use vs_core::math::{Pose, Vec2, Vec3, Vec6, wrap_angle};
 use vs_core::stack::Stack;
-use vs_core::theta_u::rotation;
-
-const VISP_TOL: f64 = 1e-9;
 
 // ---------------------------------------------------------------------------------------------------
 // (a) Closed forms and input validation
@@ -384,13 +381,9 @@ fn check_fd(kind: MomentKind, points_o: &[Vec3], c_from_o: &Pose, v: &Vec6) {
     assert_fd(&format!("{kind:?} moments"), scaled, &l, c_from_o, v, 1e-6);
 }
 
-fn pose_strategy() -> impl Strategy<Value = Pose> {
-    (prop::array::uniform2(-0.2..0.2f64), 0.6..1.5f64, prop::array::uniform3(-0.6..0.6f64))
-        .prop_map(|(t, z, r)| Pose::from_parts(Translation3::new(t[0], t[1], z), rotation(&Vec3::from(r))))
-}
-
-fn twist_strategy() -> impl Strategy<Value = Vec6> {
-    prop::array::uniform6(-1.0..1.0f64).prop_map(|a| Vec6::from_column_slice(&a))
+/// The poses of these tests: nearer (0.6–1.5 m) and less off-axis (0.2 m) than [`pose_strategy`].
+fn moments_pose_strategy() -> impl Strategy<Value = Pose> {
+    pose_strategy_in(0.2, 0.6..1.5, 0.6)
 }
 
 /// A star-shaped (hence simple) polygon of 3–8 vertices in the object plane z = 0.
@@ -418,17 +411,18 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
     #[test]
-    fn fd_dense_polygons(c_from_o in pose_strategy(), v in twist_strategy(), poly in polygon_strategy()) {
+    fn fd_dense_polygons(c_from_o in moments_pose_strategy(), v in twist_strategy(1.0), poly in polygon_strategy()) {
         check_fd(MomentKind::Dense, &poly, &c_from_o, &v);
     }
 
     #[test]
-    fn fd_discrete_point_sets(c_from_o in pose_strategy(), v in twist_strategy(), pts in point_set_strategy()) {
+    fn fd_discrete_point_sets(c_from_o in moments_pose_strategy(), v in twist_strategy(1.0),
+                              pts in point_set_strategy()) {
         check_fd(MomentKind::Discrete, &pts, &c_from_o, &v);
     }
 
     #[test]
-    fn either_vertex_order_any_pose(c_from_o in pose_strategy(), poly in polygon_strategy()) {
+    fn either_vertex_order_any_pose(c_from_o in moments_pose_strategy(), poly in polygon_strategy()) {
         let (image, _) = project(&poly, &c_from_o);
         let mut rev = image.clone();
         rev.reverse();
@@ -477,25 +471,12 @@ fn rows(l: &[nalgebra::SMatrix<f64, 1, 6>]) -> DMatrix<f64> {
     DMatrix::from_fn(l.len(), 6, |r, c| l[r][(0, c)])
 }
 
-fn dm<const R: usize>(m: &nalgebra::SMatrix<f64, R, 6>) -> DMatrix<f64> {
-    DMatrix::from_column_slice(R, 6, m.as_slice())
-}
-
-fn rowv(v: &[f64]) -> DMatrix<f64> {
-    DMatrix::from_row_slice(1, v.len(), v)
-}
-
-/// Checks `s` and `L` of every record of `tag`; prints and returns the largest error.
-fn check(tag: &str, mut f: impl FnMut(&Value, &Record) -> (Vec<f64>, DMatrix<f64>)) -> f64 {
-    let mut worst: f64 = 0.0;
-    for c in visp(tag) {
+/// [`check`] with the record's object, plane and normalization at hand, and `s` as a slice.
+fn check_moments(tag: &str, mut f: impl FnMut(&Value, &Record) -> (Vec<f64>, DMatrix<f64>)) -> f64 {
+    check(tag, |c| {
         let (s, l) = f(c, &record(c));
-        let id = &c["id"];
-        worst = worst.max(assert_close(&format!("{tag} #{id} s"), &rowv(&s), &rowv(&nums(&c["s"])), VISP_TOL));
-        worst = worst.max(assert_close(&format!("{tag} #{id} L"), &l, &record_l(c), VISP_TOL));
-    }
-    println!("{tag}: max |Δ| = {worst:e}");
-    worst
+        (row(&s), l)
+    })
 }
 
 #[test]
@@ -507,9 +488,9 @@ fn visp_moments_values() {
         let r = record(c);
         let id = &c["id"];
         let got: Vec<f64> = labels.iter().map(|&(i, j)| r.mo.m(i, j).unwrap()).collect();
-        worst = worst.max(assert_close(&format!("#{id} m_ij"), &rowv(&got), &rowv(&nums(&c["m_ij"])), VISP_TOL));
+        worst = worst.max(assert_close(&format!("#{id} m_ij"), &row(&got), &row(&nums(&c["m_ij"])), VISP_TOL));
         let got: Vec<f64> = labels.iter().map(|&(i, j)| r.mo.mu(i, j).unwrap()).collect();
-        worst = worst.max(assert_close(&format!("#{id} mu_ij"), &rowv(&got), &rowv(&nums(&c["mu_ij"])), VISP_TOL));
+        worst = worst.max(assert_close(&format!("#{id} mu_ij"), &row(&got), &row(&nums(&c["mu_ij"])), VISP_TOL));
         let an = r.mo.area_normalized(&r.norm);
         let xn = r.mo.centroid_normalized(&r.norm);
         let alpha = r.mo.alpha_with_reference(&r.reference);
@@ -518,7 +499,7 @@ fn visp_moments_values() {
         }
         let got = [r.mo.area(), r.mo.centroid().x, r.mo.centroid().y, an, xn.x, xn.y, alpha];
         let want: Vec<f64> = ["area", "xg", "yg", "an", "xn", "yn", "alpha"].iter().map(|k| num(&c[*k])).collect();
-        worst = worst.max(assert_close(&format!("#{id} values"), &rowv(&got), &rowv(&want), VISP_TOL));
+        worst = worst.max(assert_close(&format!("#{id} values"), &row(&got), &row(&want), VISP_TOL));
         // The reference object, recomputed from its polygon, gives the record's reference numbers.
         let i = &c["inputs"];
         let poly: Vec<[f64; 2]> =
@@ -540,7 +521,7 @@ fn visp_moments_values() {
 #[test]
 fn visp_basic() {
     let labels = labels();
-    check("vpFeatureMomentBasic", |_, r| {
+    check_moments("vpFeatureMomentBasic", |_, r| {
         let f: Vec<MomentBasic> =
             labels.iter().map(|&(i, j)| MomentBasic::new(&r.mo, i, j, &r.plane).unwrap()).collect();
         (f.iter().map(|f| f.s()).collect(), rows(&f.iter().map(|f| f.interaction()).collect::<Vec<_>>()))
@@ -550,7 +531,7 @@ fn visp_basic() {
 #[test]
 fn visp_centered() {
     let labels = labels();
-    check("vpFeatureMomentCentered", |_, r| {
+    check_moments("vpFeatureMomentCentered", |_, r| {
         let f: Vec<MomentCentered> =
             labels.iter().map(|&(i, j)| MomentCentered::new(&r.mo, i, j, &r.plane).unwrap()).collect();
         (f.iter().map(|f| f.s()).collect(), rows(&f.iter().map(|f| f.interaction()).collect::<Vec<_>>()))
@@ -559,7 +540,7 @@ fn visp_centered() {
 
 #[test]
 fn visp_gravity_center() {
-    check("vpFeatureMomentGravityCenter", |_, r| {
+    check_moments("vpFeatureMomentGravityCenter", |_, r| {
         let f = MomentCentroid::new(&r.mo, &r.plane).unwrap();
         (f.s().as_slice().to_vec(), dm(&f.interaction()))
     });
@@ -567,7 +548,7 @@ fn visp_gravity_center() {
 
 #[test]
 fn visp_area() {
-    check("vpFeatureMomentArea", |_, r| {
+    check_moments("vpFeatureMomentArea", |_, r| {
         let f = MomentArea::new(&r.mo, &r.plane).unwrap();
         (vec![f.s()], dm(&f.interaction()))
     });
@@ -575,7 +556,7 @@ fn visp_area() {
 
 #[test]
 fn visp_area_normalized() {
-    check("vpFeatureMomentAreaNormalized", |_, r| {
+    check_moments("vpFeatureMomentAreaNormalized", |_, r| {
         let f = MomentAreaNormalized::new(&r.mo, &r.plane, &r.norm).unwrap();
         (vec![f.s()], dm(&f.interaction()))
     });
@@ -584,7 +565,7 @@ fn visp_area_normalized() {
 #[test]
 fn visp_alpha() {
     let mut moved_by_pi = 0;
-    check("vpFeatureMomentAlpha", |_, r| {
+    check_moments("vpFeatureMomentAlpha", |_, r| {
         let f = MomentAlpha::with_reference(&r.mo, &r.plane, &r.reference).unwrap();
         if (f.s() - r.mo.alpha()).abs() > 1.0 {
             moved_by_pi += 1;
@@ -600,7 +581,7 @@ fn visp_alpha() {
 fn visp_gravity_center_normalized() {
     let mut worst_dev: f64 = 0.0;
     let mut largest_dev: f64 = 0.0;
-    check("vpFeatureMomentGravityCenterNormalized", |c, r| {
+    check_moments("vpFeatureMomentGravityCenterNormalized", |c, r| {
         let f = MomentCentroidNormalized::new(&r.mo, &r.plane, &r.norm).unwrap();
         let mut l = dm(&f.interaction());
         let visp_l = record_l(c);

@@ -4,98 +4,24 @@
 
 mod common;
 use common::*;
-use nalgebra::{DMatrix, DVector, Point3};
+use nalgebra::{DMatrix, Point3};
 use proptest::prelude::*;
 use vs_core::Error;
 use vs_core::features::line::Line;
 use vs_core::features::polar::PointPolar;
 use vs_core::features::vanishing::VanishingPoint;
 use vs_core::features::{Feature, Select};
-use vs_core::math::{Pose, Vec3, Vec6, wrap_angle};
+use vs_core::math::{Pose, Vec3, wrap_angle};
 use vs_core::stack::Stack;
-use vs_core::theta_u::rotation;
 
-const TOL: f64 = 1e-9;
 const FD_TOL: f64 = 1e-7;
 
-fn dm<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> DMatrix<f64> {
-    DMatrix::from_column_slice(R, C, m.as_slice())
-}
-fn dv<const R: usize>(v: &nalgebra::SVector<f64, R>) -> DVector<f64> {
-    DVector::from_column_slice(v.as_slice())
-}
-fn row(v: &[f64]) -> DMatrix<f64> {
-    DMatrix::from_row_slice(1, v.len(), v)
-}
-fn close(a: f64, b: f64) -> bool {
-    (a - b).abs() < 1e-14 * (1.0 + b.abs())
-}
 fn assert_rows(got: &DMatrix<f64>, want: &[&[f64]]) {
     for (i, r) in want.iter().enumerate() {
         for (j, &w) in r.iter().enumerate() {
             assert!((got[(i, j)] - w).abs() < 1e-14, "L[{i},{j}] = {} ≠ {w}", got[(i, j)]);
         }
     }
-}
-
-/// `L v` against `(s(+h) − s(−h))/2h`, angle components of the difference wrapped, relative to `1 + |L v|`.
-fn assert_fd_wrapped(
-    what: &str,
-    s: impl Fn(&Pose) -> DVector<f64>,
-    angles: &[usize],
-    l: &DMatrix<f64>,
-    c_from_o: &Pose,
-    v: &Vec6,
-    tol: f64,
-) {
-    let h = 1e-6;
-    let mut diff = s(&moved(c_from_o, v, h)) - s(&moved(c_from_o, v, -h));
-    for &i in angles {
-        diff[i] = wrap_angle(diff[i]);
-    }
-    let fd = diff / (2.0 * h);
-    let predicted = l * DVector::from_column_slice(v.as_slice());
-    let err = (&predicted - &fd).amax() / (1.0 + predicted.amax());
-    assert!(err <= tol, "{what}: |L v − ds/dt| / (1+|L v|) = {err:e} > {tol:e}\n L v {predicted}\n fd {fd}");
-}
-
-fn check(tag: &str, f: impl Fn(&serde_json::Value) -> (DMatrix<f64>, DMatrix<f64>)) -> f64 {
-    let mut worst: f64 = 0.0;
-    for c in visp(tag) {
-        let (s, l) = f(c);
-        let id = &c["id"];
-        worst = worst.max(assert_close(&format!("{tag} #{id} s"), &s, &row(&nums(&c["s"])), TOL));
-        worst = worst.max(assert_close(&format!("{tag} #{id} L"), &l, &record_l(c), TOL));
-    }
-    println!("{tag}: max |Δ| = {worst:e} over {} records", visp(tag).len());
-    worst
-}
-
-/// A plane `[n, D]` of the object frame in the camera frame.
-fn plane_to_camera(c_from_o: &Pose, p: &[f64; 4]) -> [f64; 4] {
-    let n = c_from_o.rotation * Vec3::new(p[0], p[1], p[2]);
-    let d = p[3] - c_from_o.translation.vector.dot(&n);
-    [n.x, n.y, n.z, d]
-}
-
-/// Two planes through the 3-D line `p + λ u`.
-fn line_planes(p: &Vec3, u: &Vec3) -> ([f64; 4], [f64; 4]) {
-    let u = u.normalize();
-    let helper = if u.x.abs() < 0.6 { Vec3::x() } else { Vec3::y() };
-    let n1 = u.cross(&helper).normalize();
-    let n2 = u.cross(&n1);
-    ([n1.x, n1.y, n1.z, -n1.dot(p)], [n2.x, n2.y, n2.z, -n2.dot(p)])
-}
-
-fn pose_strategy() -> impl Strategy<Value = Pose> {
-    (prop::array::uniform3(-0.3..0.3f64), 0.6..2.0f64, prop::array::uniform3(-0.6..0.6f64))
-        .prop_map(|(t, z, r)| Pose::from_parts(nalgebra::Translation3::new(t[0], t[1], z), rotation(&Vec3::from(r))))
-}
-fn twist_strategy() -> impl Strategy<Value = Vec6> {
-    prop::array::uniform6(-1.0..1.0f64).prop_map(|a| Vec6::from_column_slice(&a))
-}
-fn vec_strategy(r: f64) -> impl Strategy<Value = Vec3> {
-    prop::array::uniform3(-r..r).prop_map(Vec3::from)
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -175,7 +101,7 @@ fn visp_point_polar() {
         let p = PointPolar::from_point(num(&i["x"]), num(&i["y"]), num(&i["Z"])).unwrap();
         (dm(&p.s().transpose()), dm(&p.interaction()))
     });
-    assert!(worst <= TOL);
+    assert!(worst <= VISP_TOL);
 }
 
 #[test]
@@ -190,7 +116,7 @@ fn visp_vanishing_point() {
         assert_eq!(VanishingPoint::from_lines(&line(&l1), &line(&l2)).unwrap(), v);
         (dm(&v.s().transpose()), dm(&v.interaction()))
     });
-    assert!(worst <= TOL);
+    assert!(worst <= VISP_TOL);
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -200,7 +126,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(96))]
 
     #[test]
-    fn polar_fd(c_from_o in pose_strategy(), v in twist_strategy(), p in vec_strategy(0.3)) {
+    fn polar_fd(c_from_o in pose_strategy(), v in twist_strategy(1.0), p in vec_strategy(0.3)) {
         let at = |m: &Pose| PointPolar::from_camera_point(&(m * Point3::from(p)).coords);
         let f = at(&c_from_o);
         prop_assume!(f.is_ok());
@@ -211,8 +137,8 @@ proptest! {
     }
 
     #[test]
-    fn vanishing_fd(c_from_o in pose_strategy(), v in twist_strategy(), p1 in vec_strategy(0.2), p2 in vec_strategy(0.2),
-                    u in vec_strategy(1.0)) {
+    fn vanishing_fd(c_from_o in pose_strategy(), v in twist_strategy(1.0), p1 in vec_strategy(0.2),
+                    p2 in vec_strategy(0.2), u in vec_strategy(1.0)) {
         prop_assume!(u.norm() > 0.2 && (p1 - p2).cross(&u.normalize()).norm() > 0.05);
         let (a1, b1) = line_planes(&p1, &u);
         let (a2, b2) = line_planes(&p2, &u);

@@ -93,6 +93,7 @@ fn bad_point_inputs_name_what_was_wrong() {
 }
 
 #[test]
+#[allow(clippy::approx_constant)] // 6.28 is meant: just below 2π, not τ
 fn theta_u_beyond_two_pi_is_refused_not_a_nan_matrix() {
     let err = ThetaU::from_theta_u(&Vec3::new(1e308, 0.0, 0.0), RotationKind::CdRc).unwrap_err();
     assert!(err.to_string().contains("< 2π"), "{err}");

@@ -12,29 +12,6 @@ use vs_core::se3::{exp_se3, log_se3};
 use vs_core::theta_u::{RotationKind, theta_u};
 use vs_core::twist::{force_twist, velocity_twist};
 
-const TOL: f64 = 1e-9;
-
-fn dm<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> DMatrix<f64> {
-    DMatrix::from_column_slice(R, C, m.as_slice())
-}
-
-fn row(v: &[f64]) -> DMatrix<f64> {
-    DMatrix::from_row_slice(1, v.len(), v)
-}
-
-/// Checks `s` and `L` of every record of `tag`; returns the largest error.
-fn check(tag: &str, f: impl Fn(&serde_json::Value) -> (DMatrix<f64>, DMatrix<f64>)) -> f64 {
-    let mut worst: f64 = 0.0;
-    for c in visp(tag) {
-        let (s, l) = f(c);
-        let id = &c["id"];
-        worst = worst.max(assert_close(&format!("{tag} #{id} s"), &s, &row(&nums(&c["s"])), TOL));
-        worst = worst.max(assert_close(&format!("{tag} #{id} L"), &l, &record_l(c), TOL));
-    }
-    println!("{tag}: max |Δ| = {worst:e}");
-    worst
-}
-
 #[test]
 fn point() {
     check("vpFeaturePoint", |c| {
@@ -113,8 +90,8 @@ fn twist_transforms() {
     let mut worst: f64 = 0.0;
     for c in visp("vpVelocityTwistMatrix") {
         let m = pose(&c["inputs"]["aMb"]);
-        worst = worst.max(assert_close("V", &dm(&velocity_twist(&m)), &mat(&c["V"], 6, 6), TOL));
-        worst = worst.max(assert_close("F", &dm(&force_twist(&m)), &mat(&c["F_force_twist"], 6, 6), TOL));
+        worst = worst.max(assert_close("V", &dm(&velocity_twist(&m)), &mat(&c["V"], 6, 6), VISP_TOL));
+        worst = worst.max(assert_close("F", &dm(&force_twist(&m)), &mat(&c["F_force_twist"], 6, 6), VISP_TOL));
         // aFb = aVb⁻ᵀ
         let inv_t = velocity_twist(&m).try_inverse().unwrap().transpose();
         assert!((inv_t - force_twist(&m)).abs().max() < 1e-12);
@@ -130,7 +107,7 @@ fn theta_u_of_rotation_every_class() {
         let tu = theta_u(&r);
         let want = DMatrix::from_row_slice(1, 3, &nums(&c["thetaU"]));
         let what = format!("θu #{} ({})", c["id"], c["inputs"]["class"]);
-        worst = worst.max(assert_close(&what, &dm(&tu.transpose()), &want, TOL));
+        worst = worst.max(assert_close(&what, &dm(&tu.transpose()), &want, VISP_TOL));
     }
     println!("vpThetaUVector_from_R: max |Δ| = {worst:e}");
 }
@@ -144,11 +121,11 @@ fn exponential_map() {
         let m = exp_se3(&v, dt);
         let want = Mat4::from_row_slice(&nums(&c["direct_M"]));
         let got = m.to_homogeneous();
-        worst = worst.max(assert_close("exp", &dm(&got), &dm(&want), TOL));
+        worst = worst.max(assert_close("exp", &dm(&got), &dm(&want), VISP_TOL));
         let back = DVector::from_column_slice(log_se3(&m, dt).as_slice());
         let want_v = DVector::from_column_slice(&nums(&c["inverse_of_direct_v"]));
         let err = (back - want_v).amax();
-        assert!(err < TOL, "log: {err:e}");
+        assert!(err < VISP_TOL, "log: {err:e}");
         worst = worst.max(err);
     }
     println!("vpExponentialMap: max |Δ| = {worst:e}");
