@@ -252,8 +252,15 @@ impl<const K: usize> Servo<K> {
     }
 
     /// Sets the matrix of [`InteractionSource::UserDefined`]: its first `rows` rows (the others are ignored and
-    /// stored as zero). It must be finite and have as many rows as the stacks it will be used with.
+    /// stored as zero). It must be finite and have as many rows as the stacks it will be used with; a servo
+    /// built with another source rejects it.
     pub fn set_user_interaction(&mut self, l: &Interaction<K>, rows: usize) -> Result<()> {
+        if self.source != InteractionSource::UserDefined {
+            return Err(Error::NotSet {
+                input: "InteractionSource::UserDefined",
+                why: "set_user_interaction applies to a servo built with InteractionSource::UserDefined",
+            });
+        }
         check_rows("user interaction matrix rows", rows, K)?;
         check_finite("user interaction matrix", l.as_slice())?;
         let mut m = *l;
@@ -284,11 +291,7 @@ impl<const K: usize> Servo<K> {
         let condition = if rank == n && n > 0 { sv[0] / sv[n - 1] } else { f64::INFINITY };
         let c_pinv: Interaction<K> = s.pseudo_inverse(self.solver.tolerance()).transpose();
         self.c_user = Some(UserC { c: m, c_pinv, rows, rank, condition });
-        if self.source != InteractionSource::UserDefined {
-            self.invalidate_cache();
-        } else if self.cache == Cache::Ready {
-            self.cache = Cache::Matrix;
-        }
+        self.invalidate_cache();
         Ok(())
     }
 
@@ -304,6 +307,9 @@ impl<const K: usize> Servo<K> {
     /// iteration (a user-defined matrix is kept).
     pub fn reset(&mut self) {
         self.invalidate_cache();
+        if self.source == InteractionSource::Desired {
+            self.cache = Cache::Empty;
+        }
         self.e1_initial = None;
         self.diagnostics = Diagnostics::empty();
         self.task_error = Vec6::zeros();
@@ -315,12 +321,12 @@ impl<const K: usize> Servo<K> {
         self.e1_initial = None;
     }
 
+    /// Drops the gain matrix of a constant `L̂` (recomputed at the next step), keeping `L̂` itself: the
+    /// desired matrix stays the one of the first iteration.
     fn invalidate_cache(&mut self) {
-        self.cache = match (self.source, self.cache) {
-            (InteractionSource::UserDefined, Cache::Empty) => Cache::Empty,
-            (InteractionSource::UserDefined, _) => Cache::Matrix,
-            _ => Cache::Empty,
-        };
+        if self.cache == Cache::Ready {
+            self.cache = Cache::Matrix;
+        }
     }
 
     /// The diagnostics of the last step.
@@ -457,7 +463,7 @@ impl<const K: usize> Servo<K> {
     fn l_hat(&self, stack: &Stack<K>) -> Result<Interaction<K>> {
         match self.source {
             InteractionSource::Current => Ok(*stack.interaction_full()),
-            InteractionSource::Mean => Ok((stack.interaction_full() + stack.interaction_desired_full()) * 0.5),
+            InteractionSource::Mean => Ok(mean(stack)),
             InteractionSource::Desired | InteractionSource::UserDefined => match self.cache {
                 Cache::Empty if self.source == InteractionSource::Desired => Ok(*stack.interaction_desired_full()),
                 Cache::Empty => Err(user_l_missing()),
@@ -495,11 +501,11 @@ impl<const K: usize> Servo<K> {
         check_finite("feature error s − s*", e.as_slice())?;
 
         let combined = match self.source {
-            InteractionSource::Current => self.combine(stack.interaction_full(), rows, e)?,
-            InteractionSource::Mean => {
-                let l = (stack.interaction_full() + stack.interaction_desired_full()) * 0.5;
+            InteractionSource::Current => {
+                let l = *stack.interaction_full();
                 self.combine(&l, rows, e)?
             }
+            InteractionSource::Mean => self.combine(&mean(stack), rows, e)?,
             InteractionSource::Desired | InteractionSource::UserDefined => {
                 match (self.source, self.cache) {
                     (InteractionSource::Desired, Cache::Empty) => {
@@ -523,7 +529,7 @@ impl<const K: usize> Servo<K> {
         if self.level == DiagnosticsLevel::Full && info.singular_values.is_none() {
             let s = match self.source {
                 InteractionSource::Current => svd(stack.interaction_full()),
-                InteractionSource::Mean => svd(&((stack.interaction_full() + stack.interaction_desired_full()) * 0.5)),
+                InteractionSource::Mean => svd(&mean(stack)),
                 _ => svd(&self.l_const),
             };
             info.rank = s.rank(self.solver.tolerance());
@@ -687,6 +693,16 @@ impl<const K: usize> Servo<K> {
         };
         Ok(Combined { e_task, e1, info, c_rank, c_condition, projected_norm })
     }
+}
+
+/// `½ (L_s + L_{s*})` [6.86].
+#[inline]
+fn mean<const K: usize>(stack: &Stack<K>) -> Interaction<K> {
+    let mut m = *stack.interaction_full();
+    for (a, b) in m.as_mut_slice().iter_mut().zip(stack.interaction_desired_full().as_slice()) {
+        *a = 0.5 * (*a + b);
+    }
+    m
 }
 
 fn user_l_missing() -> Error {

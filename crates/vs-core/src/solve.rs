@@ -516,17 +516,27 @@ impl Solver {
     /// (better conditioned) inverse is then computed from the same Gram matrix.
     #[inline]
     fn fast_inverse<const K: usize>(&self, a: &Interaction<K>, rows: usize, inv: &mut Mat6) -> Option<f64> {
-        let limit = self.effective_fast_limit();
-        if rows < 6 || K < 6 || limit <= 0.0 {
+        if !self.fast_applies::<K>(rows) {
             return None;
         }
-        let g = gram(a);
-        let kappa = invert_gram(&g, 0.0, inv)?;
+        self.fast_inverse_of_gram(&gram(a), inv)
+    }
+
+    #[inline(always)]
+    fn fast_applies<const K: usize>(&self, rows: usize) -> bool {
+        rows >= 6 && K >= 6 && self.effective_fast_limit() > 0.0
+    }
+
+    /// [`Solver::fast_inverse`] from the Gram matrix.
+    #[inline(always)]
+    fn fast_inverse_of_gram(&self, g: &[[f64; 6]; 6], inv: &mut Mat6) -> Option<f64> {
+        let limit = self.effective_fast_limit();
+        let kappa = invert_gram(g, 0.0, inv)?;
         if kappa > limit {
             return None;
         }
         if self.damping > 0.0 {
-            invert_gram(&g, self.damping * self.damping, inv)?;
+            invert_gram(g, self.damping * self.damping, inv)?;
         }
         Some(kappa)
     }
