@@ -27,8 +27,10 @@ extern crate std;
 
 pub mod diagnostics;
 pub mod error;
+pub mod estimation;
 pub mod features;
 pub mod gain;
+pub mod hybrid;
 pub mod intrinsics;
 pub mod law;
 pub mod math;
@@ -38,6 +40,8 @@ pub mod se3;
 pub mod solve;
 pub mod stack;
 pub mod theta_u;
+pub mod tracking;
 pub mod twist;
+pub mod virtual_link;
 
 pub use error::{Error, Result};

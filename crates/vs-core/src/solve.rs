@@ -89,6 +89,12 @@ pub fn svd<const K: usize>(a: &Interaction<K>) -> Svd<K> {
 pub fn svd_of<const K: usize, const C: usize>(a: &SMatrix<f64, K, C>) -> Svd<K, C> {
     let mut u = *a;
     let mut v = SMatrix::<f64, C, C>::identity();
+    // Columns below this squared norm are numerically zero: rotating them against each other only shuffles
+    // rounding noise (with two or more zero singular values it would never stop before MAX_SWEEPS).
+    let negligible = {
+        let f = f64::EPSILON * a.norm();
+        f * f
+    };
     for _ in 0..MAX_SWEEPS {
         let mut rotated = false;
         for p in 0..C.saturating_sub(1) {
@@ -100,7 +106,11 @@ pub fn svd_of<const K: usize, const C: usize>(a: &SMatrix<f64, K, C>) -> Svd<K, 
                     beta += y * y;
                     gamma += x * y;
                 }
-                if gamma == 0.0 || gamma.abs() <= f64::EPSILON * libm::sqrt(alpha) * libm::sqrt(beta) {
+                if gamma == 0.0
+                    || alpha <= negligible
+                    || beta <= negligible
+                    || gamma.abs() <= f64::EPSILON * libm::sqrt(alpha) * libm::sqrt(beta)
+                {
                     continue;
                 }
                 rotated = true;
