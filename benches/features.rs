@@ -61,15 +61,18 @@ fn bench_lines(c: &mut Criterion) {
 fn bench_moments(c: &mut Criterion) {
     let square = [[-0.1, -0.12], [0.11, -0.1], [0.1, 0.1], [-0.1, 0.1]];
     let plane = DepthPlane::new(0.05, -0.02, 2.0).unwrap();
-    c.bench_function("moments: 4-vertex polygon, area + centroid + α with their L", |b| {
-        b.iter(|| {
-            let m = Moments::from_polygon_xy(black_box(&square)).unwrap();
-            let a = MomentArea::new(&m, &plane).unwrap();
-            let g = MomentCentroid::new(&m, &plane).unwrap();
-            let al = MomentAlpha::new(&m, &plane).unwrap();
-            black_box((a.interaction(), g.interaction(), al.interaction()))
-        })
-    });
+    for order in [3usize, 6] {
+        let name = format!("moments: 4-vertex polygon to order {order}, area + centroid + α with their L");
+        c.bench_function(&name, |b| {
+            b.iter(|| {
+                let m = Moments::from_polygon_xy_to_order(black_box(&square), order).unwrap();
+                let a = MomentArea::new(&m, &plane).unwrap();
+                let g = MomentCentroid::new(&m, &plane).unwrap();
+                let al = MomentAlpha::new(&m, &plane).unwrap();
+                black_box((a.interaction(), g.interaction(), al.interaction()))
+            })
+        });
+    }
 }
 
 fn bench_theta_u(c: &mut Criterion) {

@@ -644,3 +644,33 @@ fn alpha_closed_form_and_visp_discrete_weights() {
         close("ViSP discrete ∂α/∂ωy", visp[4], 2.0 * l[(0, 4)], 1e-12);
     }
 }
+
+#[test]
+fn moments_to_a_lower_order_agree_and_refuse_what_they_cannot_give() {
+    let quad = [[-0.2, -0.1], [0.25, -0.2], [0.2, 0.2], [-0.15, 0.15]];
+    let full = Moments::from_polygon_xy(&quad).unwrap();
+    let three = Moments::from_polygon_xy_to_order(&quad, 3).unwrap();
+    assert_eq!(three.order(), 3);
+    for i in 0..=3 {
+        for j in 0..=3 - i {
+            assert_eq!(three.m(i, j), full.m(i, j), "m{i}{j}");
+            assert_eq!(three.mu(i, j), full.mu(i, j), "mu{i}{j}");
+        }
+    }
+    assert_eq!(three.m(4, 0), None);
+    let plane = DepthPlane::new(0.1, -0.05, 1.8).unwrap();
+    assert_eq!(
+        MomentAlpha::new(&three, &plane).unwrap().interaction(),
+        MomentAlpha::new(&full, &plane).unwrap().interaction()
+    );
+    assert_eq!(
+        MomentArea::new(&three, &plane).unwrap().interaction(),
+        MomentArea::new(&full, &plane).unwrap().interaction()
+    );
+    assert!(MomentBasic::new(&three, 3, 0, &plane).is_err(), "m30's interaction needs order 4");
+    let two = Moments::from_polygon_xy_to_order(&quad, 2).unwrap();
+    let err = MomentAlpha::new(&two, &plane).unwrap_err();
+    assert!(err.to_string().contains("higher order"), "{err}");
+    assert!(Moments::from_polygon_xy_to_order(&quad, 0).is_err());
+    assert!(Moments::from_polygon_xy_to_order(&quad, 7).is_err());
+}

@@ -30,8 +30,9 @@ fn table_name(table: &[[&'static str; 6]; 6], i: usize, j: usize, fallback: &'st
     table.get(i).and_then(|r| r.get(j)).copied().filter(|s| !s.is_empty()).unwrap_or(fallback)
 }
 
-/// Checks `i + j ≤ MAX_INTERACTION_ORDER` (the interaction of order `i + j` needs order `i + j + 1`).
-fn check_order(i: usize, j: usize) -> Result<()> {
+/// Checks that the interaction of order `i + j` is available: it needs the moments of order `i + j + 1`,
+/// so `i + j ≤ MAX_INTERACTION_ORDER` and `i + j + 1 ≤` the order the moments were computed to.
+fn check_order(moments: &Moments, i: usize, j: usize) -> Result<()> {
     let order = i.saturating_add(j);
     if order > MAX_INTERACTION_ORDER {
         return Err(Error::OutOfRange {
@@ -40,7 +41,19 @@ fn check_order(i: usize, j: usize) -> Result<()> {
             value: order as f64,
         });
     }
+    if order + 1 > moments.order() {
+        return Err(Error::OutOfRange {
+            input: "moment order i + j",
+            why: "the interaction of order i + j needs moments of order i + j + 1: compute them to a higher order",
+            value: order as f64,
+        });
+    }
     Ok(())
+}
+
+/// The order of the moment whose interaction gives the area's: `m00` (dense) or `μ20 + μ02` (points).
+fn area_order(moments: &Moments) -> usize {
+    if moments.is_discrete() { 2 } else { 0 }
 }
 
 fn finite<const N: usize>(input: &'static str, s: &[f64], l: &Interaction<N>) -> Result<()> {
@@ -139,7 +152,7 @@ pub struct MomentBasic {
 impl MomentBasic {
     /// `m_ij` of `moments` on `plane`; `i + j ≤` [`MAX_INTERACTION_ORDER`], else [`Error::OutOfRange`].
     pub fn new(moments: &Moments, i: usize, j: usize, plane: &DepthPlane) -> Result<Self> {
-        check_order(i, j)?;
+        check_order(moments, i, j)?;
         let s = moments.m(i, j).unwrap_or(0.0);
         let l = interaction::basic(moments, i, j, plane);
         finite("moment m_ij", &[s], &l)?;
@@ -176,7 +189,7 @@ pub struct MomentCentered {
 impl MomentCentered {
     /// `μ_ij` of `moments` on `plane`; `i + j ≤` [`MAX_INTERACTION_ORDER`], else [`Error::OutOfRange`].
     pub fn new(moments: &Moments, i: usize, j: usize, plane: &DepthPlane) -> Result<Self> {
-        check_order(i, j)?;
+        check_order(moments, i, j)?;
         let s = moments.mu(i, j).unwrap_or(0.0);
         let l = interaction::centered(moments, i, j, plane);
         finite("moment μ_ij", &[s], &l)?;
@@ -212,6 +225,7 @@ pub struct MomentArea {
 impl MomentArea {
     /// The area of `moments` on `plane`.
     pub fn new(moments: &Moments, plane: &DepthPlane) -> Result<Self> {
+        check_order(moments, area_order(moments), 0)?;
         let s = moments.area();
         let l = interaction::area(moments, plane);
         finite("moment area", &[s], &l)?;
@@ -240,6 +254,7 @@ pub struct MomentCentroid {
 impl MomentCentroid {
     /// The centroid of `moments` on `plane`.
     pub fn new(moments: &Moments, plane: &DepthPlane) -> Result<Self> {
+        check_order(moments, 1, 0)?;
         let s = moments.centroid();
         let l = interaction::centroid(moments, plane);
         finite("moment centroid", s.as_slice(), &l)?;
@@ -285,6 +300,7 @@ impl MomentAlpha {
     }
 
     fn build(moments: &Moments, plane: &DepthPlane, s: f64) -> Result<Self> {
+        check_order(moments, 2, 0)?;
         let (mu20, mu11, mu02) =
             (moments.mu(2, 0).unwrap_or(0.0), moments.mu(1, 1).unwrap_or(0.0), moments.mu(0, 2).unwrap_or(0.0));
         let anisotropy = libm::hypot(mu20 - mu02, 2.0 * mu11);
@@ -323,6 +339,7 @@ pub struct MomentAreaNormalized {
 impl MomentAreaNormalized {
     /// `an` of `moments` on `plane`, normalized by `norm` (`Z*`, `a*`).
     pub fn new(moments: &Moments, plane: &DepthPlane, norm: &Normalization) -> Result<Self> {
+        check_order(moments, area_order(moments), 0)?;
         let s = moments.area_normalized(norm);
         let l = interaction::area_normalized(moments, plane, s);
         finite("moment an", &[s], &l)?;
@@ -356,6 +373,7 @@ pub struct MomentCentroidNormalized {
 impl MomentCentroidNormalized {
     /// `(xn, yn)` of `moments` on `plane`, normalized by `norm` (`Z*`, `a*`).
     pub fn new(moments: &Moments, plane: &DepthPlane, norm: &Normalization) -> Result<Self> {
+        check_order(moments, area_order(moments).max(1), 0)?;
         let an = moments.area_normalized(norm);
         let s = moments.centroid() * an;
         let l = interaction::centroid_normalized(moments, plane, an);

@@ -72,6 +72,7 @@ pub enum MomentKind {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Moments {
     kind: MomentKind,
+    order: usize,
     m: Table,
     mu: Table,
     xg: f64,
@@ -89,12 +90,19 @@ impl Moments {
     /// Errors: fewer than 3 vertices ([`Error::TooFewVertices`]), a non-finite coordinate
     /// ([`Error::NonFinite`]), zero area ([`Error::Degenerate`]).
     pub fn from_polygon(vertices: &[Vec2]) -> Result<Self> {
-        Self::polygon(vertices.len(), |k| vertices.get(k).map_or((0.0, 0.0), |v| (v.x, v.y)))
+        Self::polygon(vertices.len(), MAX_ORDER, |k| vertices.get(k).map_or((0.0, 0.0), |v| (v.x, v.y)))
     }
 
     /// [`Moments::from_polygon`] with vertices given as `[x, y]` arrays.
     pub fn from_polygon_xy(vertices: &[[f64; 2]]) -> Result<Self> {
-        Self::polygon(vertices.len(), |k| vertices.get(k).map_or((0.0, 0.0), |v| (v[0], v[1])))
+        Self::polygon(vertices.len(), MAX_ORDER, |k| vertices.get(k).map_or((0.0, 0.0), |v| (v[0], v[1])))
+    }
+
+    /// [`Moments::from_polygon_xy`] computing only the moments of order `i + j ≤ order` (`1..=6`): the cost
+    /// grows as `(order + 1)⁴`, so order 3 — enough for the area, centroid and orientation features — is
+    /// about 6× cheaper than order 6.
+    pub fn from_polygon_xy_to_order(vertices: &[[f64; 2]], order: usize) -> Result<Self> {
+        Self::polygon(vertices.len(), check_order_arg(order)?, |k| vertices.get(k).map_or((0.0, 0.0), |v| (v[0], v[1])))
     }
 
     /// The moments of a set of points, `m_ij = Σ x^i y^j` ([`MomentKind::Discrete`]).
@@ -110,7 +118,13 @@ impl Moments {
         Self::discrete(points.len(), |k| points.get(k).map_or((0.0, 0.0), |v| (v[0], v[1])))
     }
 
-    fn polygon(n: usize, vertex: impl Fn(usize) -> (f64, f64)) -> Result<Self> {
+    /// The highest order `i + j` of the stored moments ([`MAX_ORDER`] unless built with `..._to_order`).
+    #[inline]
+    pub fn order(&self) -> usize {
+        self.order
+    }
+
+    fn polygon(n: usize, order: usize, vertex: impl Fn(usize) -> (f64, f64)) -> Result<Self> {
         if n < 3 {
             return Err(Error::TooFewVertices { count: n });
         }
@@ -138,15 +152,15 @@ impl Moments {
         // edges in the same order, so both orders give bit-identical moments.
         let reverse = twice_area < 0.0;
         let seq = |k: usize| vertex(if reverse { n - 1 - k } else { k });
-        let m = green(n, &seq, 0.0, 0.0);
+        let m = green(n, &seq, 0.0, 0.0, order);
         let positive = m[0][0] > 0.0;
         if !positive {
             return Err(degenerate);
         }
         let (xg, yg) = (m[1][0] / m[0][0], m[0][1] / m[0][0]);
-        let mut mu = green(n, &seq, xg, yg);
+        let mut mu = green(n, &seq, xg, yg, order);
         (mu[1][0], mu[0][1]) = (0.0, 0.0);
-        Self::checked(MomentKind::Dense, m, mu, xg, yg, "polygon moments")
+        Self::checked(MomentKind::Dense, order, m, mu, xg, yg, "polygon moments")
     }
 
     fn discrete(n: usize, point: impl Fn(usize) -> (f64, f64)) -> Result<Self> {
@@ -173,14 +187,22 @@ impl Moments {
         if !spread_out {
             return Err(Error::Degenerate { input: "point set", why: "all points coincide (μ20 + μ02 = 0)" });
         }
-        Self::checked(MomentKind::Discrete, m, mu, xg, yg, "point set moments")
+        Self::checked(MomentKind::Discrete, MAX_ORDER, m, mu, xg, yg, "point set moments")
     }
 
-    fn checked(kind: MomentKind, m: Table, mu: Table, xg: f64, yg: f64, input: &'static str) -> Result<Self> {
+    fn checked(
+        kind: MomentKind,
+        order: usize,
+        m: Table,
+        mu: Table,
+        xg: f64,
+        yg: f64,
+        input: &'static str,
+    ) -> Result<Self> {
         check_finite(input, m.as_flattened())?;
         check_finite(input, mu.as_flattened())?;
         check_finite(input, &[xg, yg])?;
-        Ok(Self { kind, m, mu, xg, yg })
+        Ok(Self { kind, order, m, mu, xg, yg })
     }
 
     /// Dense region or point set.
@@ -198,14 +220,14 @@ impl Moments {
     /// The raw moment `m_ij` [6.36], `None` when `i + j >` [`MAX_ORDER`].
     #[inline]
     pub fn m(&self, i: usize, j: usize) -> Option<f64> {
-        get(&self.m, i, j)
+        get(&self.m, i, j, self.order)
     }
 
     /// The centred moment `μ_ij = Σ/∬ (x − xg)^i (y − yg)^j` [6.38] (`μ10 = μ01 = 0` exactly),
     /// `None` when `i + j >` [`MAX_ORDER`].
     #[inline]
     pub fn mu(&self, i: usize, j: usize) -> Option<f64> {
-        get(&self.mu, i, j)
+        get(&self.mu, i, j, self.order)
     }
 
     pub(crate) fn raw_table(&self) -> &Table {
@@ -307,10 +329,19 @@ impl Moments {
     }
 }
 
-/// `t[i][j]` if `i + j ≤ MAX_ORDER`.
+/// `t[i][j]` if `i + j ≤ order`.
 #[inline]
-fn get(t: &Table, i: usize, j: usize) -> Option<f64> {
-    if i.checked_add(j)? > MAX_ORDER { None } else { t.get(i)?.get(j).copied() }
+fn get(t: &Table, i: usize, j: usize, order: usize) -> Option<f64> {
+    if i.checked_add(j)? > order { None } else { t.get(i)?.get(j).copied() }
+}
+
+/// An order `1..=MAX_ORDER`.
+fn check_order_arg(order: usize) -> Result<usize> {
+    if (1..=MAX_ORDER).contains(&order) {
+        Ok(order)
+    } else {
+        Err(Error::OutOfRange { input: "moment order", why: "must be in 1..=6", value: order as f64 })
+    }
 }
 
 /// `t[i][j] += x^i y^j` for `i + j ≤ MAX_ORDER`.
@@ -327,7 +358,7 @@ fn accumulate_point(t: &mut Table, x: f64, y: f64) {
 /// Moments of the polygon `seq(0), …, seq(n − 1)` about `(ox, oy)` by Green's theorem: each edge
 /// `(P0, P1)` adds the triangle `(0, P0, P1)`, `∬ x^p y^q = D Σ_ab C(p,a) C(q,b) x0^a x1^(p−a) y0^b
 /// y1^(q−b) (a+b)! (p+q−a−b)! / (p+q+2)!` with `D = x0 y1 − x1 y0` (signed).
-fn green(n: usize, seq: &impl Fn(usize) -> (f64, f64), ox: f64, oy: f64) -> Table {
+fn green(n: usize, seq: &impl Fn(usize) -> (f64, f64), ox: f64, oy: f64, order: usize) -> Table {
     let mut t = ZERO;
     for k in 0..n {
         let (x0, y0) = seq(k);
@@ -335,8 +366,8 @@ fn green(n: usize, seq: &impl Fn(usize) -> (f64, f64), ox: f64, oy: f64) -> Tabl
         let (x0, y0, x1, y1) = (x0 - ox, y0 - oy, x1 - ox, y1 - oy);
         let d = x0 * y1 - x1 * y0;
         let (px0, px1, py0, py1) = (powers(x0), powers(x1), powers(y0), powers(y1));
-        for p in 0..=MAX_ORDER {
-            for q in 0..=MAX_ORDER - p {
+        for p in 0..=order {
+            for q in 0..=order - p {
                 let mut s = 0.0;
                 for a in 0..=p {
                     let xa = binom(p, a) * px0[a] * px1[p - a];
@@ -349,7 +380,7 @@ fn green(n: usize, seq: &impl Fn(usize) -> (f64, f64), ox: f64, oy: f64) -> Tabl
         }
     }
     for (p, row) in t.iter_mut().enumerate() {
-        for (q, v) in row.iter_mut().enumerate().take(MAX_ORDER + 1 - p) {
+        for (q, v) in row.iter_mut().enumerate().take((order + 1).saturating_sub(p)) {
             *v /= FACT[p + q + 2];
         }
     }
