@@ -3,6 +3,8 @@
 //!
 //! * [`PbvsKind::CTo`]: `s = (c t_o, θu)`, `s* = (c* t_o, 0)` [6.70]: `ω = −λ L_ω⁻¹ θu = −λ θu`,
 //!   `v = −λ ((c* t_o − c t_o) + [c t_o]× θu)`.
+//!   Its scene-camera form ([`scene_camera_law`], [6.72]) controls the point of the camera at the object
+//!   origin instead: `L = diag(−I, L_ω)`.
 //! * [`PbvsKind::CdTc`]: `s = (c* t_c, θu)`, `s* = 0` [6.71], block-diagonal `L = diag(c*Rc, L_ω)`:
 //!   `v = −λ cRc* c* t_c`, `ω = −λ θu` (the camera centre moves on a straight line).
 //! * [`TwoHalfD`]: `e = (x − x*, y − y*, log Z/Z*, θu)` [6.73], upper block-triangular
@@ -53,6 +55,25 @@ pub fn e1_cto(t: &Vec3, t_star: &Vec3, tu: &ThetaU) -> Vec6 {
 pub fn e1_cdtc(cd_from_c: &Pose, t_star: &Vec3, tu: &ThetaU) -> Vec6 {
     let w = l_omega_inverse(&tu.s(), tu.kind()) * tu.s();
     let v = cd_from_c.rotation.matrix().transpose() * (cd_from_c.translation.vector - t_star);
+    join(&v, &w)
+}
+
+/// The scene-camera form of `s = (c t_o, θu)` [6.55]–[6.56], [6.72]: with the twist `(v_o, ω)` of the
+/// camera body's point at the object origin (`v_o = v − [c t_o]× ω`, camera axes), the translation rows
+/// decouple, `d(c t_o)/dt = −v_o`, so `L = diag(−I, L_ω)` and the law is `v_o = λ (c t_o − c* t_o)`,
+/// `ω = −λ L_ω⁻¹ θu` — the object origin then moves on a straight line towards `c* t_o` whatever `ω` does.
+/// Returns that scene twist; [`camera_twist_from_scene`] gives the camera twist `(v, ω)` to send, which is
+/// the [6.70] law's.
+pub fn scene_camera_law(lambda: f64, t: &Vec3, t_star: &Vec3, tu: &ThetaU) -> Vec6 {
+    let w = -lambda * (l_omega_inverse(&tu.s(), tu.kind()) * tu.s());
+    join(&(lambda * (t - t_star)), &w)
+}
+
+/// The camera twist `(v, ω)` (at the camera origin) of a scene twist `(v_o, ω)` given at the point `c t_o`
+/// of the camera body: `v = v_o + [c t_o]× ω`.
+pub fn camera_twist_from_scene(t: &Vec3, scene: &Vec6) -> Vec6 {
+    let w = Vec3::new(scene[3], scene[4], scene[5]);
+    let v = Vec3::new(scene[0], scene[1], scene[2]) + t.cross(&w);
     join(&v, &w)
 }
 

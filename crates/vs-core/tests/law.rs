@@ -482,3 +482,26 @@ fn position_based_laws_converge_and_cdtc_moves_on_a_line() {
         }
     }
 }
+
+#[test]
+fn the_scene_camera_law_is_the_c_t_o_law_seen_from_the_object_origin() {
+    use vs_core::math::{Pose, Vec3};
+    use vs_core::pbvs::{PbvsKind, PositionBased, camera_twist_from_scene, scene_camera_law, theta_u_feature};
+    use vs_core::se3::exp_se3;
+    use vs_core::theta_u::RotationKind;
+    let cd_from_o = Pose::translation(0.0, 0.0, 0.5);
+    let c_from_o = Pose::new(nalgebra::Vector3::new(-0.1, -0.1, 1.0), nalgebra::Vector3::new(0.7, 0.17, 1.05));
+    let tu = theta_u_feature(&c_from_o, &cd_from_o, RotationKind::CdRc);
+    let (t, t_star) = (c_from_o.translation.vector, cd_from_o.translation.vector);
+    let scene = scene_camera_law(0.5, &t, &t_star, &tu);
+    let v = camera_twist_from_scene(&t, &scene);
+    let mut pbvs = PositionBased::new(vs_core::gain::Gain::constant(0.5).unwrap(), PbvsKind::CTo);
+    let want = pbvs.step(&c_from_o, &cd_from_o).unwrap();
+    assert!((v - want).amax() < 1e-15, "{v} vs {want}");
+    // [6.56]: with the scene twist, d(c t_o)/dt = −v_o (finite difference of the camera motion).
+    let h = 1e-6;
+    let moved = |s: f64| (exp_se3(&(v * s), h).inverse() * c_from_o).translation.vector;
+    let rate: Vec3 = (moved(1.0) - moved(-1.0)) / (2.0 * h);
+    let v_o = Vec3::new(scene[0], scene[1], scene[2]);
+    assert!((rate + v_o).amax() < 1e-8, "{rate} vs {}", -v_o);
+}
