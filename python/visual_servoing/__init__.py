@@ -11,9 +11,16 @@ core's message.
   :mod:`visual_servoing.moments`: image moments (:class:`Moments`).
 - control: :class:`Gain`, :class:`Servo` (``step``, ``step_points``, ``diagnostics``) and :class:`Task`,
   which stacks built-in features with features written in Python.
+- hybrid tasks: :class:`HybridTask` with a :class:`Secondary` task through the classic or large projector,
+  :class:`JointLimits` avoidance, :class:`VirtualLink` (class, name and kernel of ``L_s``),
+  :func:`simulate_sphere_hybrid` (the chapter's sphere example).
 - simulation: :class:`Camera`, :func:`simulate_points` (→ :class:`Result`), :func:`simulate_lines`,
   :func:`simulate_batch`, and the Rust batch studies :func:`convergence_map`,
-  :func:`calibration_study`; robots: :class:`Robot` (URDF chains).
+  :func:`calibration_study`; robots: :class:`Robot` (URDF chains) and :func:`simulate_robot` (→ :class:`RobotResult`,
+  joint-space IBVS eye-in-hand or eye-to-hand with several cameras).
+- pose estimation: :func:`estimate_pose` (RANSAC with ``ransac=threshold``), :func:`refine_pose`
+  (→ :class:`PoseEstimate`); hand-eye calibration: :func:`calibrate_eye_in_hand`,
+  :func:`calibrate_eye_to_hand` (→ :class:`HandEyeCalibration`).
 - :mod:`visual_servoing.plot` (matplotlib, optional) and ``python -m visual_servoing.figures``.
 """
 
@@ -25,9 +32,13 @@ from ._vs import (
     Diagnostics,
     Feature,
     Gain,
+    HybridTask,
+    JointLimits,
     Moments,
     Robot,
+    Secondary,
     Servo,
+    VirtualLink,
     VisualServoingError,
     __version__,
     exp_se3,
@@ -41,14 +52,26 @@ from ._vs import (
     theta_u,
     twist_transform,
 )
+from .calibration import (
+    HandEyeCalibration,
+    PoseEstimate,
+    calibrate_eye_in_hand,
+    calibrate_eye_to_hand,
+    estimate_pose,
+    refine_pose,
+)
 from .simulation import (
+    HybridRun,
     Outcomes,
     Result,
+    RobotResult,
     calibration_study,
     convergence_map,
     simulate_batch,
     simulate_lines,
     simulate_points,
+    simulate_robot,
+    simulate_sphere_hybrid,
 )
 from .task import Task
 
@@ -62,15 +85,26 @@ __all__ = [
     "Diagnostics",
     "Feature",
     "Gain",
+    "HandEyeCalibration",
+    "HybridRun",
+    "HybridTask",
+    "JointLimits",
     "Moments",
     "Outcomes",
+    "PoseEstimate",
     "Result",
     "Robot",
+    "RobotResult",
+    "Secondary",
     "Servo",
     "Task",
+    "VirtualLink",
     "VisualServoingError",
     "__version__",
+    "calibrate_eye_in_hand",
+    "calibrate_eye_to_hand",
     "calibration_study",
+    "estimate_pose",
     "convergence_map",
     "exp_se3",
     "features",
@@ -78,10 +112,13 @@ __all__ = [
     "log_se3",
     "moments",
     "pose",
+    "refine_pose",
     "rotation",
     "simulate_batch",
     "simulate_lines",
     "simulate_points",
+    "simulate_robot",
+    "simulate_sphere_hybrid",
     "skew",
     "theta_u",
     "twist_transform",

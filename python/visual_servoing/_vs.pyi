@@ -18,21 +18,30 @@ __all__ = [
     "Diagnostics",
     "Feature",
     "Gain",
+    "HybridTask",
+    "JointLimits",
     "Moments",
     "Robot",
+    "Secondary",
     "Servo",
+    "VirtualLink",
     "VisualServoingError",
     "__version__",
+    "calibrate_eye_in_hand",
+    "calibrate_eye_to_hand",
     "calibration_study",
     "convergence_map",
+    "estimate_pose",
     "exp_se3",
     "features",
     "interaction",
     "log_se3",
     "moments",
     "pose",
+    "refine_pose",
     "rotation",
     "simulate_points",
+    "simulate_robot",
     "skew",
     "theta_u",
     "twist_transform",
@@ -442,3 +451,204 @@ class Robot:
     def camera_jacobian(self, q: _ArrayLike) -> _F64: ...
     def __reduce__(self) -> Tuple[Any, ...]: ...
     def __setstate__(self, state: Optional[Tuple[str, _ArrayLike]]) -> None: ...
+
+def simulate_robot(
+    robot: Robot,
+    points: _ArrayLike,
+    q0: _ArrayLike,
+    q_star: _ArrayLike,
+    *,
+    eMc: Optional[_ArrayLike] = None,
+    fMc: Optional[_ArrayLike] = None,
+    eMo: Optional[_ArrayLike] = None,
+    fMo: Optional[_ArrayLike] = None,
+    gain: Optional[_GainLike] = None,
+    dt: float = 0.04,
+    iterations: int = 400,
+    camera: Optional[Camera] = None,
+    stop_error: Optional[float] = None,
+) -> dict[str, Any]: ...
+
+# ---- hybrid tasks and virtual links
+
+@final
+class Secondary:
+    """A secondary task: ``Secondary.velocity(v)``, ``.gradient(dh_dq, weight)``, ``.task(e2, de2_dt)``, ``.none()``."""
+
+    @staticmethod
+    def none() -> "Secondary": ...
+    @staticmethod
+    def velocity(v: _ArrayLike) -> "Secondary": ...
+    @staticmethod
+    def gradient(gradient: _ArrayLike, weight: float = 1.0) -> "Secondary": ...
+    @staticmethod
+    def task(e2: _ArrayLike, de2_dt: _ArrayLike) -> "Secondary": ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def vector(self) -> _F64: ...
+    @property
+    def rate(self) -> _F64: ...
+    @property
+    def weight(self) -> float: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[Any, ...]]: ...
+
+@final
+class JointLimits:
+    """Joint limits and the parameters of their avoidance (6 or 7 joints)."""
+
+    def __new__(
+        cls,
+        q_min: _ArrayLike,
+        q_max: _ArrayLike,
+        *,
+        rho: float = 0.1,
+        rho1: float = 0.3,
+        lambda_tune: float = 0.7,
+        return_gain: float = 1.0,
+    ) -> "JointLimits": ...
+    @staticmethod
+    def from_robot(
+        robot: Any, *, rho: float = 0.1, rho1: float = 0.3, lambda_tune: float = 0.7, return_gain: float = 1.0
+    ) -> "JointLimits": ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def q_min(self) -> _F64: ...
+    @property
+    def q_max(self) -> _F64: ...
+    def thresholds(self, i: int) -> Tuple[float, float, float, float]: ...
+    def cost(self, q: _ArrayLike) -> float: ...
+    def cost_gradient(self, q: _ArrayLike) -> _F64: ...
+    def velocity(self, q: _ArrayLike, qdot1: _ArrayLike, P: _ArrayLike) -> Tuple[_F64, list[str], list[bool]]: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[Any, ...]]: ...
+
+@final
+class HybridTask:
+    """``e = W⁺e₁ + (I − W⁺W) e₂``, ``v = −λ e − ∂ê/∂t`` with a secondary task through the projector."""
+
+    def __new__(
+        cls,
+        gain: Optional[_GainLike] = None,
+        projector: str = "classic",
+        *,
+        e0: float = 0.1,
+        e1: float = 0.7,
+        rank_tolerance: float = 1e-6,
+        dof: int = 6,
+    ) -> "HybridTask": ...
+    def step(
+        self,
+        error: _ArrayLike,
+        J: _ArrayLike,
+        secondary: Optional[Secondary] = None,
+        de1_dt: Optional[_ArrayLike] = None,
+    ) -> _F64: ...
+    def secondary(self, task: Secondary) -> _F64: ...
+    def joint_limit_avoidance(self, limits: JointLimits, q: _ArrayLike) -> Tuple[_F64, list[str], list[bool]]: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def projector(self) -> str: ...
+    @property
+    def gain(self) -> Gain: ...
+    @property
+    def rank(self) -> int: ...
+    @property
+    def free_dofs(self) -> int: ...
+    @property
+    def w_is_interaction(self) -> bool: ...
+    @property
+    def singular_values(self) -> _F64: ...
+    @property
+    def lambda_(self) -> float: ...
+    @property
+    def error_norm(self) -> float: ...
+    @property
+    def switch(self) -> float: ...
+    @property
+    def w_pinv_e1(self) -> _F64: ...
+    @property
+    def WpW(self) -> _F64: ...
+    @property
+    def I_WpW(self) -> _F64: ...
+    @property
+    def P(self) -> _F64: ...
+    @property
+    def primary_velocity(self) -> _F64: ...
+    @property
+    def task_error(self) -> _F64: ...
+    @property
+    def task_rate(self) -> _F64: ...
+    def __reduce__(self) -> Tuple[Any, ...]: ...
+    def __setstate__(self, state: Optional[Tuple[Any, ...]]) -> None: ...
+
+@final
+class VirtualLink:
+    """The virtual link of ``L_s``: class, name, kernel and its geometry [6.87]–[6.89]."""
+
+    def __new__(cls, L: _ArrayLike, rank_tolerance: float = 1e-6) -> "VirtualLink": ...
+    @property
+    def class_(self) -> int: ...
+    @property
+    def rank(self) -> int: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def named(self) -> bool: ...
+    @property
+    def translations(self) -> int: ...
+    @property
+    def rotations(self) -> int: ...
+    @property
+    def singular_values(self) -> _F64: ...
+    @property
+    def kernel(self) -> _F64: ...
+    @property
+    def kernel_projector(self) -> _F64: ...
+    @property
+    def translation_directions(self) -> _F64: ...
+    @property
+    def rotation_generators(self) -> _F64: ...
+    @property
+    def screw_axes(self) -> list[Tuple[_F64, _F64, float]]: ...
+    @property
+    def rotation_centre(self) -> Optional[_F64]: ...
+    def contains(self, twist: _ArrayLike, tolerance: float = 1e-9) -> bool: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[Any, ...]]: ...
+
+# ---- pose estimation and hand-eye calibration
+
+def estimate_pose(
+    points_2d: _ArrayLike,
+    points_3d: _ArrayLike,
+    K: Optional[_ArrayLike] = None,
+    *,
+    intrinsics: Optional[_Intrinsics] = None,
+    ransac: Optional[float] = None,
+    seed: int = 0,
+    max_trials: int = 1000,
+    confidence: float = 0.999,
+    min_inliers: int = 4,
+    max_iterations: int = 200,
+    tolerance: float = 1e-12,
+    coplanarity_tolerance: float = 1e-6,
+) -> dict[str, Any]: ...
+def refine_pose(
+    points_2d: _ArrayLike,
+    points_3d: _ArrayLike,
+    cMo: _ArrayLike,
+    K: Optional[_ArrayLike] = None,
+    *,
+    intrinsics: Optional[_Intrinsics] = None,
+    max_iterations: int = 200,
+    tolerance: float = 1e-12,
+) -> dict[str, Any]: ...
+def calibrate_eye_in_hand(
+    fMe: _ArrayLike, cMo: _ArrayLike, *, max_iterations: int = 100, tolerance: float = 1e-12,
+    degeneracy_tolerance: float = 1e-3,
+) -> dict[str, Any]: ...
+def calibrate_eye_to_hand(
+    fMe: _ArrayLike, cMo: _ArrayLike, *, max_iterations: int = 100, tolerance: float = 1e-12,
+    degeneracy_tolerance: float = 1e-3,
+) -> dict[str, Any]: ...

@@ -10,6 +10,9 @@ writes into ``--out``:
 - ``ibvs_current.png``, ``ibvs_desired.png``, ``ibvs_mean.png`` — 4 points with ``L_s``, ``L_{s*}``,
   ``½(L_s + L_{s*})``;
 - ``lines_desired.png`` — the 4 edges as lines ``(ρ, θ)`` with ``L_{s*}``;
+- ``sphere_hybrid.png`` — the hybrid task on a sphere [6.92]–[6.97]: the ellipse kept centred at its size
+  (3 constraints, a pivot-ball link) while a constant secondary velocity along x, through the projector
+  ``I − W⁺W``, turns the camera round the sphere: the components of ``s`` and of ``v_c``;
 - ``convergence_map.png`` — a batch run: iterations to ``‖e‖ < 1e-3`` of 4-point IBVS over initial
   rotations about the optical axis and tilts;
 - ``summary.csv`` — per figure: iterations to ``‖e‖ < 1e-3``, final ``‖e‖``, peak ``|v|`` (cm/s) and
@@ -31,7 +34,16 @@ from typing import Callable, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _vs
-from .simulation import Result, convergence_map, scenario_a, simulate_lines, simulate_points, square
+from .simulation import (
+    HybridRun,
+    Result,
+    convergence_map,
+    scenario_a,
+    simulate_lines,
+    simulate_points,
+    simulate_sphere_hybrid,
+    square,
+)
 
 TOL = 1e-3
 
@@ -66,7 +78,7 @@ FIGURES += [
 COLUMNS = ["figure", "law", "interaction", "features", "iterations_to_1e-3", "final_error", "peak_v_cm_s", "peak_w_deg_s", "status"]
 
 
-def _row(stem: str, r: Result) -> dict:
+def _row(stem: str, r: "Result | HybridRun") -> dict:
     s = r.summary(TOL)
     return {
         "figure": stem,
@@ -141,6 +153,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         fig.savefig(path, dpi=args.dpi)
         plt.close(fig)
         written.append(path)
+    sphere = simulate_sphere_hybrid()
+    rows.append(_row("sphere_hybrid", sphere))
+    fig = plot.hybrid_figure(sphere, title=r"hybrid task: sphere centred at its size, $v_2 = (0.2, 0, 0, 0, 0, 0)$ "
+                                           r"through $I - W^+W$")
+    path = out / "sphere_hybrid.png"
+    fig.savefig(path, dpi=args.dpi)
+    plt.close(fig)
+    written.append(path)
     if not args.no_map:
         fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
         for ax, interaction in zip(axes, ("current", "desired")):

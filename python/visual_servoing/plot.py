@@ -5,7 +5,9 @@
 - :func:`velocities`: the components of ``v_c`` per iteration, ``v`` in cm/s and ``ω`` in deg/s;
 - :func:`camera_trajectory`: the camera centre's 3-D trajectory in the desired camera frame;
 - :func:`error_norm`: ``‖e‖`` on a log scale;
-- :func:`result_figure`: the four in one figure; :func:`convergence_map`: a batch run's outcome over a grid.
+- :func:`result_figure`: the four in one figure; :func:`convergence_map`: a batch run's outcome over a grid;
+- :func:`feature_components` and :func:`hybrid_figure`: a hybrid-task run (the chapter's sphere figure: the
+  components of ``s`` and of ``v_c`` per iteration, and the camera's path round the sphere).
 
 ``pip install visual-servoing[plot]`` brings matplotlib.
 """
@@ -20,9 +22,10 @@ if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from .simulation import Result
+    from .simulation import HybridRun, Result
 
-__all__ = ["image_trajectories", "velocities", "camera_trajectory", "error_norm", "result_figure", "convergence_map"]
+__all__ = ["image_trajectories", "velocities", "camera_trajectory", "error_norm", "result_figure", "convergence_map",
+           "feature_components", "hybrid_figure"]
 
 _COLOURS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:gray"]
 
@@ -175,3 +178,53 @@ def convergence_map(
     ax.set_ylabel(ylabel)
     ax.set_title(title)
     return ax
+
+
+_ELLIPSE_NAMES = ["$x_c$", "$y_c$", r"$n_{20}$", r"$n_{11}$", r"$n_{02}$"]
+
+
+def feature_components(
+    run: "HybridRun", ax: Optional["Axes"] = None, *, names: Optional[Sequence[str]] = None, legend: bool = True
+) -> "Axes":
+    """The components of ``s`` per iteration (solid) with their desired values (dotted)."""
+    plt = _pyplot()
+    if ax is None:
+        _, ax = plt.subplots()
+    s = run.features
+    k = np.arange(s.shape[0])
+    labels = list(names) if names is not None else (_ELLIPSE_NAMES if s.shape[1] == 5 else
+                                                     [f"$s_{j}$" for j in range(s.shape[1])])
+    for j in range(s.shape[1]):
+        c = _COLOURS[j % len(_COLOURS)]
+        ax.plot(k, s[:, j], color=c, label=labels[j])
+        ax.axhline(run.desired[j], color=c, ls=":", lw=0.8)
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("s")
+    ax.set_title("features $s$ (dotted: $s^*$)")
+    if legend:
+        ax.legend(loc="upper right", fontsize=8)
+    return ax
+
+
+def hybrid_figure(run: "HybridRun", *, title: Optional[str] = None, figsize: Sequence[float] = (14, 4.5)) -> "Figure":
+    """A hybrid-task run: the components of ``s``, of ``v_c`` (cm/s, deg/s), and the camera centre in the
+    object frame seen from above (x, z), round the sphere."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 3, figsize=tuple(figsize))
+    feature_components(run, axes[0])
+    velocities(run, axes[1])  # type: ignore[arg-type]
+    ax = axes[2]
+    centres = np.array([-(M[:3, :3].T @ M[:3, 3]) for M in run.cMo])
+    ax.plot(centres[:, 0], centres[:, 2], color="tab:blue", lw=1.5, label="camera centre")
+    ax.plot(centres[0, 0], centres[0, 2], "o", color="tab:blue", mfc="none", label="start")
+    radius = float(np.linalg.norm(centres[-1]))
+    ax.add_patch(plt.Circle((0.0, 0.0), radius, fill=False, ls="--", color="tab:gray", lw=0.8))
+    ax.plot(0.0, 0.0, "x", color="k", ms=8, mew=2, label="sphere centre")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x (m, object frame)")
+    ax.set_ylabel("z (m, object frame)")
+    ax.set_title("camera centre round the sphere")
+    ax.legend(loc="upper right", fontsize=8)
+    fig.suptitle(title or "hybrid task: sphere centred at a given size, secondary velocity through the projector")
+    fig.tight_layout()
+    return fig

@@ -28,6 +28,10 @@ __all__ = [
     "calibration_study",
     "square",
     "scenario_a",
+    "HybridRun",
+    "simulate_sphere_hybrid",
+    "RobotResult",
+    "simulate_robot",
 ]
 
 GainLike = Union[float, Gain, tuple]
@@ -539,3 +543,168 @@ def calibration_study(
     finally:
         close()
     return Outcomes._of(d)
+
+
+@dataclasses.dataclass
+class HybridRun:
+    """A hybrid-task run of :func:`simulate_sphere_hybrid`; row ``i`` is the state before the ``i``-th
+    velocity. ``features`` (N, 5) are the sphere's ellipse ``(xc, yc, n20, n11, n02)``, ``desired`` (5,)
+    its desired value, ``velocity`` (N, 6) the camera twist, ``primary`` (N, 6) the primary task's part
+    ``v₁``, ``cMo`` (N, 4, 4) the poses, ``rank`` (N,) the rank of ``L_s``."""
+
+    features: np.ndarray
+    desired: np.ndarray
+    error: np.ndarray
+    velocity: np.ndarray
+    primary: np.ndarray
+    cMo: np.ndarray
+    final_cMo: np.ndarray
+    rank: np.ndarray
+    dt: float
+    secondary: np.ndarray
+    law: str = "hybrid"
+    interaction: str = "current"
+    feature_kind: str = "sphere"
+    status: str = "completed"
+
+    def __len__(self) -> int:
+        return int(self.velocity.shape[0])
+
+    @property
+    def error_norm(self) -> np.ndarray:
+        return np.linalg.norm(self.error, axis=1)
+
+    def summary(self, tol: float = 1e-3) -> Dict[str, Any]:
+        """The same keys as :meth:`Result.summary`."""
+        en = self.error_norm
+        below = np.flatnonzero(en < tol)
+        v = self.velocity
+        return {
+            "law": self.law,
+            "interaction": self.interaction,
+            "features": self.feature_kind,
+            "iterations": len(self),
+            "iterations_to_tol": int(below[0]) if below.size else None,
+            "final_error": float(en[-1]) if en.size else math.nan,
+            "peak_v_cm_s": float(np.abs(v[:, :3]).max() * 100) if v.size else math.nan,
+            "peak_w_deg_s": float(np.degrees(np.abs(v[:, 3:]).max())) if v.size else math.nan,
+            "status": self.status,
+        }
+
+
+def simulate_sphere_hybrid(
+    cMo: Any = None,
+    centre_star: Sequence[float] = (0.0, 0.0, 1.0),
+    radius: float = 0.1,
+    secondary_velocity: Sequence[float] = (0.2, 0.0, 0.0, 0.0, 0.0, 0.0),
+    gain: GainLike = 0.5,
+    dt: float = 0.04,
+    iterations: int = 600,
+    projector: str = "classic",
+) -> HybridRun:
+    """The chapter's sphere hybrid task: the primary task keeps the image ellipse of a sphere (centre = the
+    object origin, ``radius``) at its desired value — centred, at the size it has at ``centre_star`` in the
+    camera frame — which leaves 3 DOF free (a pivot-ball link); the secondary task is a constant velocity
+    ``secondary_velocity`` carried out through the projector, which turns the camera round the sphere.
+
+    Each iteration is one :meth:`HybridTask.step` (the core's law) on the ellipse of
+    :func:`visual_servoing.features.sphere`, and the camera moves by ``cMo ← exp(v dt)⁻¹ cMo``. Defaults as
+    vs-core's ``tests/hybrid.rs``: from ``cMo = (0.15, −0.1, 1.3)``, 24 s at ``dt = 0.04``.
+    """
+    M = np.array(_vs.pose([0.15, -0.1, 1.3], [0, 0, 0]) if cMo is None else cMo, dtype=np.float64)
+    _vs.twist_transform(M)  # validates the pose
+    desired = _vs.features.sphere(np.asarray(centre_star, dtype=np.float64), radius)
+    task = _vs.HybridTask(gain, projector)
+    sec = _vs.Secondary.velocity(np.asarray(secondary_velocity, dtype=np.float64))
+    s, e, v, v1, poses, rank = [], [], [], [], [], []
+    for _ in range(iterations):
+        f = _vs.features.sphere(M[:3, 3], radius)
+        err = f.error(desired)
+        vel = task.step(err, f.L, sec)
+        s.append(f.s)
+        e.append(err)
+        v.append(vel)
+        v1.append(task.primary_velocity)
+        poses.append(M)
+        rank.append(task.rank)
+        M = np.linalg.inv(_vs.exp_se3(vel, dt)) @ M
+    return HybridRun(
+        features=np.array(s).reshape(-1, 5),
+        desired=desired.s,
+        error=np.array(e).reshape(-1, 5),
+        velocity=np.array(v).reshape(-1, 6),
+        primary=np.array(v1).reshape(-1, 6),
+        cMo=np.array(poses).reshape(-1, 4, 4),
+        final_cMo=M,
+        rank=np.array(rank, dtype=int),
+        dt=dt,
+        secondary=np.asarray(secondary_velocity, dtype=np.float64),
+    )
+
+
+@dataclasses.dataclass
+class RobotResult:
+    """A robot run of :func:`simulate_robot`; row ``i`` is the state before the ``i``-th joint velocity.
+
+    ``q``, ``qdot`` (N, dof); ``features``, ``error`` (N, k) with ``k = 2 · points · cameras`` (the cameras'
+    points stacked); ``desired`` (k,); ``cMo`` (N, cameras, 4, 4); ``visible`` (N, cameras, points);
+    ``rank`` (N,) of ``J``; ``limits_kept``: every joint stayed within its position limits; ``final_q``;
+    ``status`` (``"completed"``, ``"converged at iteration i"``, ``"point p behind the camera at iteration
+    i"``...), ``setup`` (``"eye_in_hand"`` or ``"eye_to_hand"``)."""
+
+    q: np.ndarray
+    qdot: np.ndarray
+    features: np.ndarray
+    error: np.ndarray
+    desired: np.ndarray
+    cMo: np.ndarray
+    visible: np.ndarray
+    rank: np.ndarray
+    limits_kept: bool
+    final_q: np.ndarray
+    status: str
+    status_kind: str
+    stop_iteration: Optional[int]
+    behind_point: Optional[int]
+    setup: str
+    cameras: int
+    dt: float
+
+    def __len__(self) -> int:
+        return int(self.q.shape[0])
+
+    @property
+    def error_norm(self) -> np.ndarray:
+        """``‖s − s*‖`` per row."""
+        return np.linalg.norm(self.error, axis=1)
+
+    @property
+    def completed(self) -> bool:
+        return self.status_kind in ("completed", "converged")
+
+
+def simulate_robot(
+    robot: Any,
+    points: Any,
+    q0: Any,
+    q_star: Any,
+    *,
+    eMc: Any = None,
+    fMc: Any = None,
+    eMo: Any = None,
+    fMo: Any = None,
+    gain: Optional[GainLike] = 0.5,
+    dt: float = 0.04,
+    iterations: int = 400,
+    camera: Optional[Camera] = None,
+    stop_error: Optional[float] = None,
+) -> RobotResult:
+    """Joint-space IBVS on a :class:`~visual_servoing.Robot` (vs-sim's ``simulate_robot``, without the GIL):
+    ``q̇ = −λ J⁺(s − s*)``, ``J = L_s cVe eJe`` eye-in-hand (``eMc``, default the robot's camera mount; the
+    object ``points`` (n, 3) at ``fMo`` in the base frame) or ``J = −L_s cVe eJe`` eye-to-hand (``fMc``: one
+    (4, 4) camera or several (m, 4, 4), their features stacked; the object at ``eMo`` on the tool). The
+    desired features are those seen at ``q_star``; joint velocities are scaled to their limits and the joints
+    clamped to their position limits. ``gain`` is evaluated at ``‖e‖``."""
+    d = _vs.simulate_robot(robot, points, q0, q_star, eMc=eMc, fMc=fMc, eMo=eMo, fMo=fMo, gain=gain, dt=dt,
+                           iterations=iterations, camera=camera, stop_error=stop_error)
+    return RobotResult(**d)

@@ -46,7 +46,7 @@ fn gain_input_name(input: GainInput) -> &'static str {
 }
 
 impl PyGain {
-    fn build(l0: f64, linf: Option<f64>, slope: Option<f64>, input: &str) -> PyResult<Self> {
+    pub(crate) fn build(l0: f64, linf: Option<f64>, slope: Option<f64>, input: &str) -> PyResult<Self> {
         let input = gain_input(input)?;
         let inner = match (linf, slope) {
             (None, None) => Gain::constant(l0).py()?,

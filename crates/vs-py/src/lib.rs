@@ -6,9 +6,12 @@ mod conv;
 mod errors;
 mod features;
 mod geometry;
+mod hybrid;
 mod interaction;
 mod moments;
+mod pose;
 mod robot;
+mod robot_loop;
 mod sim;
 
 use pyo3::prelude::*;
@@ -25,11 +28,17 @@ mod _vs {
     #[pymodule_export]
     use crate::geometry::{exp_se3, log_se3, pose, rotation, skew, theta_u, twist_transform};
     #[pymodule_export]
+    use crate::hybrid::{PyHybridTask, PyJointLimits, PySecondary, PyVirtualLink};
+    #[pymodule_export]
     use crate::interaction::interaction;
     #[pymodule_export]
     use crate::moments::{PyMoments, moments};
     #[pymodule_export]
+    use crate::pose::{calibrate_eye_in_hand, calibrate_eye_to_hand, estimate_pose, refine_pose};
+    #[pymodule_export]
     use crate::robot::PyRobot;
+    #[pymodule_export]
+    use crate::robot_loop::simulate_robot;
     #[pymodule_export]
     use crate::sim::{PyCamera, calibration_study, convergence_map, simulate_points};
 

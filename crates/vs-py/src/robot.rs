@@ -16,7 +16,7 @@ use vs_sim::{CameraMount, Chain, JacobianFrame, JointType};
 #[pyclass(module = "visual_servoing", name = "Robot")]
 #[derive(Debug, Clone)]
 pub struct PyRobot {
-    chain: Chain,
+    pub(crate) chain: Chain,
     urdf: String,
 }
 

@@ -118,7 +118,7 @@ impl PyCamera {
     }
 }
 
-fn status_parts(s: &Status) -> (&'static str, Option<usize>, Option<usize>) {
+pub(crate) fn status_parts(s: &Status) -> (&'static str, Option<usize>, Option<usize>) {
     match s {
         Status::Completed => ("completed", None, None),
         Status::Converged { iteration } => ("converged", Some(*iteration), None),
@@ -446,7 +446,7 @@ pub fn calibration_study<'py>(
 }
 
 /// Reads poses (N, 4, 4).
-fn poses_in(a: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Pose>> {
+pub(crate) fn poses_in(a: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Pose>> {
     let arr: ArrayIn<'_, Ix3> = a.extract()?;
     let v = arr.as_array();
     let (n, r, c) = v.dim();

@@ -1,0 +1,135 @@
+//! `simulate_robot`: vs_sim's closed loop on a URDF robot, eye-in-hand or eye-to-hand with one or several
+//! cameras. The loop runs without the GIL.
+
+use crate::control::PyGain;
+use crate::conv::{In1, In2, out_flat, out_poses, points3, pose as read_pose, vec_any};
+use crate::errors::{IntoPyResult, to_py};
+use crate::robot::PyRobot;
+use crate::sim::{PyCamera, poses_in, status_parts};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use vs_core::math::Pose;
+use vs_sim::CameraMount;
+use vs_sim::robot_loop::{RobotConfig, Setup, simulate_robot as sim_robot};
+
+/// Reads one pose (4, 4) or several (n, 4, 4) / a list of 4×4.
+fn one_or_many(a: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Pose>> {
+    if let Ok(m) = a.extract::<In2<'_>>() {
+        return Ok(vec![read_pose(&m, name)?]);
+    }
+    poses_in(a, name)
+}
+
+/// The joint-space servo `q̇ = −λ J⁺(s − s*)` on `robot` from `q0` to the image of `points` (n, 3) at
+/// `q_star`: eye-in-hand with `eMc` (default: the robot's camera mount) and the object at `fMo` in the base
+/// frame, or eye-to-hand with `fMc` (one (4, 4) pose or several (m, 4, 4), their features stacked) and the
+/// object at `eMo` on the tool. Returns a dict of arrays (wrapped by `visual_servoing.simulate_robot`).
+#[pyfunction]
+#[pyo3(signature = (
+    robot, points, q0, q_star, *, eMc = None, fMc = None, eMo = None, fMo = None, gain = None, dt = 0.04,
+    iterations = 400, camera = None, stop_error = None
+))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub fn simulate_robot<'py>(
+    py: Python<'py>,
+    robot: PyRef<'py, PyRobot>,
+    points: In2<'py>,
+    q0: In1<'py>,
+    q_star: In1<'py>,
+    eMc: Option<In2<'py>>,
+    fMc: Option<Bound<'py, PyAny>>,
+    eMo: Option<In2<'py>>,
+    fMo: Option<In2<'py>>,
+    gain: Option<&Bound<'py, PyAny>>,
+    dt: f64,
+    iterations: usize,
+    camera: Option<Bound<'py, PyCamera>>,
+    stop_error: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let pts = points3(&points, "points")?;
+    let (q0, q_star) = (vec_any(&q0), vec_any(&q_star));
+    let chain = &robot.chain;
+    let dof = chain.dof();
+    for (name, q) in [("q0", &q0), ("q_star", &q_star)] {
+        if q.len() != dof {
+            return Err(to_py(format!(
+                "{name}: expected shape ({dof},) for a robot of {dof} joints, got ({},)",
+                q.len()
+            )));
+        }
+    }
+    let setup = match (eMc, fMc) {
+        (Some(_), Some(_)) => return Err(to_py("give eMc (eye-in-hand) or fMc (eye-to-hand), not both")),
+        (Some(e), None) => eye_in_hand(read_pose(&e, "eMc")?, fMo, eMo.is_some())?,
+        (None, Some(f)) => eye_to_hand(one_or_many(&f, "fMc")?, eMo, fMo.is_some())?,
+        (None, None) => match chain.camera() {
+            Some(CameraMount::OnTip { e_from_c }) => eye_in_hand(*e_from_c, fMo, eMo.is_some())?,
+            Some(CameraMount::Fixed { f_from_c }) => eye_to_hand(vec![*f_from_c], eMo, fMo.is_some())?,
+            None => return Err(to_py("give eMc (eye-in-hand) or fMc (eye-to-hand), or mount a camera on the robot")),
+        },
+    };
+    let gain = match gain {
+        Some(g) if !g.is_none() => PyGain::from_arg(g)?.inner,
+        _ => vs_core::gain::Gain::constant(0.5).py()?,
+    };
+    if let Some(tol) = stop_error
+        && !(tol.is_finite() && tol >= 0.0)
+    {
+        return Err(to_py(format!("stop_error must be finite and ≥ 0, got {tol}")));
+    }
+    let cfg = RobotConfig {
+        gain,
+        dt,
+        iterations,
+        camera: camera.map_or_else(vs_sim::camera::Camera::scenario, |c| c.get().inner),
+        stop_error,
+    };
+    let (kind, cameras) = match &setup {
+        Setup::EyeInHand { .. } => ("eye_in_hand", 1),
+        Setup::EyeToHand { f_from_c, .. } => ("eye_to_hand", f_from_c.len()),
+    };
+    let run = py.detach(|| sim_robot(chain, &setup, &pts, &q0, &q_star, &cfg)).py()?;
+
+    let n = run.q.len();
+    let d = PyDict::new(py);
+    d.set_item("q", out_flat(py, run.q.concat(), n, dof)?)?;
+    d.set_item("qdot", out_flat(py, run.qdot.concat(), n, dof)?)?;
+    d.set_item("features", out_flat(py, run.features.clone(), n, run.dim)?)?;
+    d.set_item("error", out_flat(py, run.errors.clone(), n, run.dim)?)?;
+    d.set_item("desired", PyArray1::from_slice(py, &run.desired))?;
+    let poses = out_poses(py, &run.c_from_o);
+    d.set_item("cMo", poses.reshape([n, cameras, 4, 4])?)?;
+    let np = pts.len() * cameras;
+    let visible = Array2::from_shape_fn((n, np), |(i, j)| run.visible[i * np + j]);
+    d.set_item("visible", visible.into_pyarray(py).reshape([n, cameras, pts.len()])?)?;
+    d.set_item("rank", PyArray1::from_vec(py, run.rank.iter().map(|&r| r as i64).collect()))?;
+    d.set_item("limits_kept", run.limits_kept)?;
+    d.set_item("final_q", PyArray1::from_slice(py, &run.final_q))?;
+    let (status_kind, at, point) = status_parts(&run.status);
+    d.set_item("status", run.status.describe())?;
+    d.set_item("status_kind", status_kind)?;
+    d.set_item("stop_iteration", at)?;
+    d.set_item("behind_point", point)?;
+    d.set_item("setup", kind)?;
+    d.set_item("cameras", cameras)?;
+    d.set_item("dt", dt)?;
+    Ok(d)
+}
+
+fn eye_in_hand(e_from_c: Pose, f_mo: Option<In2<'_>>, has_e_mo: bool) -> PyResult<Setup> {
+    if has_e_mo {
+        return Err(to_py("eye-in-hand: the object is fixed in the base frame, give fMo (not eMo)"));
+    }
+    let f = f_mo.ok_or_else(|| to_py("eye-in-hand needs fMo, the object's pose in the base frame"))?;
+    Ok(Setup::EyeInHand { e_from_c, f_from_o: read_pose(&f, "fMo")? })
+}
+
+fn eye_to_hand(f_from_c: Vec<Pose>, e_mo: Option<In2<'_>>, has_f_mo: bool) -> PyResult<Setup> {
+    if has_f_mo {
+        return Err(to_py("eye-to-hand: the object is carried by the tool, give eMo (not fMo)"));
+    }
+    let e = e_mo.ok_or_else(|| to_py("eye-to-hand needs eMo, the object's pose on the tool"))?;
+    Ok(Setup::EyeToHand { f_from_c, e_from_o: read_pose(&e, "eMo")? })
+}
