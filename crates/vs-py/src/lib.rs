@@ -4,15 +4,18 @@
 mod control;
 mod conv;
 mod errors;
+mod estimation;
 mod features;
 mod geometry;
 mod hybrid;
 mod interaction;
 mod moments;
 mod pose;
+mod projection;
 mod robot;
 mod robot_loop;
 mod sim;
+mod tracking;
 
 use pyo3::prelude::*;
 
@@ -23,6 +26,8 @@ mod _vs {
     use crate::control::{PyDiagnostics, PyGain, PyServo};
     #[pymodule_export]
     use crate::errors::VisualServoingError;
+    #[pymodule_export]
+    use crate::estimation::{PyDepthEstimator, PyOnlineInteraction, interaction_from_samples, learn_interaction};
     #[pymodule_export]
     use crate::features::{PyFeature, features};
     #[pymodule_export]
@@ -36,11 +41,15 @@ mod _vs {
     #[pymodule_export]
     use crate::pose::{calibrate_eye_in_hand, calibrate_eye_to_hand, estimate_pose, refine_pose};
     #[pymodule_export]
+    use crate::projection::{PyScene, project_circle, project_cylinder, project_line, project_polygon, project_sphere};
+    #[pymodule_export]
     use crate::robot::PyRobot;
     #[pymodule_export]
     use crate::robot_loop::simulate_robot;
     #[pymodule_export]
     use crate::sim::{PyCamera, calibration_study, convergence_map, simulate_points};
+    #[pymodule_export]
+    use crate::tracking::{PyIntegrator, PyKalmanFilter, PyRateEstimator, PyTracker};
 
     #[pymodule_export]
     #[allow(non_upper_case_globals)]
