@@ -1,9 +1,11 @@
 //! # vs-sim
 //!
-//! The simulator side of visual servoing: robots as URDF kinematic chains (and, as they land, the projective
-//! camera, the scene, pose estimation and the closed-loop servo simulator). It uses `std`; the per-iteration
-//! math lives in allocation-free vs-core.
+//! The simulator side of visual servoing: the projective camera, the scene, robots as URDF kinematic chains,
+//! pose estimation, hand-eye calibration and the closed-loop servo simulator. It uses `std`; the
+//! per-iteration math lives in allocation-free vs-core.
 //!
+//! - [`camera`]: pinhole intrinsics, image size, ViSP's radial distortion, the field of view, seeded pixel
+//!   noise and quantisation.
 //! - [`chain`]: a serial [`Chain`] from a base link to a tip link of a URDF — forward kinematics, `6 × n`
 //!   Jacobians (linear rows first) in the base, tip or spatial frame, joint-limit helpers, and a camera on
 //!   the tip (`eMc`) or fixed in the base frame (`fMc`). Built once; the hot path allocates nothing.
@@ -14,6 +16,10 @@
 //!   from `cMo` into vs-core's line, ellipse, cylinder-limb and moment features.
 //! - [`scene`]: targets and obstacles (on parry3d): visibility of feature points (field of view and
 //!   occlusion) and range sensors for the proximity tasks.
+//! - [`simulator`]: a free-flying camera servoing on points (IBVS current/desired/mean, both PBVS and both
+//!   2½-D laws) with ViSP's exponential integration or the continuous closed loop (RKMK4), camera-model
+//!   errors, noise and moving targets; [`robot_loop`]: the same on a URDF robot, eye-in-hand or with one or
+//!   several fixed cameras; [`batch`]: many runs in parallel, deterministic for a seed.
 //! - [`hand_eye`]: hand-eye calibration of `eMc` (or `fMc`) from robot and camera poses (Park–Martin, least
 //!   squares, then a joint Gauss–Newton refinement).
 //!
