@@ -36,6 +36,9 @@ __all__ = [
 
 GainLike = Union[float, Gain, tuple]
 
+#: The ``status_kind`` values of a run that went to its end (see vs-py's ``set_status``).
+_COMPLETED_KINDS = ("completed", "converged")
+
 
 def square(side: float = 0.2) -> np.ndarray:
     """The scenario's planar square (4, 3) in the object frame, corners P1..P4."""
@@ -93,7 +96,7 @@ class Result:
     @property
     def completed(self) -> bool:
         """Whether the run went through all its iterations (or stopped on convergence)."""
-        return self.status_kind in ("completed", "converged")
+        return self.status_kind in _COMPLETED_KINDS
 
     def first_below(self, tol: float = 1e-3) -> Optional[int]:
         """The first iteration with ‖e‖ < tol, or None."""
@@ -393,18 +396,8 @@ def simulate_batch(
     n_workers = workers if workers is not None else (os.cpu_count() or 1)
     if n_workers < 1:
         raise VisualServoingError(f"workers must be ≥ 1, got {n_workers}")
-    bar: Optional[Callable[[int], None]] = None
-    close: Callable[[], None] = lambda: None
-    if progress is None:
-        progress = len(cases) > 20
-    if progress:
-        try:
-            from tqdm.auto import tqdm  # type: ignore[import-not-found, import-untyped, unused-ignore]
-
-            t = tqdm(total=len(cases), desc="simulate_batch")
-            bar, close = t.update, t.close
-        except ImportError:
-            bar = None
+    total = len(cases)
+    bar, close = _progress_callback(progress, total, "simulate_batch", auto_above=20)
 
     def one(kw: Dict[str, Any]) -> Union[Result, Exception]:
         try:
@@ -420,7 +413,7 @@ def simulate_batch(
             for kw in cases:
                 out.append(one(kw))
                 if bar:
-                    bar(1)
+                    bar(len(out), total)
         else:
             with ThreadPoolExecutor(max_workers=n_workers) as pool:
                 futures = [pool.submit(one, kw) for kw in cases]
@@ -428,7 +421,7 @@ def simulate_batch(
                     for f in futures:
                         out.append(f.result())
                         if bar:
-                            bar(1)
+                            bar(len(out), total)
                 except BaseException:
                     for f in futures:
                         f.cancel()
@@ -468,12 +461,15 @@ class Outcomes:
         )
 
 
-def _progress_callback(progress: Any, total: int, desc: str) -> Tuple[Optional[Callable[[int, int], None]], Callable[[], None]]:
-    """A ``callback(done, total)`` for the Rust batch: the user's, a tqdm bar, or none."""
+def _progress_callback(
+    progress: Any, total: int, desc: str, auto_above: int = 200
+) -> Tuple[Optional[Callable[[int, int], None]], Callable[[], None]]:
+    """A ``callback(done, total)`` for a batch and the function that closes it: the user's callable, a tqdm
+    bar (``progress=None``: when there are more than ``auto_above`` runs and tqdm is installed), or none."""
     if callable(progress):
         return progress, lambda: None
     if progress is None:
-        progress = total > 200
+        progress = total > auto_above
     if not progress:
         return None, lambda: None
     try:
@@ -680,7 +676,7 @@ class RobotResult:
 
     @property
     def completed(self) -> bool:
-        return self.status_kind in ("completed", "converged")
+        return self.status_kind in _COMPLETED_KINDS
 
 
 def simulate_robot(

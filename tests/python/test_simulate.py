@@ -127,6 +127,33 @@ def test_batch_in_threads_and_errors_kept(scenario):
         vs.simulate_batch(runs, workers=1)
 
 
+def test_batch_progress_bar_counts_every_run(scenario, capsys):
+    pytest.importorskip("tqdm")
+    P, cMo, cdMo = scenario
+    runs = [dict(points=P, cMo=cMo, cdMo=cdMo, law="ibvs", iterations=5)] * 3
+    for workers in (1, 2):
+        out = vs.simulate_batch(runs, workers=workers, progress=True)
+        err = capsys.readouterr().err
+        assert len(out) == 3 and "simulate_batch" in err and "3/3" in err
+    vs.simulate_batch(runs, workers=1, progress=False)
+    assert capsys.readouterr().err == ""
+
+
+def test_invalid_settings_are_rejected_with_their_name(scenario):
+    P, cMo, cdMo = scenario
+    for kw, msg in ((dict(noise=-1.0), r"noise \(pixel σ\) must be finite and ≥ 0"),
+                    (dict(noise=np.nan), r"noise \(pixel σ\) must be finite"),
+                    (dict(stop_error=np.nan), "stop_error must be finite and ≥ 0"),
+                    (dict(integration="rk45"), "integration must be"),
+                    (dict(integration="continuous", substeps=0), "substeps must be ≥ 1")):
+        with pytest.raises(ValueError, match=msg):
+            vs.simulate_points(P, cMo, cdMo, "ibvs", **kw)
+    with pytest.raises(ValueError, match="tol must be finite and ≥ 0, got -1"):
+        vs.convergence_map(P, cMo[None], cdMo, "ibvs", tol=-1.0)
+    with pytest.raises(ValueError, match="noise \\(pixel σ\\) must be finite"):
+        vs.calibration_study(P, cMo, cdMo, "ibvs", runs=2, noise=-1.0)
+
+
 def test_the_simulation_releases_the_gil(scenario):
     P, cMo, cdMo = scenario
     ticks = []

@@ -3,7 +3,7 @@
 
 use crate::errors::to_py;
 use nalgebra::{SMatrix, SVector};
-use numpy::ndarray::{Array2, Array3, ArrayView, ArrayView2, Dimension, Ix1, Ix2};
+use numpy::ndarray::{Array2, Array3, ArrayView, ArrayView2, Dimension, Ix1, Ix2, Ix3};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLike};
 use pyo3::prelude::*;
 use vs_core::math::{Mat4, Pose, Vec3, pose_from_matrix};
@@ -91,6 +91,22 @@ pub fn points3(a: &In2<'_>, name: &str) -> PyResult<Vec<Vec3>> {
 pub fn pose(a: &In2<'_>, name: &'static str) -> PyResult<Pose> {
     let m: Mat4 = matrix(a, name)?;
     pose_from_matrix(name, &m).map_err(to_py)
+}
+
+/// Reads poses (N, 4, 4).
+pub fn poses_in(a: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Pose>> {
+    let arr: ArrayIn<'_, Ix3> = a.extract()?;
+    let v = arr.as_array();
+    let (n, r, c) = v.dim();
+    if (r, c) != (4, 4) {
+        return Err(to_py(format!("{name}: expected shape (N, 4, 4), got ({n}, {r}, {c})")));
+    }
+    (0..n)
+        .map(|k| {
+            let m = Mat4::from_fn(|i, j| v[(k, i, j)]);
+            pose_from_matrix(name, &m).map_err(|e| to_py(format!("{name}[{k}]: {e}")))
+        })
+        .collect()
 }
 
 /// A fixed-size matrix as a C-ordered `(R, C)` array (one numpy allocation, one copy).

@@ -1,13 +1,12 @@
 //! Pose estimation (vs_sim::pose_estimation) and hand-eye calibration (vs_sim::hand_eye): arrays in, dicts
 //! of arrays out (wrapped by `visual_servoing.estimate_pose` & co. into small results).
 
-use crate::conv::{In2, out_pose, pose as read_pose, rows};
+use crate::conv::{In2, out_pose, pose as read_pose, poses_in, rows};
 use crate::errors::{IntoPyResult, to_py};
-use crate::sim::poses_in;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use vs_core::intrinsics::Intrinsics;
-use vs_core::math::{Vec2, Vec3};
+use vs_core::math::{Pose, Vec2, Vec3};
 use vs_sim::hand_eye::{
     HandEyeOptions, HandEyeResiduals, calibrate_eye_in_hand as cal_in, calibrate_eye_to_hand as cal_to,
 };
@@ -130,11 +129,26 @@ pub fn refine_pose<'py>(
     estimate_dict(py, &e)
 }
 
-fn residuals_dict<'py>(py: Python<'py>, r: &HandEyeResiduals) -> PyResult<Bound<'py, PyDict>> {
+/// Reads the poses of a hand-eye calibration, runs `solve` without the GIL and returns its residuals and
+/// the three named poses it gives as a dict.
+fn hand_eye<'py, R: Send, E: std::fmt::Display + Send>(
+    py: Python<'py>,
+    f_me: &Bound<'py, PyAny>,
+    c_mo: &Bound<'py, PyAny>,
+    o: HandEyeOptions,
+    solve: impl FnOnce(&[Pose], &[Pose], &HandEyeOptions) -> Result<R, E> + Send,
+    parts: impl FnOnce(&R) -> (&HandEyeResiduals, [(&'static str, &Pose); 3]),
+) -> PyResult<Bound<'py, PyDict>> {
+    let (f, c) = (poses_in(f_me, "fMe")?, poses_in(c_mo, "cMo")?);
+    let r = py.detach(|| solve(&f, &c, &o)).py()?;
+    let (res, poses) = parts(&r);
     let d = PyDict::new(py);
-    d.set_item("translation_rms", r.translation_rms)?;
-    d.set_item("rotation_rms", r.rotation_rms)?;
-    d.set_item("iterations", r.iterations)?;
+    d.set_item("translation_rms", res.translation_rms)?;
+    d.set_item("rotation_rms", res.rotation_rms)?;
+    d.set_item("iterations", res.iterations)?;
+    for (name, p) in poses {
+        d.set_item(name, out_pose(py, p))?;
+    }
     Ok(d)
 }
 
@@ -151,14 +165,10 @@ pub fn calibrate_eye_in_hand<'py>(
     tolerance: f64,
     degeneracy_tolerance: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (f, c) = (poses_in(&fMe, "fMe")?, poses_in(&cMo, "cMo")?);
     let o = HandEyeOptions { max_iterations, tolerance, degeneracy_tolerance };
-    let r = py.detach(|| cal_in(&f, &c, &o)).py()?;
-    let d = residuals_dict(py, &r.residuals)?;
-    d.set_item("eMc", out_pose(py, &r.e_from_c))?;
-    d.set_item("fMo", out_pose(py, &r.f_from_o))?;
-    d.set_item("linear", out_pose(py, &r.linear_e_from_c))?;
-    Ok(d)
+    hand_eye(py, &fMe, &cMo, o, cal_in, |r| {
+        (&r.residuals, [("eMc", &r.e_from_c), ("fMo", &r.f_from_o), ("linear", &r.linear_e_from_c)])
+    })
 }
 
 /// Eye-to-hand calibration: `fMc` (camera in the base) and the target's `eMo` on the tool from `fMe` and
@@ -174,12 +184,8 @@ pub fn calibrate_eye_to_hand<'py>(
     tolerance: f64,
     degeneracy_tolerance: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (f, c) = (poses_in(&fMe, "fMe")?, poses_in(&cMo, "cMo")?);
     let o = HandEyeOptions { max_iterations, tolerance, degeneracy_tolerance };
-    let r = py.detach(|| cal_to(&f, &c, &o)).py()?;
-    let d = residuals_dict(py, &r.residuals)?;
-    d.set_item("fMc", out_pose(py, &r.f_from_c))?;
-    d.set_item("eMo", out_pose(py, &r.e_from_o))?;
-    d.set_item("linear", out_pose(py, &r.linear_f_from_c))?;
-    Ok(d)
+    hand_eye(py, &fMe, &cMo, o, cal_to, |r| {
+        (&r.residuals, [("fMc", &r.f_from_c), ("eMo", &r.e_from_o), ("linear", &r.linear_f_from_c)])
+    })
 }

@@ -1,11 +1,10 @@
 //! `simulate_robot`: vs_sim's closed loop on a URDF robot, eye-in-hand or eye-to-hand with one or several
 //! cameras. The loop runs without the GIL.
 
-use crate::control::PyGain;
-use crate::conv::{In1, In2, out_flat, out_poses, points3, pose as read_pose, vec_any};
+use crate::conv::{In1, In2, out_flat, out_poses, points3, pose as read_pose, poses_in, vec_any};
 use crate::errors::{IntoPyResult, to_py};
 use crate::robot::PyRobot;
-use crate::sim::{PyCamera, poses_in, status_parts};
+use crate::sim::{PyCamera, gain_or_default, non_negative, set_status};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
@@ -70,14 +69,9 @@ pub fn simulate_robot<'py>(
             None => return Err(to_py("give eMc (eye-in-hand) or fMc (eye-to-hand), or mount a camera on the robot")),
         },
     };
-    let gain = match gain {
-        Some(g) if !g.is_none() => PyGain::from_arg(g)?.inner,
-        _ => vs_core::gain::Gain::constant(0.5).py()?,
-    };
-    if let Some(tol) = stop_error
-        && !(tol.is_finite() && tol >= 0.0)
-    {
-        return Err(to_py(format!("stop_error must be finite and ≥ 0, got {tol}")));
+    let gain = gain_or_default(gain)?;
+    if let Some(tol) = stop_error {
+        non_negative("stop_error", tol)?;
     }
     let cfg = RobotConfig {
         gain,
@@ -107,11 +101,7 @@ pub fn simulate_robot<'py>(
     d.set_item("rank", PyArray1::from_vec(py, run.rank.iter().map(|&r| r as i64).collect()))?;
     d.set_item("limits_kept", run.limits_kept)?;
     d.set_item("final_q", PyArray1::from_slice(py, &run.final_q))?;
-    let (status_kind, at, point) = status_parts(&run.status);
-    d.set_item("status", run.status.describe())?;
-    d.set_item("status_kind", status_kind)?;
-    d.set_item("stop_iteration", at)?;
-    d.set_item("behind_point", point)?;
+    set_status(&d, &run.status)?;
     d.set_item("setup", kind)?;
     d.set_item("cameras", cameras)?;
     d.set_item("dt", dt)?;

@@ -1,14 +1,13 @@
 //! The simulator side: `Camera` and `simulate_points` (a free-flying camera servoing on object points).
 
 use crate::control::{PyGain, parse_source};
-use crate::conv::{ArrayIn, In1, In2, out_flat, out_pose, out_poses, points3, pose as read_pose, rows, vector};
+use crate::conv::{In1, In2, out_flat, out_pose, out_poses, points3, pose as read_pose, poses_in, rows, vector};
 use crate::errors::{IntoPyResult, to_py};
-use numpy::ndarray::{Array2, Ix3};
+use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use vs_core::intrinsics::Intrinsics;
-use vs_core::math::Pose;
 use vs_core::math::Vec6;
 use vs_sim::batch::{self, CalibrationStudy, Outcome, Progress};
 use vs_sim::camera::{Camera, PixelNoise};
@@ -118,12 +117,31 @@ impl PyCamera {
     }
 }
 
-pub(crate) fn status_parts(s: &Status) -> (&'static str, Option<usize>, Option<usize>) {
-    match s {
+/// Sets `status` (the description), `status_kind`, `stop_iteration` and `behind_point` of a run's dict: the
+/// one place a `Status` is taken apart for Python.
+pub(crate) fn set_status(d: &Bound<'_, PyDict>, s: &Status) -> PyResult<()> {
+    let (kind, at, point) = match s {
         Status::Completed => ("completed", None, None),
         Status::Converged { iteration } => ("converged", Some(*iteration), None),
         Status::PointBehindCamera { iteration, point } => ("point_behind_camera", Some(*iteration), Some(*point)),
         Status::Failed { iteration, .. } => ("failed", Some(*iteration), None),
+    };
+    d.set_item("status", s.describe())?;
+    d.set_item("status_kind", kind)?;
+    d.set_item("stop_iteration", at)?;
+    d.set_item("behind_point", point)
+}
+
+/// A `ValueError` unless `v` is finite and ≥ 0.
+pub(crate) fn non_negative(name: &str, v: f64) -> PyResult<()> {
+    if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(to_py(format!("{name} must be finite and ≥ 0, got {v}"))) }
+}
+
+/// The gain argument of a run (whatever `PyGain::from_arg` reads; `None` for the default constant 0.5).
+pub(crate) fn gain_or_default(gain: Option<&Bound<'_, PyAny>>) -> PyResult<vs_core::gain::Gain> {
+    match gain {
+        Some(g) if !g.is_none() => Ok(PyGain::from_arg(g)?.inner),
+        _ => vs_core::gain::Gain::constant(0.5).py(),
     }
 }
 
@@ -141,6 +159,32 @@ pub struct Options<'py> {
     substeps: usize,
 }
 
+impl<'py> Options<'py> {
+    /// The options of a batch run (`convergence_map`, `calibration_study`): no stop on the error, a static
+    /// target, exponential integration.
+    fn batch(
+        camera: Option<Bound<'py, PyCamera>>,
+        model_intrinsics: Option<(f64, f64, f64, f64)>,
+        depth_scale: f64,
+        noise: f64,
+        quantize: bool,
+        seed: u64,
+    ) -> Self {
+        Self {
+            camera,
+            model_intrinsics,
+            depth_scale,
+            noise,
+            quantize,
+            seed,
+            stop_error: None,
+            target_twist: None,
+            integration: "exponential",
+            substeps: 1,
+        }
+    }
+}
+
 /// Checks the settings of a run and builds its configuration.
 fn config(
     law: &str,
@@ -155,10 +199,7 @@ fn config(
     if source == vs_core::law::InteractionSource::UserDefined {
         return Err(to_py("interaction must be \"current\", \"desired\" or \"mean\" for a simulation"));
     }
-    let gain = match gain {
-        Some(g) if !g.is_none() => PyGain::from_arg(g)?.inner,
-        _ => vs_core::gain::Gain::constant(0.5).py()?,
-    };
+    let gain = gain_or_default(gain)?;
     let model = ControllerModel {
         intrinsics: o.model_intrinsics.map(|(a, b, c, d)| Intrinsics::new(a, b, c, d)).transpose().py()?,
         depth_scale: o.depth_scale,
@@ -167,14 +208,10 @@ fn config(
     if let Some(t) = &target_twist {
         vs_core::error::check_finite("target_twist", t.as_slice()).py()?;
     }
-    if let Some(tol) = o.stop_error
-        && !(tol.is_finite() && tol >= 0.0)
-    {
-        return Err(to_py(format!("stop_error must be finite and ≥ 0, got {tol}")));
+    if let Some(tol) = o.stop_error {
+        non_negative("stop_error", tol)?;
     }
-    if !(o.noise.is_finite() && o.noise >= 0.0) {
-        return Err(to_py(format!("noise (pixel σ) must be finite and ≥ 0, got {}", o.noise)));
-    }
+    non_negative("noise (pixel σ)", o.noise)?;
     let integration = match o.integration {
         "exponential" => Integration::Exponential,
         "continuous" if o.substeps >= 1 => Integration::Continuous { substeps: o.substeps },
@@ -260,11 +297,7 @@ pub fn simulate_points<'py>(
     let np = pts.len();
     let visible = Array2::from_shape_fn((n, np), |(i, j)| run.visible[i * np + j]);
     d.set_item("visible", visible.into_pyarray(py))?;
-    let (kind, at, point) = status_parts(&run.status);
-    d.set_item("status", run.status.describe())?;
-    d.set_item("status_kind", kind)?;
-    d.set_item("stop_iteration", at)?;
-    d.set_item("behind_point", point)?;
+    set_status(&d, &run.status)?;
     let diag = |f: &dyn Fn(&vs_core::diagnostics::Diagnostics) -> f64| -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_vec(py, run.diagnostics.iter().map(f).collect())
     };
@@ -363,21 +396,8 @@ pub fn convergence_map<'py>(
     let pts = points3(&points, "points")?;
     let cd_from_o = read_pose(&cdMo, "cdMo")?;
     let poses = poses_in(&initial, "initial")?;
-    if !(tol.is_finite() && tol >= 0.0) {
-        return Err(to_py(format!("tol must be finite and ≥ 0, got {tol}")));
-    }
-    let opts = Options {
-        camera,
-        model_intrinsics,
-        depth_scale,
-        noise,
-        quantize,
-        seed,
-        stop_error: None,
-        target_twist: None,
-        integration: "exponential",
-        substeps: 1,
-    };
+    non_negative("tol", tol)?;
+    let opts = Options::batch(camera, model_intrinsics, depth_scale, noise, quantize, seed);
     let cfg = config(law, interaction, gain, dt, iterations, opts)?;
     let out = run_batch(py, poses.len(), progress.as_ref(), |p| {
         batch::convergence_map(&pts, &poses, &cd_from_o, &cfg, tol, p)
@@ -420,22 +440,9 @@ pub fn calibration_study<'py>(
     let c_from_o = read_pose(&cMo, "cMo")?;
     let cd_from_o = read_pose(&cdMo, "cdMo")?;
     for (name, v) in [("focal", focal), ("principal_point", principal_point), ("depth", depth), ("tol", tol)] {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(to_py(format!("{name} must be finite and ≥ 0, got {v}")));
-        }
+        non_negative(name, v)?;
     }
-    let opts = Options {
-        camera,
-        model_intrinsics: None,
-        depth_scale: 1.0,
-        noise,
-        quantize,
-        seed,
-        stop_error: None,
-        target_twist: None,
-        integration: "exponential",
-        substeps: 1,
-    };
+    let opts = Options::batch(camera, None, 1.0, noise, quantize, seed);
     let cfg = config(law, interaction, gain, dt, iterations, opts)?;
     let study = CalibrationStudy { runs, tol, focal, principal_point, depth };
     let out = run_batch(py, runs, progress.as_ref(), |p| {
@@ -443,20 +450,4 @@ pub fn calibration_study<'py>(
     })?
     .py()?;
     outcomes(py, &out)
-}
-
-/// Reads poses (N, 4, 4).
-pub(crate) fn poses_in(a: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Pose>> {
-    let arr: ArrayIn<'_, Ix3> = a.extract()?;
-    let v = arr.as_array();
-    let (n, r, c) = v.dim();
-    if (r, c) != (4, 4) {
-        return Err(to_py(format!("{name}: expected shape (N, 4, 4), got ({n}, {r}, {c})")));
-    }
-    (0..n)
-        .map(|k| {
-            let m = vs_core::math::Mat4::from_fn(|i, j| v[(k, i, j)]);
-            vs_core::math::pose_from_matrix(name, &m).map_err(|e| to_py(format!("{name}[{k}]: {e}")))
-        })
-        .collect()
 }
