@@ -45,8 +45,18 @@ pub(crate) fn check_pose(input: &'static str, pose: &Pose) -> Result<()> {
     Ok(())
 }
 
+/// Checks that every coordinate of every point is finite, naming the point.
+pub(crate) fn check_points<'a>(input: &'static str, points: impl Iterator<Item = &'a [f64]>) -> Result<()> {
+    for (index, p) in points.enumerate() {
+        if let Some(&value) = p.iter().find(|v| !v.is_finite()) {
+            return Err(Error::NonFiniteInput { input, index, value });
+        }
+    }
+    Ok(())
+}
+
 /// `v` normalised; an error naming `input` if it is not finite or is zero.
-fn unit(input: &'static str, v: &Vec3) -> Result<Vec3> {
+pub(crate) fn unit(input: &'static str, v: &Vec3) -> Result<Vec3> {
     check_finite(input, v.as_slice())?;
     let n = v.norm();
     if !(n > 0.0) || !(1.0 / n).is_finite() {
@@ -315,11 +325,7 @@ impl Polygon3 {
         if n < 3 {
             return Err(vs_core::Error::TooFewVertices { count: n }.into());
         }
-        for (index, v) in vertices_o.iter().enumerate() {
-            if let Some(&value) = v.iter().find(|c| !c.is_finite()) {
-                return Err(Error::NonFiniteInput { input: "polygon vertices", index, value });
-            }
-        }
+        check_points("polygon vertices", vertices_o.iter().map(|v| v.as_slice()))?;
         // Newell's area vector about the first vertex.
         let v0 = vertices_o[0];
         let area_vector =

@@ -29,7 +29,7 @@
 
 use crate::camera::Camera;
 use crate::error::{Error, Result};
-use crate::projection::check_pose;
+use crate::projection::{check_points, check_pose, unit};
 use nalgebra::{Point3, UnitQuaternion};
 use parry3d_f64::math::{Pose as ParryPose, Vector as ParryVector};
 use parry3d_f64::query::Ray;
@@ -189,11 +189,7 @@ impl RangeSensor {
     /// `max_range > 0` m (may be `f64::INFINITY`).
     pub fn new(origin_c: &Vec3, axis_c: &Vec3, max_range: f64) -> Result<Self> {
         check_finite("range sensor origin", origin_c.as_slice())?;
-        check_finite("range sensor axis", axis_c.as_slice())?;
-        let n = axis_c.norm();
-        if !(n > 0.0) || !(1.0 / n).is_finite() {
-            return Err(vs_core::Error::Degenerate { input: "range sensor axis", why: "zero vector" }.into());
-        }
+        let axis_c = unit("range sensor axis", axis_c)?;
         if !(max_range > 0.0) {
             return Err(Error::InvalidOption {
                 option: "range sensor max_range",
@@ -201,7 +197,7 @@ impl RangeSensor {
                 value: max_range,
             });
         }
-        Ok(Self { origin_c: *origin_c, axis_c: axis_c / n, max_range })
+        Ok(Self { origin_c: *origin_c, axis_c, max_range })
     }
 
     /// A sensor at the optical centre along the optical axis [6.103].
@@ -368,15 +364,11 @@ impl Scene {
     /// hit is at distance 0.
     pub fn cast_ray(&self, origin_w: &Vec3, direction_w: &Vec3, max_distance: f64) -> Result<Option<RayHit>> {
         check_finite("ray origin", origin_w.as_slice())?;
-        check_finite("ray direction", direction_w.as_slice())?;
-        let n = direction_w.norm();
-        if !(n > 0.0) || !(1.0 / n).is_finite() {
-            return Err(vs_core::Error::Degenerate { input: "ray direction", why: "zero vector" }.into());
-        }
+        let direction_w = unit("ray direction", direction_w)?;
         if !(max_distance > 0.0) {
             return Err(Error::InvalidOption { option: "ray max_distance", why: "must be > 0", value: max_distance });
         }
-        Ok(self.first_hit(origin_w, &(direction_w / n), max_distance))
+        Ok(self.first_hit(origin_w, &direction_w, max_distance))
     }
 
     /// Whether the point `point_w` (world frame) is seen by `camera` at pose `w_from_c` (`wMc`): in front of
@@ -395,11 +387,7 @@ impl Scene {
     /// Errors: a pose that is not rigid, a non-finite point (`NonFiniteInput` naming it).
     pub fn visibility_all(&self, camera: &Camera, w_from_c: &Pose, points_w: &[Vec3]) -> Result<Vec<Visibility>> {
         check_pose("wMc", w_from_c)?;
-        for (index, p) in points_w.iter().enumerate() {
-            if let Some(&value) = p.iter().find(|c| !c.is_finite()) {
-                return Err(Error::NonFiniteInput { input: "feature points", index, value });
-            }
-        }
+        check_points("feature points", points_w.iter().map(|p| p.as_slice()))?;
         Ok(points_w.iter().map(|p| self.visibility_unchecked(camera, w_from_c, p)).collect())
     }
 
@@ -572,11 +560,7 @@ fn collider(shape: &Shape) -> Result<SharedShape> {
             positive("cylinder radius", *radius)?,
         ),
         Shape::ConvexHull { points } => {
-            for (index, p) in points.iter().enumerate() {
-                if let Some(&value) = p.iter().find(|c| !c.is_finite()) {
-                    return Err(Error::NonFiniteInput { input: "convex hull points", index, value });
-                }
-            }
+            check_points("convex hull points", points.iter().map(|p| p.as_slice()))?;
             if points.len() < 4 {
                 return Err(Error::TooFewInputs { input: "convex hull points", needed: 4, got: points.len() });
             }
@@ -593,12 +577,7 @@ fn collider(shape: &Shape) -> Result<SharedShape> {
             })?
         }
         Shape::HalfSpace { outward_normal } => {
-            check_finite("half-space normal", outward_normal.as_slice())?;
-            let n = outward_normal.norm();
-            if !(n > 0.0) || !(1.0 / n).is_finite() {
-                return Err(vs_core::Error::Degenerate { input: "half-space normal", why: "zero vector" }.into());
-            }
-            SharedShape::halfspace(to_parry(&(outward_normal / n)))
+            SharedShape::halfspace(to_parry(&unit("half-space normal", outward_normal)?))
         }
     })
 }

@@ -14,7 +14,7 @@ use vs_core::features::point::Point;
 use vs_core::gain::Gain;
 use vs_core::intrinsics::Intrinsics;
 use vs_core::law::{InteractionSource, Servo};
-use vs_core::math::{Pose, Vec3, Vec6};
+use vs_core::math::{Pose, Vec2, Vec3, Vec6};
 use vs_core::pbvs::{PbvsKind, TwoHalfD, TwoHalfDSecond, pbvs_stack, theta_u_feature};
 use vs_core::se3::exp_se3;
 use vs_core::stack::Stack;
@@ -248,10 +248,16 @@ impl Sensor<'_> {
         if noisy {
             add_noise(&mut uv, &self.cfg.noise, &mut self.rng)?;
         }
-        let cam = Camera { intrinsics: self.model, ..self.cfg.camera };
-        let n = cam.normalized(uv.x, uv.y);
-        Ok(Some(Point::new(n.x, n.y, p_c.z * self.cfg.model.depth_scale)?))
+        Ok(Some(modelled_point(self.cfg, self.model, &uv, p_c.z)?))
     }
+}
+
+/// The point the controller builds from pixel `uv` of a point at true depth `z`: normalized with its
+/// intrinsics `model`, depth scaled as it models it.
+fn modelled_point(cfg: &Config, model: Intrinsics, uv: &Vec2, z: f64) -> vs_core::Result<Point> {
+    let cam = Camera { intrinsics: model, ..cfg.camera };
+    let n = cam.normalized(uv.x, uv.y);
+    Point::new(n.x, n.y, z * cfg.model.depth_scale)
 }
 
 /// Runs one simulation of a free-flying camera servoing on `points_o` (object frame) from `c_from_o`
@@ -544,9 +550,7 @@ fn position_stack(
 fn sensor_origin(pose: &Pose, cfg: &Config, model: Intrinsics) -> vs_core::Result<Point> {
     let p_c = pose.translation.vector;
     let uv = cfg.camera.pixel(p_c.x / p_c.z, p_c.y / p_c.z);
-    let cam = Camera { intrinsics: model, ..cfg.camera };
-    let n = cam.normalized(uv.x, uv.y);
-    Point::new(n.x, n.y, p_c.z * cfg.model.depth_scale)
+    modelled_point(cfg, model, &uv, p_c.z)
 }
 
 fn behind(input: &'static str) -> Error {

@@ -341,7 +341,7 @@ fn bad_inputs_are_errors_that_name_them() {
     assert!(msg(e).contains("sphere"));
     // A line parallel to the image plane behind the camera; a line through the optical centre.
     let e = Line3::new(&Vec3::zeros(), &Vec3::x()).unwrap().project(&Pose::translation(0.0, 0.1, -1.0)).unwrap_err();
-    assert!(msg(e).contains("Z of the 3-D line"), "{}", "line behind");
+    assert!(msg(e).contains("Z of the 3-D line"), "line behind");
     let e = Line3::new(&Vec3::zeros(), &Vec3::z()).unwrap().project(&Pose::translation(0.0, 0.0, 1.0)).unwrap_err();
     assert!(msg(e).contains("optical centre"));
     // Camera inside the cylinder.

@@ -97,7 +97,7 @@ fn a_target_does_not_occlude_its_own_surface_points_but_hides_its_far_side() {
         Vec3::new(0.0, 0.0, -0.1),
     ];
     let hull = scene.add_target("gem", Shape::ConvexHull { points: hull_pts.clone() }, &hull_pose).unwrap();
-    let (mut seen, mut hidden, mut gap) = (0, 0, 0.0_f64);
+    let (mut seen, mut gap) = (0, 0.0_f64);
     for _ in 0..200 {
         let eye = random_unit(&mut rng) * rng.random_range(1.5..3.0);
         // Pick one body and a point of its surface by casting a ray at it from outside, from the eye's side.
@@ -127,13 +127,13 @@ fn a_target_does_not_occlude_its_own_surface_points_but_hides_its_far_side() {
         let back = solo.cast_ray(&beyond, &(-dir), 2.0).unwrap().unwrap();
         let v = scene.visibility(&cam, &w_from_c, &back.point_w).unwrap();
         assert!(matches!(v, Visibility::Occluded { by, .. } if by == id), "{v:?}");
-        hidden += 1;
     }
     eprintln!(
-        "self-occlusion: {seen} entry points visible, {hidden} exit points hidden by their own body; max gap between \
+        "self-occlusion: {seen} entry points visible, their exit points hidden by their own body; max gap between \
          a surface point and parry's hit along its ray {gap:.2e} m (tolerance 1e-6 m)"
     );
-    assert!(seen > 100 && hidden == seen);
+    // 198 of the 200 rays hit the body aimed at (seeded).
+    assert!(seen > 180, "{seen}");
     assert!(gap < 1e-8, "{gap}");
     // With no tolerance the surface point may hide itself (within rounding); the default is 1e-6 m.
     assert_eq!(scene.occlusion_tolerance(), 1e-6);

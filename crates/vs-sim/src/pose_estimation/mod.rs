@@ -50,6 +50,7 @@ mod vvs;
 pub use ransac::{RansacEstimate, RansacOptions, estimate_pose_ransac};
 
 use crate::error::{Error, Result};
+use crate::projection::{check_points, check_pose};
 use nalgebra::{DMatrix, Point3, Rotation3};
 use vs_core::intrinsics::Intrinsics;
 use vs_core::math::{Mat3, Pose, Vec2, Vec3, pose_from_parts};
@@ -168,16 +169,6 @@ impl Correspondences {
         let object: Vec<Vec3> = indices.iter().map(|&i| self.object[i]).collect();
         Self::build(image, &object, self.scale, "image points")
     }
-}
-
-/// Checks that every coordinate of every point is finite, naming the point.
-fn check_points<'a>(input: &'static str, points: impl Iterator<Item = &'a [f64]>) -> Result<()> {
-    for (index, p) in points.enumerate() {
-        if let Some(&value) = p.iter().find(|v| !v.is_finite()) {
-            return Err(Error::NonFiniteInput { input, index, value });
-        }
-    }
-    Ok(())
 }
 
 /// Singular values of the centred cloud (descending) and the frame of its best-fit plane.
@@ -431,15 +422,6 @@ fn few_point_starts(points: &Correspondences) -> (Vec<(Pose, LinearStart)>, Opti
 /// Frobenius norm of the difference of two poses' `4 × 4` matrices.
 fn pose_distance(a: &Pose, b: &Pose) -> f64 {
     (a.to_homogeneous() - b.to_homogeneous()).norm()
-}
-
-/// Checks that a caller's pose is finite with a rotation block that is a rotation.
-fn check_pose(input: &'static str, pose: &Pose) -> Result<()> {
-    vs_core::math::rotation_from_matrix(input, pose.rotation.matrix())?;
-    if let Some(&value) = pose.translation.vector.iter().find(|v| !v.is_finite()) {
-        return Err(Error::Core(vs_core::Error::NonFinite { input, value }));
-    }
-    Ok(())
 }
 
 /// The translation `t` minimizing the algebraic image error `Σ ‖[1 0 −x; 0 1 −y] (R Xᵢ + t)‖²` for a known
