@@ -29,13 +29,12 @@ fn results_do_not_depend_on_the_number_of_threads() {
     };
     let (one, two) = (map(1), map(2));
     assert_eq!(one, two);
-    // Rotations about the optical axis up to 172.5°: IBVS (current) converges except near 180°.
+    // Rotations about the optical axis from 0 to 172.5°, with pixel noise.
     let converged: Vec<bool> = one.iter().map(|o| o.as_ref().is_some_and(|o| o.converged)).collect();
     let count = converged.iter().filter(|&&c| c).count();
-    let largest = converged.iter().position(|&c| !c).map_or(180.0, |i| i as f64 * 7.5);
-    println!("convergence map: {count}/24 initial rotations about z converge; the first failure is at {largest}°");
-    // The chapter's point: IBVS handles moderate rotations about the optical axis, not those near 180°.
-    assert!(count >= 20, "IBVS with the current interaction converges from most rotations about z");
+    println!("convergence map: {count}/24 initial rotations about z converge");
+    // With the current interaction (the camera retreats, then comes back) every one of them converges.
+    assert_eq!(count, 24, "IBVS with the current interaction converges from every rotation about z below 180°");
     assert_ne!(run_seed(42, 0), run_seed(42, 1));
 }
 
