@@ -149,3 +149,13 @@ pub fn check_finite(input: &'static str, values: &[f64]) -> Result<()> {
 pub fn check_depth(input: &'static str, value: f64) -> Result<()> {
     if value.is_finite() && value > 0.0 { Ok(()) } else { Err(Error::NonPositiveDepth { input, value }) }
 }
+
+/// Checks a relative rank tolerance: finite and in `[0, 1)`.
+#[inline]
+pub(crate) fn check_tolerance(input: &'static str, tolerance: f64) -> Result<()> {
+    if tolerance.is_finite() && (0.0..1.0).contains(&tolerance) {
+        Ok(())
+    } else {
+        Err(Error::OutOfRange { input, why: "must be finite and in [0, 1)", value: tolerance })
+    }
+}

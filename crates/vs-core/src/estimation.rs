@@ -34,7 +34,7 @@
 //! # Ok::<(), vs_core::Error>(())
 //! ```
 
-use crate::error::{Error, Result, check_depth, check_finite};
+use crate::error::{Error, Result, check_depth, check_finite, check_tolerance};
 use crate::features::point::Point;
 use crate::math::{Interaction, Mat6, Vec2, Vec6};
 use crate::solve::svd_of;
@@ -102,13 +102,7 @@ pub fn interaction_from_samples<const K: usize, const M: usize>(
 ) -> Result<(Interaction<K>, usize)> {
     check_finite("feature changes ΔS", ds.as_slice())?;
     check_finite("camera displacements ΔR", dr.as_slice())?;
-    if !(tolerance.is_finite() && (0.0..1.0).contains(&tolerance)) {
-        return Err(Error::OutOfRange {
-            input: "rank tolerance",
-            why: "must be finite and in [0, 1)",
-            value: tolerance,
-        });
-    }
+    check_tolerance("rank tolerance", tolerance)?;
     let drt: SMatrix<f64, M, 6> = dr.transpose();
     let s = svd_of(&drt);
     let rank = s.rank(tolerance);

@@ -43,7 +43,7 @@
 //! # Ok::<(), vs_core::Error>(())
 //! ```
 
-use crate::error::{Error, Result, check_finite};
+use crate::error::{Error, Result, check_finite, check_tolerance};
 use crate::gain::{Gain, GainInput};
 use crate::robot::Configuration;
 use crate::solve::{VISP_RANK_TOLERANCE, svd_of};
@@ -202,13 +202,7 @@ impl<const K: usize, const N: usize> HybridTask<K, N> {
 
     /// Sets the relative rank tolerance (`0 ≤ tol < 1`): singular values `σ ≤ tol σ_max` are dropped.
     pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self> {
-        if !(tolerance.is_finite() && (0.0..1.0).contains(&tolerance)) {
-            return Err(Error::OutOfRange {
-                input: "hybrid task rank tolerance",
-                why: "must be finite and in [0, 1)",
-                value: tolerance,
-            });
-        }
+        check_tolerance("hybrid task rank tolerance", tolerance)?;
         self.tolerance = tolerance;
         Ok(self)
     }

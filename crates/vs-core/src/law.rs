@@ -390,7 +390,7 @@ impl<const K: usize> Servo<K> {
     /// Checks the velocity and scales it to the limits, if any.
     #[inline]
     fn output(&mut self, v: Vec6) -> Result<Vec6> {
-        let v = finite_velocity(v)?;
+        check_finite("computed velocity", v.as_slice())?;
         match &self.limits {
             None => Ok(v),
             Some(limits) => {
@@ -501,10 +501,7 @@ impl<const K: usize> Servo<K> {
         check_finite("feature error s − s*", e.as_slice())?;
 
         let combined = match self.source {
-            InteractionSource::Current => {
-                let l = *stack.interaction_full();
-                self.combine(&l, rows, e)?
-            }
+            InteractionSource::Current => self.combine(stack.interaction_full(), rows, e)?,
             InteractionSource::Mean => self.combine(&mean(stack), rows, e)?,
             InteractionSource::Desired | InteractionSource::UserDefined => {
                 match (self.source, self.cache) {
@@ -720,15 +717,4 @@ fn check_rows(input: &'static str, rows: usize, capacity: usize) -> Result<()> {
         return Err(Error::CapacityExceeded { input, needed: rows, capacity });
     }
     Ok(())
-}
-
-#[inline]
-fn finite_velocity(v: Vec6) -> Result<Vec6> {
-    if v.as_slice().iter().fold(0.0, |acc, x| acc + x * 0.0) == 0.0 {
-        return Ok(v);
-    }
-    match v.as_slice().iter().find(|x| !x.is_finite()) {
-        Some(&value) => Err(Error::NonFinite { input: "computed velocity", value }),
-        None => Ok(v),
-    }
 }

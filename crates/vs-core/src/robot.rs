@@ -13,7 +13,7 @@
 //! # Ok::<(), vs_core::Error>(())
 //! ```
 
-use crate::error::{Error, Result, check_finite};
+use crate::error::{Error, Result, check_finite, check_tolerance};
 use crate::gain::{Gain, GainInput};
 use crate::law::InteractionSource;
 use crate::math::{Interaction, Mat6};
@@ -173,13 +173,7 @@ impl<const K: usize, const N: usize> JointServo<K, N> {
 
     /// The relative rank tolerance of the pseudo-inverse (`0 ≤ tol < 1`).
     pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self> {
-        if !(tolerance.is_finite() && (0.0..1.0).contains(&tolerance)) {
-            return Err(Error::OutOfRange {
-                input: "rank tolerance",
-                why: "must be finite and in [0, 1)",
-                value: tolerance,
-            });
-        }
+        check_tolerance("rank tolerance", tolerance)?;
         self.tolerance = tolerance;
         Ok(self)
     }

@@ -1,8 +1,7 @@
 //! The SE(3) exponential of a constant twist and its inverse (ViSP's `vpExponentialMap`).
 
-use crate::math::{Mat3, Pose, Vec3, Vec6, one_minus_cos_over_sq, one_minus_sinc_over_sq, sinc, skew};
+use crate::math::{Mat3, Pose, Vec3, Vec6, one_minus_cos_over_sq, one_minus_sinc_over_sq, pose_from_parts, sinc, skew};
 use crate::theta_u::{rotation, theta_u};
-use nalgebra::Translation3;
 
 /// The displacement `c(t)Mc(t+dt)` of a frame moving for `dt` with the constant twist `v = (v, ω)`
 /// expressed in that frame (ViSP's `vpExponentialMap::direct`). A camera integrates as
@@ -21,7 +20,7 @@ pub fn exp_se3(v: &Vec6, dt: f64) -> Pose {
     let k = skew(&u);
     // t = (I + (1 − cos θ)/θ² [u]× + (1 − sinc θ)/θ² [u]×²) v dt  (V of the exponential).
     let t = p + one_minus_cos_over_sq(theta) * (k * p) + one_minus_sinc_over_sq(theta) * (k * (k * p));
-    Pose::from_parts(Translation3::from(t), rotation(&u))
+    pose_from_parts(&t, &rotation(&u))
 }
 
 /// The twist `v` that moves a frame by `m` in `dt` (the principal logarithm: rotation angle ≤ π),

@@ -24,7 +24,7 @@
 //! assert!((x - x_svd).norm() <= 1e-12 * x.norm());
 //! ```
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_tolerance};
 use crate::math::{Interaction, Mat6, Vec6};
 use nalgebra::{SMatrix, SVector};
 
@@ -462,13 +462,7 @@ impl Solver {
 
     /// Sets the relative rank tolerance (`0 ≤ tol < 1`, finite).
     pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self> {
-        if !(tolerance.is_finite() && (0.0..1.0).contains(&tolerance)) {
-            return Err(Error::OutOfRange {
-                input: "rank tolerance",
-                why: "must be finite and in [0, 1)",
-                value: tolerance,
-            });
-        }
+        check_tolerance("rank tolerance", tolerance)?;
         self.tolerance = tolerance;
         Ok(self)
     }

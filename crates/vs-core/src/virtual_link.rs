@@ -33,7 +33,7 @@
 //! # Ok::<(), vs_core::Error>(())
 //! ```
 
-use crate::error::{Error, Result, check_finite};
+use crate::error::{Error, Result, check_finite, check_tolerance};
 use crate::math::{Interaction, Mat3, Mat6, Vec3, Vec6, skew};
 use crate::solve::{VISP_RANK_TOLERANCE, svd, svd_of};
 use crate::stack::Stack;
@@ -162,13 +162,7 @@ impl VirtualLink {
     /// (`0 ≤ tolerance < 1`).
     pub fn with_tolerance<const K: usize>(l: &Interaction<K>, tolerance: f64) -> Result<Self> {
         check_finite("interaction matrix L_s", l.as_slice())?;
-        if !(tolerance.is_finite() && (0.0..1.0).contains(&tolerance)) {
-            return Err(Error::OutOfRange {
-                input: "virtual link rank tolerance",
-                why: "must be finite and in [0, 1)",
-                value: tolerance,
-            });
-        }
+        check_tolerance("virtual link rank tolerance", tolerance)?;
         let s = svd(l);
         let rank = s.rank(tolerance);
         let class = 6 - rank;
