@@ -19,6 +19,7 @@
 //! ```
 
 use crate::error::{Error, Result};
+use nalgebra::SVector;
 
 /// ViSP's default adaptive gain at zero, `vpAdaptiveGain::DEFAULT_LAMBDA_ZERO`.
 pub const VISP_LAMBDA_ZERO: f64 = 1.666;
@@ -113,6 +114,17 @@ impl Gain {
             return self.c;
         }
         self.a * libm::exp(-self.b * x) + self.c
+    }
+
+    /// `λ` at this gain's input: `‖e1‖∞` of the vector `e1 = Ĵ⁺ e` the law scales
+    /// ([`GainInput::VelocityInfNorm`]), or `error_norm = ‖s − s*‖` ([`GainInput::ErrorNorm`]). Every law
+    /// (camera-space, joint-space, hybrid, position-based) evaluates its gain here.
+    #[inline]
+    pub fn evaluate<const N: usize>(&self, e1: &SVector<f64, N>, error_norm: f64) -> f64 {
+        match self.input {
+            GainInput::VelocityInfNorm => self.value(e1.amax()),
+            GainInput::ErrorNorm => self.value(error_norm),
+        }
     }
 
     /// `λ(0)`.

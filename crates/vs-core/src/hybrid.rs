@@ -44,7 +44,7 @@
 //! ```
 
 use crate::error::{Error, Result, check_finite, check_tolerance};
-use crate::gain::{Gain, GainInput};
+use crate::gain::Gain;
 use crate::robot::Configuration;
 use crate::solve::{VISP_RANK_TOLERANCE, svd_of};
 use crate::stack::Stack;
@@ -285,11 +285,7 @@ impl<const K: usize, const N: usize> HybridTask<K, N> {
                 }
             }
         };
-        let x = match self.gain.input() {
-            GainInput::VelocityInfNorm => w_pinv_e1.amax(),
-            GainInput::ErrorNorm => error_norm,
-        };
-        let lambda = self.gain.value(x);
+        let lambda = self.gain.evaluate(&w_pinv_e1, error_norm);
         let primary = -lambda * w_pinv_e1 - w_pinv_de1;
         check_finite("primary velocity", primary.as_slice())?;
 

@@ -34,7 +34,7 @@
 
 use crate::diagnostics::{Diagnostics, DiagnosticsLevel, Positivity};
 use crate::error::{Error, Result, check_finite};
-use crate::gain::{Gain, GainInput};
+use crate::gain::Gain;
 use crate::math::{Interaction, Mat6, Vec6};
 use crate::solve::{Method, SolveInfo, Solver, svd};
 use crate::stack::Stack;
@@ -204,7 +204,7 @@ impl<const K: usize> Servo<K> {
     /// Velocity limits `|v_i| ≤ limit_i` (`> 0`, `+∞`: none) applied by scaling the whole twist, so its
     /// direction is kept (ViSP applies them in the robot, `vpRobot::saturateVelocities`; off by default).
     pub fn with_velocity_limits(mut self, limits: Vec6) -> Result<Self> {
-        crate::robot::scale_to_limits(&Vec6::zeros(), &limits)?;
+        crate::limits::scale_to_limits(&Vec6::zeros(), &limits)?;
         self.limits = Some(limits);
         Ok(self)
     }
@@ -394,7 +394,7 @@ impl<const K: usize> Servo<K> {
         match &self.limits {
             None => Ok(v),
             Some(limits) => {
-                let (v, k) = crate::robot::scale_to_limits(&v, limits)?;
+                let (v, k) = crate::limits::scale_to_limits(&v, limits)?;
                 self.diagnostics.velocity_scale = k;
                 Ok(v)
             }
@@ -536,11 +536,7 @@ impl<const K: usize> Servo<K> {
         }
         let range_fraction = if error_norm > 0.0 { (combined.projected_norm / error_norm).min(1.0) } else { 1.0 };
 
-        let x = match self.gain.input() {
-            GainInput::VelocityInfNorm => combined.e1.as_slice().iter().fold(0.0, |m: f64, x| m.max(x.abs())),
-            GainInput::ErrorNorm => error_norm,
-        };
-        let lambda = self.gain.value(x);
+        let lambda = self.gain.evaluate(&combined.e1, error_norm);
 
         self.task_error = combined.e_task;
         self.e1 = combined.e1;

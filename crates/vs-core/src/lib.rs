@@ -33,6 +33,7 @@ pub mod gain;
 pub mod hybrid;
 pub mod intrinsics;
 pub mod law;
+pub mod limits;
 pub mod math;
 pub mod pbvs;
 pub mod robot;

@@ -20,7 +20,7 @@ use crate::error::{Result, check_finite};
 use crate::features::Select;
 use crate::features::point::Point;
 use crate::features::pose3d::{LogDepth, ThetaU, Translation, TranslationKind};
-use crate::gain::{Gain, GainInput};
+use crate::gain::Gain;
 use crate::math::{Mat3, Pose, Vec3, Vec6, skew};
 use crate::solve::Solver;
 use crate::stack::Stack;
@@ -82,13 +82,6 @@ fn join(v: &Vec3, w: &Vec3) -> Vec6 {
     Vec6::new(v.x, v.y, v.z, w.x, w.y, w.z)
 }
 
-fn gain_input(gain: &Gain, e1: &Vec6, e_norm: f64) -> f64 {
-    match gain.input() {
-        GainInput::VelocityInfNorm => e1.amax(),
-        GainInput::ErrorNorm => e_norm,
-    }
-}
-
 fn finite(v: Vec6) -> Result<Vec6> {
     check_finite("computed velocity", v.as_slice())?;
     Ok(v)
@@ -143,7 +136,7 @@ impl PositionBased {
                 (join(&cd_from_c.translation.vector, &tu.s()), e1_cdtc(&cd_from_c, &Vec3::zeros(), &tu))
             }
         };
-        let lambda = self.gain.value(gain_input(&self.gain, &e1, e.norm()));
+        let lambda = self.gain.evaluate(&e1, e.norm());
         self.error = e;
         self.e1 = e1;
         self.lambda = lambda;
@@ -227,7 +220,7 @@ impl TwoHalfD {
     /// One iteration: `v = −λ e1`.
     pub fn step(&mut self, current: &Point, desired: &Point, tu: &ThetaU) -> Result<Vec6> {
         let (e, e1) = Self::e1(current, desired, tu, &ThetaU::zero(tu.kind()));
-        let lambda = self.gain.value(gain_input(&self.gain, &e1, e.norm()));
+        let lambda = self.gain.evaluate(&e1, e.norm());
         self.error = e;
         self.e1 = e1;
         self.lambda = lambda;
@@ -310,7 +303,7 @@ impl TwoHalfDSecond {
     pub fn step(&mut self, cd_from_c: &Pose, current: &Point, desired: &Point, tu: &ThetaU) -> Result<Vec6> {
         check_pose("c*Mc", cd_from_c)?;
         let (e, e1) = Self::e1(cd_from_c, current, desired, tu);
-        let lambda = self.gain.value(gain_input(&self.gain, &e1, e.norm()));
+        let lambda = self.gain.evaluate(&e1, e.norm());
         self.error = e;
         self.e1 = e1;
         self.lambda = lambda;

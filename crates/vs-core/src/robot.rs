@@ -1,20 +1,11 @@
 //! The robot side: the task Jacobian of the five configurations ViSP names — the camera velocity itself,
 //! eye-in-hand `ṡ = L_s cVe eJe(q) q̇` [6.5], and eye-to-hand, where the camera is fixed and the features
 //! move with the end effector, so the sign flips [6.9]–[6.11] — control in joint space for any number of
-//! joints `N` (also `N < 6`), and velocity limits that scale the whole vector so its direction is kept.
-//!
-//! ```
-//! # use vs_core::robot::scale_to_limits;
-//! # use vs_core::math::Vec6;
-//! let v = Vec6::new(2.0, 0.5, 0.0, 0.0, 0.0, 3.0);
-//! let (scaled, k) = scale_to_limits(&v, &Vec6::repeat(1.0))?;
-//! assert_eq!(k, 1.0 / 3.0); // the worst axis (ω_z) sets the factor
-//! assert!((scaled - v / 3.0).norm() < 1e-15);
-//! # Ok::<(), vs_core::Error>(())
-//! ```
+//! joints `N` (also `N < 6`), with the velocity limits of [`crate::limits`].
 
 use crate::error::{Error, Result, check_finite, check_tolerance};
-use crate::gain::{Gain, GainInput};
+use crate::gain::Gain;
+use crate::limits::{check_limits, scale_to_limits};
 use crate::law::InteractionSource;
 use crate::math::{Interaction, Mat6};
 use crate::solve::{VISP_RANK_TOLERANCE, svd_of};
@@ -104,30 +95,6 @@ impl<const N: usize> Configuration<N> {
             }
         };
         Ok(m)
-    }
-}
-
-/// Scales `v` by `k = min(1, min_i limit_i / |v_i|)` so that every `|v_i| ≤ limit_i` while the direction is
-/// kept (ViSP's `vpRobot::saturateVelocities`). Limits must be `> 0` (`+∞`: no limit); `v` finite.
-pub fn scale_to_limits<const N: usize>(
-    v: &SVector<f64, N>,
-    limits: &SVector<f64, N>,
-) -> Result<(SVector<f64, N>, f64)> {
-    check_finite("velocity to scale", v.as_slice())?;
-    check_limits(limits)?;
-    let mut k = 1.0f64;
-    for (x, l) in v.iter().zip(limits.iter()) {
-        if x.abs() > *l {
-            k = k.min(l / x.abs());
-        }
-    }
-    Ok((v * k, k))
-}
-
-fn check_limits<const N: usize>(limits: &SVector<f64, N>) -> Result<()> {
-    match limits.iter().find(|l| !(**l > 0.0)) {
-        Some(&value) => Err(Error::OutOfRange { input: "velocity limit", why: "must be > 0 (+∞: none)", value }),
-        None => Ok(()),
     }
 }
 
@@ -244,11 +211,7 @@ impl<const K: usize, const N: usize> JointServo<K, N> {
         };
         let s = svd_of(&j);
         let e1 = s.solve(e, self.tolerance);
-        let x = match self.gain.input() {
-            GainInput::VelocityInfNorm => e1.amax(),
-            GainInput::ErrorNorm => e.norm(),
-        };
-        let q_dot = -self.gain.value(x) * e1;
+        let q_dot = -self.gain.evaluate(&e1, e.norm()) * e1;
         check_finite("computed joint velocity", q_dot.as_slice())?;
         let (q_dot, scale) = match &self.limits {
             Some(l) => scale_to_limits(&q_dot, l)?,
