@@ -9,6 +9,8 @@
 //! - [`chain`]: a serial [`Chain`] from a base link to a tip link of a URDF — forward kinematics, `6 × n`
 //!   Jacobians (linear rows first) in the base, tip or spatial frame, joint-limit helpers, and a camera on
 //!   the tip (`eMc`) or fixed in the base frame (`fMc`). Built once; the hot path allocates nothing.
+//! - [`dynamic`]: the one capacity ladder: runtime-sized front-ends of vs-core's fixed-size servos, tasks
+//!   and filters, for callers (Python) that learn their sizes at run time.
 //! - [`error`]: the crate's [`Error`], which names the offending URDF element or input.
 //! - [`pose_estimation`]: `cMo` from `n ≥ 4` point correspondences (DLT, P3P/POSIT or the planar homography,
 //!   refined by virtual visual servoing), both poses of the planar ambiguity, and RANSAC.
@@ -38,6 +40,7 @@
 pub mod batch;
 pub mod camera;
 pub mod chain;
+pub mod dynamic;
 pub mod error;
 pub mod hand_eye;
 pub mod pose_estimation;
