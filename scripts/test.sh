@@ -14,6 +14,7 @@ step "cargo doc -D warnings"
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --workspace
 step "vs-core no_std build"
 cargo build -p vs-core --no-default-features
+cargo build -p vs-core --no-default-features --features serde
 step "cargo test --workspace"
 cargo test --workspace
 if [ -f pyproject.toml ]; then
