@@ -3,11 +3,12 @@
 numpy in, numpy out; poses are 4×4 float64 arrays (``cMo`` maps object points into the camera frame);
 twists are ``(v, ω)``, linear part first, in the frame their name says; errors are ``e = s − s*`` and laws
 ``v = −λ …``. Bad input raises :class:`VisualServoingError`, a subclass of :class:`ValueError`, with the
-core's message.
+core's message, as the subclass of its family where one applies: :class:`ShapeError`,
+:class:`NonFiniteError`, :class:`DegenerateGeometryError`, :class:`UrdfError`, :class:`SolverError`.
 
 - geometry: :func:`theta_u`, :func:`rotation`, :func:`pose`, :func:`twist_transform`, :func:`exp_se3`…
-- :mod:`visual_servoing.interaction`: interaction matrices ``L_s`` as ``(k, 6)`` arrays;
-  :mod:`visual_servoing.features`: the same features as :class:`Feature` objects (``.s``, ``.L``);
+- :mod:`visual_servoing.features`: every feature as a :class:`Feature` object (``.s``, ``.L``, angles);
+  :mod:`visual_servoing.interaction`: aliases of the same names returning only ``L_s`` as ``(k, 6)`` arrays;
   :mod:`visual_servoing.moments`: image moments (:class:`Moments`).
 - control: :class:`Gain`, :class:`Servo` (``step``, ``step_points``, ``diagnostics``) and :class:`Task`,
   which stacks built-in features with features written in Python.
@@ -53,11 +54,15 @@ from ._vs import (
     Servo,
     Tracker,
     VirtualLink,
+    DegenerateGeometryError,
+    NonFiniteError,
+    ShapeError,
+    SolverError,
+    UrdfError,
     VisualServoingError,
     __version__,
     exp_se3,
     features,
-    interaction,
     interaction_from_samples,
     learn_interaction,
     log_se3,
@@ -94,10 +99,11 @@ from .simulation import (
     simulate_robot,
     simulate_sphere_hybrid,
 )
+from . import interaction
 from .task import Task
 
-# The compiled submodules importable by name (`from visual_servoing.interaction import point`).
-for _name, _mod in (("interaction", interaction), ("features", features), ("moments", moments)):
+# The compiled submodules importable by name (`from visual_servoing.features import point`).
+for _name, _mod in (("features", features), ("moments", moments)):
     _sys.modules[f"{__name__}.{_name}"] = _mod
 del _name, _mod
 
@@ -128,6 +134,11 @@ __all__ = [
     "Tracker",
     "VirtualLink",
     "VisualServoingError",
+    "ShapeError",
+    "NonFiniteError",
+    "DegenerateGeometryError",
+    "UrdfError",
+    "SolverError",
     "calibrate_eye_in_hand",
     "calibrate_eye_to_hand",
     "calibration_study",

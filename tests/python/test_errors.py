@@ -53,7 +53,7 @@ def test_error_messages_carry_the_core_message():
         (lambda: vs.Camera().project([[0, 0, -1.0]]), "depth Z must be finite and > 0"),
         (lambda: vs.Gain(1.0, 2.0, 1.0), "must be ≥ λ\\(∞\\)"),
         (lambda: vs.Gain(1.0, 0.5), "needs lambda_infinity and slope_zero"),
-        (lambda: vs.Moments([[0, 0], [1, 0], [1, 1]], "blob"), 'kind must be "polygon" or "points"'),
+        (lambda: vs.Moments([[0, 0], [1, 0], [1, 1]], "blob"), r'moments kind must be one of "polygon" \(a region\), "points"'),
     ]
     for f, msg in cases:
         with pytest.raises(ValueError, match=msg):
@@ -125,3 +125,38 @@ def test_servo_and_simulation_junk():
         vs.simulate_points(np.zeros((0, 3)), cMo, cdMo, "ibvs")
     with pytest.raises(ValueError, match="at most 32 points"):
         vs.simulate_points(np.tile(P, (9, 1)), cMo, cdMo, "ibvs")
+
+
+def test_the_exception_tree_maps_each_family_of_core_error():
+    tree = (vs.ShapeError, vs.NonFiniteError, vs.DegenerateGeometryError, vs.UrdfError, vs.SolverError)
+    for cls in tree:
+        assert issubclass(cls, vs.VisualServoingError) and issubclass(cls, ValueError)
+        assert cls.__module__ == "visual_servoing"
+    cases = [
+        (vs.ShapeError, lambda: vs.rotation(np.zeros(4)), r"theta_u: expected shape \(3,\), got \(4,\)"),
+        (vs.ShapeError, lambda: vs.theta_u(np.zeros(3)), "expected a 2-D array of numbers"),
+        (vs.ShapeError, lambda: vs.Feature("f", [1.0, 2.0], np.zeros((3, 6))), r"L: expected shape \(2, 6\)"),
+        (vs.NonFiniteError, lambda: vs.features.point(np.nan, 0, 1), "must be finite, got NaN"),
+        (vs.NonFiniteError, lambda: vs.Feature("f", [np.inf], np.zeros((1, 6))), "feature `f`: feature s must be finite"),
+        (vs.DegenerateGeometryError, lambda: vs.features.point(0, 0, 0), "depth Z must be finite and > 0"),
+        (vs.DegenerateGeometryError, lambda: vs.features.sphere([0, 0, 0.05], 0.1), "sphere"),
+        (vs.UrdfError, lambda: vs.Robot.from_urdf_string("<robot name='r'><link name='a'/><link name='a'/></robot>", "a", "a"),
+         "declared more than once"),
+    ]
+    for cls, f, msg in cases:
+        with pytest.raises(cls, match=msg):
+            f()
+    # values outside their domain raise the base class itself
+    with pytest.raises(vs.VisualServoingError) as info:
+        vs.Camera(px=-1)
+    assert type(info.value) is vs.VisualServoingError
+
+
+def test_interaction_functions_are_aliases_of_the_features():
+    f = vs.features.point(0.1, -0.2, 0.5)
+    np.testing.assert_array_equal(vs.interaction.point(0.1, -0.2, 0.5), f.L)
+    m = vs.moments.polygon([[0, 0], [0.1, 0], [0.1, 0.05], [0, 0.05]])
+    np.testing.assert_array_equal(vs.interaction.area(m, 0, 0, 2.0), vs.features.area(m, 0, 0, 2.0).L)
+    for name in vs.interaction.__all__:
+        assert callable(getattr(vs.features, name)), name
+        assert f"features.{name}" in getattr(vs.interaction, name).__doc__

@@ -165,3 +165,19 @@ def test_moment_errors():
         vs.moments.polygon([[0, 0], [1, 0]])
     with pytest.raises(ValueError, match=r"expected shape \(n, 2\)"):
         vs.moments.polygon(np.zeros((4, 3)))
+
+
+def test_zoom_column_is_the_derivative_of_the_pixel_in_the_focal_length():
+    # [6.20]: px = f / lx, py = f / ly; a fixed normalized point moves in the image as f changes.
+    x, y, lx, ly, u0, v0, f = 0.12, -0.07, 1e-5, 1.2e-5, 320.0, 240.0, 8e-3
+
+    def pixel(f):
+        return np.array([f / lx * x + u0, f / ly * y + v0])
+
+    u, v = pixel(f)
+    col = vs.features.zoom_column(u, v, 0.7, (f / lx, f / ly, u0, v0), f)
+    h = 1e-9
+    fd = (pixel(f + h) - pixel(f - h)) / (2 * h)
+    np.testing.assert_allclose(col, fd, rtol=1e-6)
+    with pytest.raises(vs.VisualServoingError, match="focal length is out of range"):
+        vs.features.zoom_column(u, v, 0.7, (800, 800, 320, 240), 0.0)

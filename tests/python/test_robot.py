@@ -81,7 +81,7 @@ def test_robot_errors(tmp_path):
         r.fkine(np.zeros(5))
     with pytest.raises(ValueError, match="must be finite|NaN|not finite"):
         r.jacobian([0, 0, np.nan, 0, 0, 0])
-    with pytest.raises(ValueError, match='frame must be "base", "tip" or "spatial"'):
+    with pytest.raises(ValueError, match='Jacobian frame must be one of "base", "tip", "spatial"'):
         r.jacobian(Q_UR, "world")
     with pytest.raises(ValueError, match="tip"):
         vs.Robot.from_urdf_string(r.urdf, "base_link", "no_such_link")

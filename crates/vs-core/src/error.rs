@@ -116,6 +116,14 @@ pub enum Error {
         /// Size given.
         got: usize,
     },
+    /// A name that is not one of those accepted (an enum parsed from text).
+    #[error("{input} must be one of {expected}")]
+    UnknownName {
+        /// Which input.
+        input: &'static str,
+        /// The accepted names.
+        expected: &'static str,
+    },
     /// A configuration asks for an input that was never supplied (e.g. a user-defined interaction matrix).
     #[error("{input} is required but was not set: {why}")]
     NotSet {
@@ -124,6 +132,56 @@ pub enum Error {
         /// How to supply it.
         why: &'static str,
     },
+}
+
+/// The family of an [`Error`] (and of vs-sim's), for callers that branch on what went wrong rather than on
+/// the message; the Python exception classes map one to one onto it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ErrorKind {
+    /// A value outside its domain: a gain ≤ 0, a tolerance ≥ 1, a matrix that is not a rotation, an
+    /// unknown name, a setting that was never given.
+    Invalid,
+    /// Sizes that do not fit: a wrong length, a capacity exceeded, an empty stack, mismatched rows.
+    Shape,
+    /// A NaN or infinite input.
+    NonFinite,
+    /// Geometry that admits no answer: a point on or behind the image plane, too few or collinear
+    /// points, a degenerate polygon, an isotropic object's orientation.
+    Degenerate,
+    /// A robot description (URDF) that cannot be read or is not a valid tree (vs-sim).
+    Urdf,
+    /// A numerical method that failed on valid input: no convergence, a rank loss the law cannot
+    /// handle, RANSAC without a consensus.
+    Solver,
+}
+
+impl Error {
+    /// The family of this error.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            Error::NonFinite { .. } => ErrorKind::NonFinite,
+            Error::NonPositiveDepth { .. } | Error::TooFewVertices { .. } | Error::Degenerate { .. } => {
+                ErrorKind::Degenerate
+            }
+            Error::CapacityExceeded { .. }
+            | Error::EmptyStack
+            | Error::InconsistentStack { .. }
+            | Error::SelectionOutOfRange { .. }
+            | Error::SizeMismatch { .. } => ErrorKind::Shape,
+            Error::OutOfRange { .. }
+            | Error::NotARotation { .. }
+            | Error::NotRigidTransform { .. }
+            | Error::NotSet { .. }
+            | Error::UnknownName { .. } => ErrorKind::Invalid,
+        }
+    }
+}
+
+/// Parses `name` as one of the `(name, value)` pairs of `table`, or [`Error::UnknownName`] naming `input` and
+/// listing the `expected` names. Every enum that is spelled in text (Python arguments, configuration files)
+/// parses through here, in the crate that defines it.
+pub fn parse_name<T: Copy>(input: &'static str, expected: &'static str, table: &[(&str, T)], name: &str) -> Result<T> {
+    table.iter().find(|(n, _)| *n == name).map(|(_, v)| *v).ok_or(Error::UnknownName { input, expected })
 }
 
 /// Checks that every value is finite, naming `input` otherwise.

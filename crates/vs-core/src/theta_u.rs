@@ -16,6 +16,25 @@ pub enum RotationKind {
     CRcd,
 }
 
+impl RotationKind {
+    /// The name (`"cdRc"`, `"cRcd"`), ViSP's spelling.
+    pub fn name(&self) -> &'static str {
+        match self {
+            RotationKind::CdRc => "cdRc",
+            RotationKind::CRcd => "cRcd",
+        }
+    }
+}
+
+impl core::str::FromStr for RotationKind {
+    type Err = crate::Error;
+    /// Parses [`RotationKind::name`].
+    fn from_str(name: &str) -> crate::Result<Self> {
+        let table = [("cdRc", RotationKind::CdRc), ("cRcd", RotationKind::CRcd)];
+        crate::error::parse_name("θu kind", "\"cdRc\" (θu of c*Rc), \"cRcd\" (θu of cRc*)", &table, name)
+    }
+}
+
 /// `θu` of a rotation matrix [6.44], valid over the whole range `θ ∈ [0, π]`.
 ///
 /// Below `θ = 2π/3` it is `vee(R − Rᵀ) / (2 sinc θ)`; above, the axis is the eigenvector of eigenvalue 1

@@ -1,7 +1,7 @@
 //! numpy in, numpy out: arrays of any float dtype and layout are converted once into fixed-size nalgebra
 //! types (or row slices), and results come back as C-ordered float64 arrays.
 
-use crate::errors::to_py;
+use crate::errors::{IntoPyResult, raise, shape_error};
 use nalgebra::{SMatrix, SVector};
 use numpy::ndarray::{Array2, Array3, ArrayView, ArrayView2, Dimension, Ix1, Ix2, Ix3};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLike};
@@ -42,7 +42,7 @@ impl<'a, 'py, D: Dimension + 'py> FromPyObject<'a, 'py> for ArrayIn<'py, D> {
                     .unwrap_or_else(|e| {
                         format!("{} ({e})", ob.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string()))
                     });
-                Err(to_py(format!("expected a {ndim}-D array of numbers, got {what}")))
+                Err(shape_error(format!("expected a {ndim}-D array of numbers, got {what}")))
             }
         }
     }
@@ -52,7 +52,7 @@ impl<'a, 'py, D: Dimension + 'py> FromPyObject<'a, 'py> for ArrayIn<'py, D> {
 pub fn vector<const N: usize>(a: &In1<'_>, name: &str) -> PyResult<SVector<f64, N>> {
     let view = a.as_array();
     if view.len() != N {
-        return Err(to_py(format!("{name}: expected shape ({N},), got ({},)", view.len())));
+        return Err(shape_error(format!("{name}: expected shape ({N},), got ({},)", view.len())));
     }
     Ok(SVector::<f64, N>::from_fn(|i, _| view[i]))
 }
@@ -67,7 +67,7 @@ pub fn matrix<const R: usize, const C: usize>(a: &In2<'_>, name: &str) -> PyResu
     let view = a.as_array();
     if view.dim() != (R, C) {
         let (r, c) = view.dim();
-        return Err(to_py(format!("{name}: expected shape ({R}, {C}), got ({r}, {c})")));
+        return Err(shape_error(format!("{name}: expected shape ({R}, {C}), got ({r}, {c})")));
     }
     Ok(SMatrix::<f64, R, C>::from_fn(|i, j| view[(i, j)]))
 }
@@ -77,7 +77,7 @@ pub fn rows<const C: usize>(a: &In2<'_>, name: &str) -> PyResult<Vec<[f64; C]>> 
     let view = a.as_array();
     let (n, c) = view.dim();
     if c != C {
-        return Err(to_py(format!("{name}: expected shape (n, {C}), got ({n}, {c})")));
+        return Err(shape_error(format!("{name}: expected shape (n, {C}), got ({n}, {c})")));
     }
     Ok((0..n).map(|i| core::array::from_fn(|j| view[(i, j)])).collect())
 }
@@ -90,7 +90,7 @@ pub fn points3(a: &In2<'_>, name: &str) -> PyResult<Vec<Vec3>> {
 /// Reads a 4×4 rigid transform named `name` (checked: rotation block, last row `[0 0 0 1]`).
 pub fn pose(a: &In2<'_>, name: &'static str) -> PyResult<Pose> {
     let m: Mat4 = matrix(a, name)?;
-    pose_from_matrix(name, &m).map_err(to_py)
+    pose_from_matrix(name, &m).py()
 }
 
 /// Reads poses (N, 4, 4).
@@ -99,12 +99,12 @@ pub fn poses_in(a: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Pose>>
     let v = arr.as_array();
     let (n, r, c) = v.dim();
     if (r, c) != (4, 4) {
-        return Err(to_py(format!("{name}: expected shape (N, 4, 4), got ({n}, {r}, {c})")));
+        return Err(shape_error(format!("{name}: expected shape (N, 4, 4), got ({n}, {r}, {c})")));
     }
     (0..n)
         .map(|k| {
             let m = Mat4::from_fn(|i, j| v[(k, i, j)]);
-            pose_from_matrix(name, &m).map_err(|e| to_py(format!("{name}[{k}]: {e}")))
+            pose_from_matrix(name, &m).map_err(|e| raise(e.kind(), format!("{name}[{k}]: {e}")))
         })
         .collect()
 }
@@ -130,7 +130,9 @@ pub fn out_rows6<'py>(py: Python<'py>, l: &[[f64; 6]]) -> Bound<'py, PyArray2<f6
 
 /// A row-major buffer as a C-ordered `(n, c)` array (moved, not copied).
 pub fn out_flat<'py>(py: Python<'py>, data: Vec<f64>, n: usize, c: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    Array2::from_shape_vec((n, c), data).map(|a| a.into_pyarray(py)).map_err(to_py)
+    Array2::from_shape_vec((n, c), data)
+        .map(|a| a.into_pyarray(py))
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("internal: {e}")))
 }
 
 /// A fixed-size vector as a 1-D array.

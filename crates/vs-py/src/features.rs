@@ -3,10 +3,11 @@
 //! core's feature. Tasks stack them with features defined in Python.
 
 use crate::conv::{In1, In2, out_rows6, vec_any};
-use crate::errors::to_py;
+use crate::errors::{raise, shape_error, to_py};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
+use vs_core::error::check_finite;
 use vs_core::features::Feature;
 
 /// A feature's value and interaction matrix, copied out of a core feature (or given from Python).
@@ -33,24 +34,24 @@ impl PyFeature {
     /// Checks and builds a feature from its parts.
     pub fn from_parts(name: String, s: Vec<f64>, l: Vec<[f64; 6]>, angles: Vec<bool>) -> PyResult<Self> {
         if s.is_empty() {
-            return Err(to_py(format!("feature `{name}`: s must have at least one component")));
+            return Err(shape_error(format!("feature `{name}`: s must have at least one component")));
         }
         if l.len() != s.len() {
-            return Err(to_py(format!(
+            return Err(shape_error(format!(
                 "feature `{name}`: L must have shape ({k}, 6) for s of shape ({k},), got ({}, 6)",
                 l.len(),
                 k = s.len()
             )));
         }
         if angles.len() != s.len() {
-            return Err(to_py(format!("feature `{name}`: {} angle flags for {} components", angles.len(), s.len())));
+            return Err(shape_error(format!(
+                "feature `{name}`: {} angle flags for {} components",
+                angles.len(),
+                s.len()
+            )));
         }
-        if let Some(v) = s.iter().find(|v| !v.is_finite()) {
-            return Err(to_py(format!("feature `{name}`: s must be finite, got {v}")));
-        }
-        if let Some(v) = l.as_flattened().iter().find(|v| !v.is_finite()) {
-            return Err(to_py(format!("feature `{name}`: L must be finite, got {v}")));
-        }
+        check_finite("feature s", &s).map_err(|e| raise(e.kind(), format!("feature `{name}`: {e}")))?;
+        check_finite("feature L", l.as_flattened()).map_err(|e| raise(e.kind(), format!("feature `{name}`: {e}")))?;
         Ok(Self { name, s, l, angles })
     }
 }
@@ -73,7 +74,7 @@ pub fn angle_flags(angles: Option<&Bound<'_, PyAny>>, dim: usize, what: &str) ->
     })?;
     for i in idx {
         if i >= dim {
-            return Err(to_py(format!("{what}: angle index {i} out of range for {dim} components")));
+            return Err(shape_error(format!("{what}: angle index {i} out of range for {dim} components")));
         }
         flags[i] = true;
     }
@@ -85,7 +86,7 @@ pub fn l_rows(l: &In2<'_>, k: usize, what: &str) -> PyResult<Vec<[f64; 6]>> {
     let view = l.as_array();
     if view.dim() != (k, 6) {
         let (r, c) = view.dim();
-        return Err(to_py(format!("{what}: expected shape ({k}, 6), got ({r}, {c})")));
+        return Err(shape_error(format!("{what}: expected shape ({k}, 6), got ({r}, {c})")));
     }
     Ok((0..k).map(|i| core::array::from_fn(|j| view[(i, j)])).collect())
 }
@@ -171,7 +172,7 @@ impl PyFeature {
 /// The core constructors shared by `visual_servoing.features` and `visual_servoing.interaction`.
 pub mod build {
     use crate::conv::{In1, vector};
-    use crate::errors::{IntoPyResult, to_py};
+    use crate::errors::IntoPyResult;
     use crate::moments::PyMoments;
     use pyo3::prelude::*;
     use vs_core::features::cylinder::Cylinder;
@@ -179,23 +180,13 @@ pub mod build {
     use vs_core::features::line::Line;
     use vs_core::features::moments::{DepthPlane, Normalization};
     use vs_core::features::polar::PointPolar;
-    use vs_core::features::pose3d::{Plane, Point3d, ThetaU, Translation};
+    use vs_core::features::pose3d::{Plane, Point3d, ThetaU, Translation, TranslationKind};
     use vs_core::features::range::Range;
     use vs_core::features::vanishing::VanishingPoint;
     use vs_core::math::{Vec3, Vec6};
-    use vs_core::theta_u::RotationKind;
-
-    /// Parses a `θu` kind.
-    pub fn rotation_kind(kind: &str) -> PyResult<RotationKind> {
-        match kind {
-            "cdRc" => Ok(RotationKind::CdRc),
-            "cRcd" => Ok(RotationKind::CRcd),
-            other => Err(to_py(format!("kind must be \"cdRc\" or \"cRcd\", got {other:?}"))),
-        }
-    }
 
     pub fn theta_u(tu: &In1<'_>, kind: &str) -> PyResult<ThetaU> {
-        let kind = rotation_kind(kind)?;
+        let kind = kind.parse().py()?;
         let tu: Vec3 = vector(tu, "theta_u")?;
         ThetaU::from_theta_u(&tu, kind).py()
     }
@@ -206,15 +197,8 @@ pub mod build {
 
     /// A translation feature of `kind` from the pose it is read from.
     pub fn translation(m: &crate::conv::In2<'_>, kind: &str) -> PyResult<Translation> {
-        match kind {
-            "cdtc" => Ok(Translation::cd_t_c(&crate::conv::pose(m, "cdMc")?)),
-            "cto" => Ok(Translation::c_t_o(&crate::conv::pose(m, "cMo")?)),
-            "ctcd" => Ok(Translation::c_t_cd(&crate::conv::pose(m, "cMcd")?)),
-            "otc" => Ok(Translation::o_t_c(&crate::conv::pose(m, "oMc")?)),
-            other => Err(to_py(format!(
-                "kind must be \"cdtc\" (pose cdMc), \"cto\" (cMo), \"ctcd\" (cMcd) or \"otc\" (oMc), got {other:?}"
-            ))),
-        }
+        let kind: TranslationKind = kind.parse().py()?;
+        Ok(Translation::of(kind, &crate::conv::pose(m, kind.pose_name())?))
     }
 
     pub fn line_from_planes(p1: &In1<'_>, p2: &In1<'_>) -> PyResult<Line> {
@@ -307,6 +291,25 @@ pub mod features {
         let (px, py, u0, v0) = intrinsics;
         let cam = Intrinsics::new(px, py, u0, v0).py()?;
         PyFeature::of(&PixelPoint::new(u, v, &cam, Z).py()?)
+    }
+
+    /// The extra column of `L` for a zoom [6.20]: `(∂u/∂f, ∂v/∂f) = ((u − u0)/f, (v − v0)/f)` of the pixel
+    /// point `(u, v)` (depth `Z`, intrinsics `(px, py, u0, v0)`) when the focal length `f` changes with
+    /// `px`, `py` in proportion; shape (2,). Append it to `pixel_point(...).L` for a 7-DOF `(v, ω, ḟ)` law.
+    #[pyfunction]
+    #[allow(non_snake_case)]
+    fn zoom_column<'py>(
+        py: Python<'py>,
+        u: f64,
+        v: f64,
+        Z: f64,
+        intrinsics: (f64, f64, f64, f64),
+        focal_length: f64,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        let (px, pyy, u0, v0) = intrinsics;
+        let cam = Intrinsics::new(px, pyy, u0, v0).py()?;
+        let c = PixelPoint::new(u, v, &cam, Z).py()?.zoom_column(focal_length).py()?;
+        Ok(numpy::PyArray1::from_slice(py, c.as_slice()))
     }
 
     /// An image line `(ρ, θ)` of a 3-D line on the plane `1/Z = A x + B y + C` [6.31].

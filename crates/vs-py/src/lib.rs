@@ -8,7 +8,6 @@ mod estimation;
 mod features;
 mod geometry;
 mod hybrid;
-mod interaction;
 mod moments;
 mod pose;
 mod projection;
@@ -25,7 +24,9 @@ mod _vs {
     #[pymodule_export]
     use crate::control::{PyDiagnostics, PyGain, PyServo};
     #[pymodule_export]
-    use crate::errors::VisualServoingError;
+    use crate::errors::{
+        DegenerateGeometryError, NonFiniteError, ShapeError, SolverError, UrdfError, VisualServoingError,
+    };
     #[pymodule_export]
     use crate::estimation::{PyDepthEstimator, PyOnlineInteraction, interaction_from_samples, learn_interaction};
     #[pymodule_export]
@@ -34,8 +35,6 @@ mod _vs {
     use crate::geometry::{exp_se3, log_se3, pose, rotation, skew, theta_u, twist_transform};
     #[pymodule_export]
     use crate::hybrid::{PyHybridTask, PyJointLimits, PySecondary, PyVirtualLink};
-    #[pymodule_export]
-    use crate::interaction::interaction;
     #[pymodule_export]
     use crate::moments::{PyMoments, moments};
     #[pymodule_export]

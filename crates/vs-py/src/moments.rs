@@ -1,13 +1,13 @@
 //! `visual_servoing.Moments` and `visual_servoing.moments`: image moments of a polygon or a point set.
 
 use crate::conv::{In2, rows};
-use crate::errors::{IntoPyResult, to_py};
+use crate::errors::IntoPyResult;
 use numpy::IntoPyArray;
 use numpy::ndarray::Array2;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use vs_core::features::moments::{AlphaReference, MAX_ORDER, Moments};
+use vs_core::features::moments::{AlphaReference, Moments};
 
 /// The raw and centred moments (order ≤ 6) of a polygon (dense region) or of a set of points.
 #[pyclass(module = "visual_servoing", name = "Moments", frozen)]
@@ -15,31 +15,14 @@ use vs_core::features::moments::{AlphaReference, MAX_ORDER, Moments};
 pub struct PyMoments {
     pub inner: Moments,
     vertices: Vec<[f64; 2]>,
-    discrete: bool,
 }
 
 impl PyMoments {
     /// Moments of `vertices` (`kind` `"polygon"` or `"points"`).
     pub fn build(vertices: Vec<[f64; 2]>, kind: &str) -> PyResult<Self> {
-        let discrete = match kind {
-            "polygon" => false,
-            "points" => true,
-            other => return Err(to_py(format!("kind must be \"polygon\" or \"points\", got {other:?}"))),
-        };
-        let inner = if discrete {
-            Moments::from_points_xy(&vertices).py()?
-        } else {
-            Moments::from_polygon_xy(&vertices).py()?
-        };
-        Ok(Self { inner, vertices, discrete })
+        let inner = Moments::from_xy(kind.parse().py()?, &vertices).py()?;
+        Ok(Self { inner, vertices })
     }
-}
-
-fn order(i: usize, j: usize) -> PyResult<()> {
-    if i.saturating_add(j) > MAX_ORDER {
-        return Err(to_py(format!("moment order i + j must be ≤ {MAX_ORDER}, got {}", i.saturating_add(j))));
-    }
-    Ok(())
 }
 
 #[pymethods]
@@ -54,14 +37,12 @@ impl PyMoments {
 
     /// The raw moment `m_ij` [6.36] (`i + j ≤ 6`).
     fn m(&self, i: usize, j: usize) -> PyResult<f64> {
-        order(i, j)?;
-        self.inner.m(i, j).ok_or_else(|| to_py("moment order out of range"))
+        self.inner.moment(i, j).py()
     }
 
     /// The centred moment `μ_ij` [6.38] (`i + j ≤ 6`).
     fn mu(&self, i: usize, j: usize) -> PyResult<f64> {
-        order(i, j)?;
-        self.inner.mu(i, j).ok_or_else(|| to_py("moment order out of range"))
+        self.inner.centered_moment(i, j).py()
     }
 
     /// The area: `m00` for a polygon, `μ20 + μ02` for points (ViSP's convention).
@@ -91,7 +72,7 @@ impl PyMoments {
     /// `"polygon"` or `"points"`.
     #[getter]
     fn kind(&self) -> &'static str {
-        if self.discrete { "points" } else { "polygon" }
+        self.inner.kind().name()
     }
 
     /// The vertices (or points) the moments were computed from, shape (n, 2).

@@ -131,7 +131,7 @@ pub fn refine_pose<'py>(
 
 /// Reads the poses of a hand-eye calibration, runs `solve` without the GIL and returns its residuals and
 /// the three named poses it gives as a dict.
-fn hand_eye<'py, R: Send, E: std::fmt::Display + Send>(
+fn hand_eye<'py, R: Send, E: crate::errors::Classified + Send>(
     py: Python<'py>,
     f_me: &Bound<'py, PyAny>,
     c_mo: &Bound<'py, PyAny>,

@@ -21,12 +21,7 @@ pub struct PyRobot {
 }
 
 fn frame(name: &str) -> PyResult<JacobianFrame> {
-    match name {
-        "base" => Ok(JacobianFrame::Base),
-        "tip" => Ok(JacobianFrame::Tip),
-        "spatial" => Ok(JacobianFrame::Spatial),
-        other => Err(to_py(format!("frame must be \"base\", \"tip\" or \"spatial\", got {other:?}"))),
-    }
+    name.parse().py()
 }
 
 /// Reads a joint vector without copying when it is already a float64 array (any layout).

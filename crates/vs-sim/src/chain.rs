@@ -150,6 +150,26 @@ pub enum JacobianFrame {
     Spatial,
 }
 
+impl JacobianFrame {
+    /// The name: `"base"`, `"tip"` or `"spatial"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            JacobianFrame::Base => "base",
+            JacobianFrame::Tip => "tip",
+            JacobianFrame::Spatial => "spatial",
+        }
+    }
+}
+
+impl core::str::FromStr for JacobianFrame {
+    type Err = Error;
+    /// Parses [`JacobianFrame::name`].
+    fn from_str(name: &str) -> Result<Self> {
+        let table = [("base", JacobianFrame::Base), ("tip", JacobianFrame::Tip), ("spatial", JacobianFrame::Spatial)];
+        Ok(vs_core::error::parse_name("Jacobian frame", "\"base\", \"tip\", \"spatial\"", &table, name)?)
+    }
+}
+
 /// Where the camera is: on the tip (eye-in-hand) or fixed in the base frame (eye-to-hand).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum CameraMount {

@@ -6,6 +6,7 @@
 //! kept as text.
 
 use std::path::PathBuf;
+use vs_core::error::ErrorKind;
 
 /// Result alias used throughout vs-sim.
 pub type Result<T, E = Error> = core::result::Result<T, E>;
@@ -307,6 +308,37 @@ pub enum Error {
         /// What is wrong with it.
         why: String,
     },
+}
+
+impl Error {
+    /// The family of this error (see [`vs_core::error::ErrorKind`]); errors of the core keep theirs.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            Error::Core(e) | Error::InvalidPose { source: e, .. } => e.kind(),
+            Error::Io { .. }
+            | Error::MalformedUrdf { .. }
+            | Error::DuplicateLink { .. }
+            | Error::DuplicateJoint { .. }
+            | Error::MissingLink { .. }
+            | Error::MultipleParents { .. }
+            | Error::Cycle { .. }
+            | Error::LinkNotFound { .. }
+            | Error::TipNotBelowBase { .. }
+            | Error::UnsupportedJointType { .. }
+            | Error::NonFiniteValue { .. }
+            | Error::ZeroAxis { .. }
+            | Error::InvalidLimit { .. } => ErrorKind::Urdf,
+            Error::NonFiniteJointValue { .. } | Error::NonFiniteInput { .. } => ErrorKind::NonFinite,
+            Error::JointCountMismatch { .. } | Error::TooFewInputs { .. } | Error::LengthMismatch { .. } => {
+                ErrorKind::Shape
+            }
+            Error::PointBehindCamera { .. } | Error::DegenerateConfiguration { .. } => ErrorKind::Degenerate,
+            Error::NotConverged { .. } | Error::RansacFailed { .. } => ErrorKind::Solver,
+            Error::LinkNotOnChain { .. } | Error::NoCamera | Error::InvalidOption { .. } | Error::Invalid { .. } => {
+                ErrorKind::Invalid
+            }
+        }
+    }
 }
 
 fn at_element(element: &Option<String>) -> String {

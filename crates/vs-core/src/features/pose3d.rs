@@ -106,6 +106,42 @@ pub enum TranslationKind {
     OTc,
 }
 
+impl TranslationKind {
+    /// The name: `"cdtc"`, `"cto"`, `"ctcd"` or `"otc"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            TranslationKind::CdTc => "cdtc",
+            TranslationKind::CTo => "cto",
+            TranslationKind::CTcd => "ctcd",
+            TranslationKind::OTc => "otc",
+        }
+    }
+    /// The pose the translation is read from, ViSP's spelling (`"cdMc"`, `"cMo"`, `"cMcd"`, `"oMc"`).
+    pub fn pose_name(&self) -> &'static str {
+        match self {
+            TranslationKind::CdTc => "cdMc",
+            TranslationKind::CTo => "cMo",
+            TranslationKind::CTcd => "cMcd",
+            TranslationKind::OTc => "oMc",
+        }
+    }
+}
+
+impl core::str::FromStr for TranslationKind {
+    type Err = crate::Error;
+    /// Parses [`TranslationKind::name`].
+    fn from_str(name: &str) -> Result<Self> {
+        let table = [
+            ("cdtc", TranslationKind::CdTc),
+            ("cto", TranslationKind::CTo),
+            ("ctcd", TranslationKind::CTcd),
+            ("otc", TranslationKind::OTc),
+        ];
+        let expected = "\"cdtc\" (pose cdMc), \"cto\" (cMo), \"ctcd\" (cMcd), \"otc\" (oMc)";
+        crate::error::parse_name("translation kind", expected, &table, name)
+    }
+}
+
 /// A 3-D translation feature (ViSP's `vpFeatureTranslation`, plus `o t_c`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Translation {
@@ -131,6 +167,15 @@ impl Translation {
     /// `o t_c` from `oMc` [6.53].
     pub fn o_t_c(o_from_c: &Pose) -> Self {
         Self { t: o_from_c.translation.vector, r: *o_from_c.rotation.matrix(), kind: TranslationKind::OTc }
+    }
+    /// The translation of `kind` read from the pose that kind names (`c*Mc`, `cMo`, `cMc*` or `oMc`).
+    pub fn of(kind: TranslationKind, pose: &Pose) -> Self {
+        match kind {
+            TranslationKind::CdTc => Self::cd_t_c(pose),
+            TranslationKind::CTo => Self::c_t_o(pose),
+            TranslationKind::CTcd => Self::c_t_cd(pose),
+            TranslationKind::OTc => Self::o_t_c(pose),
+        }
     }
     /// A desired value `s* = t` of `kind` (the rotation part is unused by the error).
     pub fn desired(t: &Vec3, kind: TranslationKind) -> Result<Self> {

@@ -54,6 +54,25 @@ pub enum MomentKind {
     Discrete,
 }
 
+impl MomentKind {
+    /// The name: `"polygon"` ([`MomentKind::Dense`]) or `"points"` ([`MomentKind::Discrete`]).
+    pub fn name(&self) -> &'static str {
+        match self {
+            MomentKind::Dense => "polygon",
+            MomentKind::Discrete => "points",
+        }
+    }
+}
+
+impl core::str::FromStr for MomentKind {
+    type Err = Error;
+    /// Parses [`MomentKind::name`].
+    fn from_str(name: &str) -> Result<Self> {
+        let table = [("polygon", MomentKind::Dense), ("points", MomentKind::Discrete)];
+        crate::error::parse_name("moments kind", "\"polygon\" (a region), \"points\" (a point set)", &table, name)
+    }
+}
+
 /// The raw moments `m_ij` [6.36] and centred moments `μ_ij` [6.38] of a planar object in normalized
 /// image coordinates, for `i + j ≤` [`MAX_ORDER`] (ViSP's `vpMomentObject`, `vpMomentCentered`).
 ///
@@ -116,6 +135,14 @@ impl Moments {
     /// [`Moments::from_points`] with points given as `[x, y]` arrays.
     pub fn from_points_xy(points: &[[f64; 2]]) -> Result<Self> {
         Self::discrete(points.len(), |k| points.get(k).map_or((0.0, 0.0), |v| (v[0], v[1])))
+    }
+
+    /// The moments of `vertices` as `kind` says: a polygon's region or a point set.
+    pub fn from_xy(kind: MomentKind, vertices: &[[f64; 2]]) -> Result<Self> {
+        match kind {
+            MomentKind::Dense => Self::from_polygon_xy(vertices),
+            MomentKind::Discrete => Self::from_points_xy(vertices),
+        }
     }
 
     /// The highest order `i + j` of the stored moments ([`MAX_ORDER`] unless built with `..._to_order`).
@@ -228,6 +255,24 @@ impl Moments {
     #[inline]
     pub fn mu(&self, i: usize, j: usize) -> Option<f64> {
         get(&self.mu, i, j, self.order)
+    }
+
+    /// [`Moments::m`], or [`Error::OutOfRange`] when `i + j` exceeds the stored order.
+    pub fn moment(&self, i: usize, j: usize) -> Result<f64> {
+        self.m(i, j).ok_or(self.order_error(i, j))
+    }
+
+    /// [`Moments::mu`], or [`Error::OutOfRange`] when `i + j` exceeds the stored order.
+    pub fn centered_moment(&self, i: usize, j: usize) -> Result<f64> {
+        self.mu(i, j).ok_or(self.order_error(i, j))
+    }
+
+    fn order_error(&self, i: usize, j: usize) -> Error {
+        Error::OutOfRange {
+            input: "moment order i + j",
+            why: "must be ≤ 6, the highest order stored (less if the moments were built to a lower order)",
+            value: i.saturating_add(j) as f64,
+        }
     }
 
     pub(crate) fn raw_table(&self) -> &Table {
