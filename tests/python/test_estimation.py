@@ -197,3 +197,15 @@ def test_junk_never_panics():
         d = vs.DepthEstimator(np.ones(2))
         only_value_errors(d.update, np.full((2, 2), x), np.zeros((2, 2)), v, 0.1)
         only_value_errors(d.update, np.zeros((2, 2)), np.full((2, 2), x), np.ones(6), x)
+
+
+def test_a_camera_matrix_must_have_the_pinhole_layout():
+    P = np.array([[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0], [0.0, 0.05, 0.0]])
+    cMo = vs.pose([0.02, -0.01, 0.8], [0.1, -0.2, 0.3])
+    K = np.array([[800.0, 0, 320], [0, 810.0, 240], [0, 0, 1]])
+    X = P @ cMo[:3, :3].T + cMo[:3, 3]
+    uv = X[:, :2] / X[:, 2:] * [800.0, 810.0] + [320, 240]
+    np.testing.assert_allclose(vs.estimate_pose(uv, P, K).cMo, cMo, atol=1e-9)
+    for bad in (K.T, K + np.array([[0, 1.0, 0], [0, 0, 0], [0, 0, 0]]), 2 * K):
+        with pytest.raises(vs.VisualServoingError, match=r"camera matrix K is out of range: must be \[\[px, 0, u0\]"):
+            vs.estimate_pose(uv, P, bad)

@@ -54,3 +54,19 @@ def test_errors_are_value_errors_with_the_core_message():
         vs.twist_transform(bad)
     with pytest.raises(ValueError, match="must be finite"):
         vs.exp_se3([np.nan, 0, 0, 0, 0, 0], 1.0)
+
+
+def test_huge_or_non_finite_rotations_and_twists_are_errors_not_nan():
+    for tu in ([1e300, 0, 0], [0, 2e15, 0]):
+        with pytest.raises(vs.VisualServoingError, match="‖θu‖ is out of range: must be ≤ 1e15 rad"):
+            vs.rotation(tu)
+        with pytest.raises(vs.VisualServoingError, match="‖θu‖ is out of range"):
+            vs.pose([0, 0, 0], tu)
+    with pytest.raises(vs.NonFiniteError, match="θu must be finite"):
+        vs.rotation([np.nan, 0, 0])
+    with pytest.raises(vs.VisualServoingError):
+        vs.exp_se3([1e308, 0, 0, 0, 0, 1e308], 10.0)
+    with pytest.raises(vs.VisualServoingError, match="dt is out of range: must be finite and > 0"):
+        vs.log_se3(np.eye(4), -1.0)
+    R = vs.rotation([0, 0, 1e14])  # large but finite: still a rotation
+    np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)

@@ -1,7 +1,7 @@
 //! Pinhole intrinsics and the pixel ↔ normalized conversion [6.17]–[6.18].
 
 use crate::error::{Error, Result, check_finite};
-use crate::math::Vec2;
+use crate::math::{Mat3, Vec2};
 
 /// Pinhole intrinsics without distortion (ViSP's `vpCameraParameters(px, py, u0, v0)`):
 /// `u = u0 + px x`, `v = v0 + py y`.
@@ -27,6 +27,30 @@ impl Intrinsics {
             }
         }
         Ok(Self { px, py, u0, v0 })
+    }
+
+    /// The intrinsics of a camera matrix `K = [[px, 0, u0], [0, py, v0], [0, 0, 1]]` (OpenCV's layout): every
+    /// other entry must be exactly what that layout says, so a transposed or skewed `K` is an error rather
+    /// than four entries silently read.
+    pub fn from_matrix(k: &Mat3) -> Result<Self> {
+        check_finite("camera matrix K", k.as_slice())?;
+        const LAYOUT: [((usize, usize), f64); 5] =
+            [((0, 1), 0.0), ((1, 0), 0.0), ((2, 0), 0.0), ((2, 1), 0.0), ((2, 2), 1.0)];
+        for ((i, j), want) in LAYOUT {
+            if k[(i, j)] != want {
+                return Err(Error::OutOfRange {
+                    input: "camera matrix K",
+                    why: "must be [[px, 0, u0], [0, py, v0], [0, 0, 1]] (no skew; a transposed K is rejected)",
+                    value: k[(i, j)],
+                });
+            }
+        }
+        Self::new(k[(0, 0)], k[(1, 1)], k[(0, 2)], k[(1, 2)])
+    }
+
+    /// The camera matrix `K = [[px, 0, u0], [0, py, v0], [0, 0, 1]]`.
+    pub fn matrix(&self) -> Mat3 {
+        Mat3::new(self.px, 0.0, self.u0, 0.0, self.py, self.v0, 0.0, 0.0, 1.0)
     }
 
     /// Normalized coordinates `(x, y)` of pixel `(u, v)`.

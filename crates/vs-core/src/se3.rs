@@ -1,7 +1,8 @@
 //! The SE(3) exponential of a constant twist and its inverse (ViSP's `vpExponentialMap`).
 
+use crate::error::{Error, Result, check_finite};
 use crate::math::{Mat3, Pose, Vec3, Vec6, one_minus_cos_over_sq, one_minus_sinc_over_sq, pose_from_parts, sinc, skew};
-use crate::theta_u::{rotation, theta_u};
+use crate::theta_u::{rotation, theta_u, try_rotation};
 
 /// The displacement `c(t)Mc(t+dt)` of a frame moving for `dt` with the constant twist `v = (v, ω)`
 /// expressed in that frame (ViSP's `vpExponentialMap::direct`). A camera integrates as
@@ -21,6 +22,25 @@ pub fn exp_se3(v: &Vec6, dt: f64) -> Pose {
     // t = (I + (1 − cos θ)/θ² [u]× + (1 − sinc θ)/θ² [u]×²) v dt  (V of the exponential).
     let t = p + one_minus_cos_over_sq(theta) * (k * p) + one_minus_sinc_over_sq(theta) * (k * (k * p));
     pose_from_parts(&t, &rotation(&u))
+}
+
+/// [`exp_se3`] of a user's twist: `v` and `dt` finite, and a finite displacement (a huge `v dt` overflows).
+pub fn try_exp_se3(v: &Vec6, dt: f64) -> Result<Pose> {
+    check_finite("twist v", v.as_slice())?;
+    check_finite("dt", &[dt])?;
+    let u: Vec3 = v.fixed_rows::<3>(3) * dt;
+    try_rotation(&u)?;
+    let m = exp_se3(v, dt);
+    check_finite("exp_se3(v, dt) (overflow: v dt too large)", m.to_homogeneous().as_slice())?;
+    Ok(m)
+}
+
+/// [`log_se3`] with `dt` checked: finite and `> 0`.
+pub fn try_log_se3(m: &Pose, dt: f64) -> Result<Vec6> {
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(Error::OutOfRange { input: "dt", why: "must be finite and > 0", value: dt });
+    }
+    Ok(log_se3(m, dt))
 }
 
 /// The twist `v` that moves a frame by `m` in `dt` (the principal logarithm: rotation angle ≤ π),

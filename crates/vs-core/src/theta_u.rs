@@ -79,6 +79,22 @@ pub fn theta_u(r: &Rotation3<f64>) -> Vec3 {
     u * theta
 }
 
+/// [`rotation`] of a user's `θu`: finite, and small enough that the rotation is (`‖θu‖` beyond 1e15
+/// leaves no digit of the angle modulo 2π: an error rather than a matrix of rounding noise).
+pub fn try_rotation(theta_u: &Vec3) -> crate::Result<Rotation3<f64>> {
+    crate::error::check_finite("θu", theta_u.as_slice())?;
+    let theta = theta_u.norm();
+    if !(theta <= MAX_ANGLE) {
+        return Err(crate::Error::OutOfRange { input: "‖θu‖", why: "must be ≤ 1e15 rad", value: theta });
+    }
+    let r = rotation(theta_u);
+    crate::error::check_finite("rotation of θu", r.matrix().as_slice())?;
+    Ok(r)
+}
+
+/// The largest angle [`try_rotation`] accepts (rad).
+pub const MAX_ANGLE: f64 = 1e15;
+
 /// The rotation of a `θu` vector (Rodrigues' formula), accurate for small `θ`.
 pub fn rotation(theta_u: &Vec3) -> Rotation3<f64> {
     let theta = theta_u.norm();

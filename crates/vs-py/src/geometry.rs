@@ -20,8 +20,7 @@ pub fn theta_u<'py>(py: Python<'py>, R: In2<'py>) -> PyResult<Bound<'py, PyArray
 #[pyfunction]
 pub fn rotation<'py>(py: Python<'py>, theta_u: In1<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let tu: Vec3 = vector(&theta_u, "theta_u")?;
-    check_finite("theta_u", tu.as_slice()).py()?;
-    Ok(out2(py, vs_core::theta_u::rotation(&tu).matrix()))
+    Ok(out2(py, vs_core::theta_u::try_rotation(&tu).py()?.matrix()))
 }
 
 /// The 4×4 pose of a translation `t` and a rotation `theta_u`.
@@ -30,8 +29,7 @@ pub fn pose<'py>(py: Python<'py>, t: In1<'py>, theta_u: In1<'py>) -> PyResult<Bo
     let t: Vec3 = vector(&t, "t")?;
     let tu: Vec3 = vector(&theta_u, "theta_u")?;
     check_finite("t", t.as_slice()).py()?;
-    check_finite("theta_u", tu.as_slice()).py()?;
-    Ok(out_pose(py, &pose_from_parts(&t, &vs_core::theta_u::rotation(&tu))))
+    Ok(out_pose(py, &pose_from_parts(&t, &vs_core::theta_u::try_rotation(&tu).py()?)))
 }
 
 /// The skew matrix `[v]×`.
@@ -55,11 +53,7 @@ pub fn twist_transform<'py>(py: Python<'py>, T: In2<'py>) -> PyResult<Bound<'py,
 #[pyo3(signature = (v, dt = 1.0))]
 pub fn exp_se3<'py>(py: Python<'py>, v: In1<'py>, dt: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let v: Vec6 = vector(&v, "v")?;
-    check_finite("v", v.as_slice()).py()?;
-    check_finite("dt", &[dt]).py()?;
-    let m = vs_core::se3::exp_se3(&v, dt).to_homogeneous();
-    check_finite("exp_se3(v, dt) (overflow: v dt too large)", m.as_slice()).py()?;
-    Ok(out2(py, &m))
+    Ok(out_pose(py, &vs_core::se3::try_exp_se3(&v, dt).py()?))
 }
 
 /// The twist that moves a frame by `M` in `dt` (principal logarithm; ViSP's vpExponentialMap::inverse).
@@ -68,8 +62,5 @@ pub fn exp_se3<'py>(py: Python<'py>, v: In1<'py>, dt: f64) -> PyResult<Bound<'py
 #[allow(non_snake_case)]
 pub fn log_se3<'py>(py: Python<'py>, M: In2<'py>, dt: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let p = read_pose(&M, "M")?;
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(crate::errors::to_py(format!("dt must be finite and > 0, got {dt}")));
-    }
-    Ok(out1(py, &vs_core::se3::log_se3(&p, dt)))
+    Ok(out1(py, &vs_core::se3::try_log_se3(&p, dt).py()?))
 }

@@ -17,10 +17,7 @@ use vs_sim::pose_estimation::{
 fn intrinsics(k: Option<In2<'_>>, intr: Option<(f64, f64, f64, f64)>) -> PyResult<Option<Intrinsics>> {
     match (k, intr) {
         (Some(_), Some(_)) => Err(to_py("give K or intrinsics, not both")),
-        (Some(k), None) => {
-            let m: nalgebra::Matrix3<f64> = crate::conv::matrix(&k, "K")?;
-            Intrinsics::new(m[(0, 0)], m[(1, 1)], m[(0, 2)], m[(1, 2)]).py().map(Some)
-        }
+        (Some(k), None) => Intrinsics::from_matrix(&crate::conv::matrix(&k, "K")?).py().map(Some),
         (None, Some((px, py, u0, v0))) => Intrinsics::new(px, py, u0, v0).py().map(Some),
         (None, None) => Ok(None),
     }
