@@ -59,8 +59,10 @@ fn estimate_dict<'py>(py: Python<'py>, e: &PoseEstimate) -> PyResult<Bound<'py, 
 /// Releases the GIL.
 #[pyfunction]
 #[pyo3(signature = (
-    points_2d, points_3d, K = None, *, intrinsics = None, ransac = None, seed = 0, max_trials = 1000,
-    confidence = 0.999, min_inliers = 4, max_iterations = 200, tolerance = 1e-12, coplanarity_tolerance = 1e-6
+    points_2d, points_3d, K = None, *, intrinsics = None, ransac = None, seed = RansacOptions::DEFAULT.seed,
+    max_trials = RansacOptions::DEFAULT.max_trials, confidence = RansacOptions::DEFAULT.confidence,
+    min_inliers = RansacOptions::DEFAULT.min_inliers, max_iterations = PoseOptions::DEFAULT.max_iterations,
+    tolerance = PoseOptions::DEFAULT.tolerance, coplanarity_tolerance = PoseOptions::DEFAULT.coplanarity_tolerance
 ))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
 pub fn estimate_pose<'py>(
@@ -106,7 +108,10 @@ pub fn estimate_pose<'py>(
 
 /// Refines `cMo` (4, 4) by virtual visual servoing on the correspondences (as `estimate_pose`).
 #[pyfunction]
-#[pyo3(signature = (points_2d, points_3d, cMo, K = None, *, intrinsics = None, max_iterations = 200, tolerance = 1e-12))]
+#[pyo3(signature = (
+    points_2d, points_3d, cMo, K = None, *, intrinsics = None, max_iterations = PoseOptions::DEFAULT.max_iterations,
+    tolerance = PoseOptions::DEFAULT.tolerance
+))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
 pub fn refine_pose<'py>(
     py: Python<'py>,
@@ -152,7 +157,10 @@ fn hand_eye<'py, R: Send, E: crate::errors::Classified + Send>(
 /// Eye-in-hand calibration: `eMc` and the target's `fMo` from robot poses `fMe` (N, 4, 4) and camera poses
 /// `cMo` (N, 4, 4), N ≥ 3 with non-parallel rotation axes (Park–Martin, Tsai–Lenz, then Gauss–Newton).
 #[pyfunction]
-#[pyo3(signature = (fMe, cMo, *, max_iterations = 100, tolerance = 1e-12, degeneracy_tolerance = 1e-3))]
+#[pyo3(signature = (
+    fMe, cMo, *, max_iterations = HandEyeOptions::DEFAULT.max_iterations, tolerance = HandEyeOptions::DEFAULT.tolerance,
+    degeneracy_tolerance = HandEyeOptions::DEFAULT.degeneracy_tolerance
+))]
 #[allow(non_snake_case)]
 pub fn calibrate_eye_in_hand<'py>(
     py: Python<'py>,
@@ -171,7 +179,10 @@ pub fn calibrate_eye_in_hand<'py>(
 /// Eye-to-hand calibration: `fMc` (camera in the base) and the target's `eMo` on the tool from `fMe` and
 /// `cMo` (N, 4, 4).
 #[pyfunction]
-#[pyo3(signature = (fMe, cMo, *, max_iterations = 100, tolerance = 1e-12, degeneracy_tolerance = 1e-3))]
+#[pyo3(signature = (
+    fMe, cMo, *, max_iterations = HandEyeOptions::DEFAULT.max_iterations, tolerance = HandEyeOptions::DEFAULT.tolerance,
+    degeneracy_tolerance = HandEyeOptions::DEFAULT.degeneracy_tolerance
+))]
 #[allow(non_snake_case)]
 pub fn calibrate_eye_to_hand<'py>(
     py: Python<'py>,

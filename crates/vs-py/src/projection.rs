@@ -190,7 +190,7 @@ impl PyScene {
 #[pymethods]
 impl PyScene {
     #[new]
-    #[pyo3(signature = (occlusion_tolerance = 1e-6))]
+    #[pyo3(signature = (occlusion_tolerance = vs_sim::scene::DEFAULT_OCCLUSION_TOLERANCE))]
     fn new(occlusion_tolerance: f64) -> PyResult<Self> {
         Ok(Self { inner: Scene::new().with_occlusion_tolerance(occlusion_tolerance).py()? })
     }

@@ -64,11 +64,14 @@ pub struct HandEyeOptions {
 
 impl Default for HandEyeOptions {
     fn default() -> Self {
-        Self { max_iterations: 100, tolerance: 1e-12, degeneracy_tolerance: 1e-3 }
+        Self::DEFAULT
     }
 }
 
 impl HandEyeOptions {
+    /// The defaults: 100 iterations, tolerance 1e-12, degeneracy tolerance 1e-3.
+    pub const DEFAULT: Self = Self { max_iterations: 100, tolerance: 1e-12, degeneracy_tolerance: 1e-3 };
+
     fn check(&self) -> Result<()> {
         for (option, value) in [("tolerance", self.tolerance), ("degeneracy_tolerance", self.degeneracy_tolerance)] {
             if !(value.is_finite() && value >= 0.0) {

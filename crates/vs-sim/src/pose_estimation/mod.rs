@@ -231,11 +231,14 @@ pub struct PoseOptions {
 
 impl Default for PoseOptions {
     fn default() -> Self {
-        Self { max_iterations: 200, tolerance: 1e-12, coplanarity_tolerance: 1e-6 }
+        Self::DEFAULT
     }
 }
 
 impl PoseOptions {
+    /// The defaults: 200 iterations, tolerance 1e-12, coplanarity tolerance 1e-6.
+    pub const DEFAULT: Self = Self { max_iterations: 200, tolerance: 1e-12, coplanarity_tolerance: 1e-6 };
+
     fn check(&self) -> Result<()> {
         if self.max_iterations == 0 {
             return Err(Error::InvalidOption { option: "max_iterations", why: "must be ≥ 1", value: 0.0 });

@@ -36,9 +36,14 @@ pub struct RansacOptions {
 }
 
 impl RansacOptions {
+    /// The defaults of every option but the threshold (here 0): 1000 trials, confidence 0.999, a minimal
+    /// sample of inliers, seed 0.
+    pub const DEFAULT: Self =
+        Self { threshold: 0.0, max_trials: 1000, confidence: 0.999, min_inliers: SAMPLE, seed: 0 };
+
     /// Options with this inlier `threshold`, 1000 trials, confidence 0.999, at least 4 inliers and seed 0.
     pub fn new(threshold: f64) -> Self {
-        Self { threshold, max_trials: 1000, confidence: 0.999, min_inliers: SAMPLE, seed: 0 }
+        Self { threshold, ..Self::DEFAULT }
     }
 
     /// The same options with another seed.
