@@ -1,6 +1,7 @@
 """Robot.jacobian against pinocchio's Python binding on the same Panda URDF, in one run.
 
-Needs `pip install pin` and shared/reference/kinematics beside the repo; prints medians (timeit repeats).
+Needs `pip install pin`; the Panda URDF is the test copy in crates/vs-sim/tests/data/kinematics.
+Prints medians (timeit repeats).
 Usage: python benches/compare_pinocchio.py
 """
 
@@ -13,7 +14,7 @@ import numpy as np
 
 import visual_servoing as vs
 
-URDF = Path(__file__).resolve().parents[2] / "shared/reference/kinematics/urdf/panda.urdf"
+URDF = Path(__file__).resolve().parents[1] / "crates/vs-sim/tests/data/kinematics/urdf/panda.urdf"
 
 
 def median_us(stmt, number=20000, repeat=7):

@@ -1,7 +1,7 @@
 //! The URDF chain against pinocchio 4.1: for every case of `kinematics_public.json` (all samples and
 //! `zero_config`) the tip pose, the intermediate link pose and the LOCAL, LOCAL_WORLD_ALIGNED and WORLD
-//! Jacobians agree to 1e-10 absolute. The reference folder lives outside the repo
-//! (`../../../shared/reference/kinematics` from this crate); the test skips when it is absent.
+//! Jacobians agree to 1e-10 absolute. The data (URDFs and pinocchio's values) is the repo's copy in
+//! `tests/data/kinematics` (see its README); the test fails if it is missing.
 
 use nalgebra::Matrix6xX;
 use serde_json::Value;
@@ -11,14 +11,8 @@ use vs_sim::{Chain, JacobianFrame, JointType};
 
 const TOL: f64 = 1e-10;
 
-fn reference_dir() -> Option<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/reference/kinematics");
-    if dir.join("kinematics_public.json").is_file() {
-        Some(dir)
-    } else {
-        eprintln!("note: {} not found, skipping the pinocchio comparison", dir.display());
-        None
-    }
+fn reference_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/kinematics")
 }
 
 fn floats(v: &Value) -> Vec<f64> {
@@ -56,11 +50,12 @@ fn jacobian_error(j: &Matrix6xX<f64>, reference: &Value) -> f64 {
 
 #[test]
 fn matches_pinocchio_on_every_public_case() {
-    let Some(dir) = reference_dir() else { return };
-    let text = std::fs::read_to_string(dir.join("kinematics_public.json")).expect("read json");
+    let dir = reference_dir();
+    let json = dir.join("kinematics_public.json");
+    let text = std::fs::read_to_string(&json).unwrap_or_else(|e| panic!("{}: {e}", json.display()));
     let data: Value = serde_json::from_str(&text).expect("parse json");
     let cases = data["cases"].as_array().expect("cases");
-    assert!(!cases.is_empty());
+    assert_eq!(cases.len(), 9, "the nine public chains");
 
     let mut worst = [0.0_f64; 5]; // tip pose, intermediate pose, local, lwa, world
     let mut checked = 0;
@@ -121,6 +116,7 @@ fn matches_pinocchio_on_every_public_case() {
             checked += 1;
         }
     }
+    assert_eq!(checked, 9 * 11, "10 samples and zero_config per chain");
     eprintln!(
         "pinocchio: {checked} configurations; max abs error tip pose {:.1e}, intermediate pose {:.1e}, \
          J_local {:.1e}, J_lwa {:.1e}, J_world {:.1e}",
