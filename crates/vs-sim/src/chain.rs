@@ -25,6 +25,7 @@
 //! ```
 
 use crate::error::{Error, Result};
+use crate::joint::{Joint, JointType};
 use crate::urdf::{self, ChainSpec};
 use nalgebra::{Dim, Matrix, Matrix6xX, RawStorageMut, Rotation3, Translation3, U6, Unit};
 use std::path::Path;
@@ -37,99 +38,6 @@ pub const UR5E_LIKE_URDF: &str = include_str!("../data/ur5e_like.urdf");
 /// The shipped Panda-like arm (7 revolute joints, `panda_link0` → `panda_hand`, also `panda_hand_tcp`),
 /// authored from Franka's published modified-DH parameters (see the header of `data/panda_like.urdf`).
 pub const PANDA_LIKE_URDF: &str = include_str!("../data/panda_like.urdf");
-
-/// The type of a movable joint (URDF `<joint type>`, <http://wiki.ros.org/urdf/XML/joint>).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum JointType {
-    /// A hinge with position limits; `q` in radians.
-    Revolute,
-    /// A hinge without position limits (any `<limit lower/upper>` is ignored); `q` in radians, never wrapped.
-    Continuous,
-    /// A slider along the axis; `q` in metres.
-    Prismatic,
-}
-
-/// Position limits `lower ≤ q ≤ upper` as written in the URDF `<limit>` (an omitted bound of a URDF ≥ 1.2
-/// file is infinite).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PositionLimits {
-    /// Lower bound (rad or m).
-    pub lower: f64,
-    /// Upper bound (rad or m).
-    pub upper: f64,
-}
-
-impl PositionLimits {
-    /// Whether `lower ≤ x ≤ upper`.
-    #[inline]
-    pub fn contains(&self, x: f64) -> bool {
-        self.lower <= x && x <= self.upper
-    }
-
-    /// `x` moved into `[lower, upper]` (never panics, unlike `f64::clamp`, even if the bounds were edited
-    /// into disorder).
-    #[inline]
-    pub fn clamp(&self, x: f64) -> f64 {
-        x.max(self.lower).min(self.upper)
-    }
-}
-
-/// A movable joint of a [`Chain`].
-#[derive(Debug, Clone, PartialEq)]
-pub struct Joint {
-    name: String,
-    joint_type: JointType,
-    parent_link: String,
-    child_link: String,
-    placement: Pose,
-    axis: Unit<Vec3>,
-    position_limits: Option<PositionLimits>,
-    velocity_limit: Option<f64>,
-}
-
-impl Joint {
-    /// The URDF joint name.
-    pub fn name(&self) -> &str {
-        &self.name
-    }
-
-    /// Revolute, continuous or prismatic.
-    pub fn joint_type(&self) -> JointType {
-        self.joint_type
-    }
-
-    /// The URDF `<parent link>`.
-    pub fn parent_link(&self) -> &str {
-        &self.parent_link
-    }
-
-    /// The URDF `<child link>`: its frame is the joint frame moved by `q`.
-    pub fn child_link(&self) -> &str {
-        &self.child_link
-    }
-
-    /// The joint frame at `q = 0` in the frame of the previous movable joint's child link (or the base):
-    /// the URDF `<origin>` with the fixed joints in between folded in.
-    pub fn placement(&self) -> &Pose {
-        &self.placement
-    }
-
-    /// The unit axis in the joint frame (URDF `<axis xyz>`, normalised).
-    pub fn axis(&self) -> &Unit<Vec3> {
-        &self.axis
-    }
-
-    /// Position limits: `None` for a continuous joint.
-    pub fn position_limits(&self) -> Option<PositionLimits> {
-        self.position_limits
-    }
-
-    /// Velocity limit `|q̇| ≤ v` (rad/s or m/s): `None` when the URDF gives none (no `<limit>`, `velocity="0"`
-    /// as urdf-rs reports a missing tag, or infinite).
-    pub fn velocity_limit(&self) -> Option<f64> {
-        self.velocity_limit
-    }
-}
 
 /// The frame of a [`Chain`] Jacobian. The columns map `q̇` to the tip's twist `(v, ω)`, linear first.
 ///

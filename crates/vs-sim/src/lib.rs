@@ -12,6 +12,8 @@
 //! - [`dynamic`]: the one capacity ladder: runtime-sized front-ends of vs-core's fixed-size servos, tasks
 //!   and filters, for callers (Python) that learn their sizes at run time.
 //! - [`error`]: the crate's [`Error`], which names the offending URDF element or input.
+//! - [`joint`]: a chain's movable [`Joint`] — type, placement, axis, position and velocity limits — shared by
+//!   the URDF parser and [`Chain`].
 //! - [`pose_estimation`]: `cMo` from `n ≥ 4` point correspondences (DLT, P3P/POSIT or the planar homography,
 //!   refined by virtual visual servoing), both poses of the planar ambiguity, and RANSAC.
 //! - [`projection`]: 3-D lines, circles, spheres, cylinders and planar polygons of the object frame, projected
@@ -43,6 +45,7 @@ pub mod chain;
 pub mod dynamic;
 pub mod error;
 pub mod hand_eye;
+pub mod joint;
 pub mod pose_estimation;
 pub mod projection;
 pub mod robot_loop;
@@ -50,5 +53,6 @@ pub mod scene;
 pub mod simulator;
 mod urdf;
 
-pub use chain::{CameraMount, Chain, JacobianFrame, Joint, JointType, PositionLimits};
+pub use chain::{CameraMount, Chain, JacobianFrame};
 pub use error::{Error, Result};
+pub use joint::{Joint, JointType, PositionLimits};

@@ -11,8 +11,8 @@
 //! the `<axis>` is expressed in the joint frame (default `1 0 0`), and the child link frame is the joint
 //! frame moved by the joint value.
 
-use crate::chain::{JointType, PositionLimits};
 use crate::error::{Error, Result};
+use crate::joint::{JointType, PositionLimits};
 use nalgebra::{Rotation3, Translation3, Unit};
 use std::collections::HashMap;
 use vs_core::math::{Pose, Vec3};
