@@ -18,8 +18,8 @@ use visual_servoing::vs_core::robot::Configuration;
 use visual_servoing::vs_core::se3::exp_se3;
 use visual_servoing::vs_core::stack::Stack;
 use visual_servoing::vs_core::theta_u::rotation;
+use visual_servoing::vs_sim::scenario::{self, SQUARE};
 
-const OBJECT: [[f64; 3]; 4] = [[-0.1, -0.1, 0.0], [0.1, -0.1, 0.0], [0.1, 0.1, 0.0], [-0.1, 0.1, 0.0]];
 const RADIUS: f64 = 0.1;
 
 fn project(c_from_o: &Pose, p: &[f64; 3]) -> [f64; 3] {
@@ -46,26 +46,23 @@ fn sphere_trajectory(desired: &Ellipse) -> Vec<Vec3> {
 
 /// Scenario A's 4 points along the IBVS trajectory.
 fn point_trajectory() -> (Vec<[[f64; 3]; 4]>, [Point; 4]) {
-    let cd_from_o = pose_from_parts(&Vec3::new(0.0, 0.0, 0.5), &rotation(&Vec3::zeros()));
-    let d = std::f64::consts::PI / 180.0;
-    let mut c_from_o =
-        pose_from_parts(&Vec3::new(-0.1, -0.1, 1.0), &rotation(&Vec3::new(40.0 * d, 10.0 * d, 60.0 * d)));
-    let desired = OBJECT.map(|p| {
+    let (mut c_from_o, cd_from_o) = scenario::poses_a();
+    let desired = SQUARE.map(|p| {
         let [x, y, z] = project(&cd_from_o, &p);
         Point::new(x, y, z).unwrap()
     });
-    let mut servo = Servo::<8>::new(Gain::constant(0.5).unwrap(), InteractionSource::Current);
+    let mut servo = Servo::<8>::new(Gain::constant(scenario::GAIN).unwrap(), InteractionSource::Current);
     let mut stack = Stack::<8>::new();
     let mut points = Vec::new();
-    for _ in 0..400 {
-        let pts = OBJECT.map(|p| project(&c_from_o, &p));
+    for _ in 0..scenario::ITERATIONS {
+        let pts = SQUARE.map(|p| project(&c_from_o, &p));
         stack.clear();
         for (p, pd) in pts.iter().zip(&desired) {
             stack.push(&Point::new(p[0], p[1], p[2]).unwrap(), pd, Select::ALL).unwrap();
         }
         points.push(pts);
         let v = servo.step(&stack).unwrap();
-        c_from_o = exp_se3(&v, 0.04).inverse() * c_from_o;
+        c_from_o = exp_se3(&v, scenario::DT).inverse() * c_from_o;
     }
     (points, desired)
 }

@@ -10,14 +10,13 @@ use std::hint::black_box;
 use visual_servoing::vs_core::features::{Select, point::Point};
 use visual_servoing::vs_core::gain::Gain;
 use visual_servoing::vs_core::law::{InteractionSource, Servo};
-use visual_servoing::vs_core::math::{Pose, Vec3, pose_from_parts};
+use visual_servoing::vs_core::math::Pose;
 use visual_servoing::vs_core::pbvs::{PbvsKind, PositionBased, TwoHalfD, pbvs_stack, theta_u_feature};
 use visual_servoing::vs_core::se3::exp_se3;
 use visual_servoing::vs_core::solve::Solver;
 use visual_servoing::vs_core::stack::Stack;
-use visual_servoing::vs_core::theta_u::{RotationKind, rotation};
-
-const OBJECT: [[f64; 3]; 4] = [[-0.1, -0.1, 0.0], [0.1, -0.1, 0.0], [0.1, 0.1, 0.0], [-0.1, 0.1, 0.0]];
+use visual_servoing::vs_core::theta_u::RotationKind;
+use visual_servoing::vs_sim::scenario::{self, SQUARE};
 
 fn project(c_from_o: &Pose, p: &[f64; 3]) -> [f64; 3] {
     let q = c_from_o * nalgebra::Point3::new(p[0], p[1], p[2]);
@@ -34,19 +33,16 @@ struct Scenario {
 
 /// Scenario A's IBVS(current) trajectory, 400 steps.
 fn scenario() -> Scenario {
-    let cd_from_o = pose_from_parts(&Vec3::new(0.0, 0.0, 0.5), &rotation(&Vec3::zeros()));
-    let d = std::f64::consts::PI / 180.0;
-    let mut c_from_o =
-        pose_from_parts(&Vec3::new(-0.1, -0.1, 1.0), &rotation(&Vec3::new(40.0 * d, 10.0 * d, 60.0 * d)));
-    let desired = OBJECT.map(|p| {
+    let (mut c_from_o, cd_from_o) = scenario::poses_a();
+    let desired = SQUARE.map(|p| {
         let [x, y, z] = project(&cd_from_o, &p);
         Point::new(x, y, z).unwrap()
     });
-    let mut servo = Servo::<8>::new(Gain::constant(0.5).unwrap(), InteractionSource::Current);
+    let mut servo = Servo::<8>::new(Gain::constant(scenario::GAIN).unwrap(), InteractionSource::Current);
     let mut stack = Stack::<8>::new();
     let (mut points, mut poses) = (Vec::new(), Vec::new());
-    for _ in 0..400 {
-        let pts = OBJECT.map(|p| project(&c_from_o, &p));
+    for _ in 0..scenario::ITERATIONS {
+        let pts = SQUARE.map(|p| project(&c_from_o, &p));
         stack.clear();
         for (p, pd) in pts.iter().zip(&desired) {
             stack.push(&Point::new(p[0], p[1], p[2]).unwrap(), pd, Select::ALL).unwrap();
@@ -54,7 +50,7 @@ fn scenario() -> Scenario {
         points.push(pts);
         poses.push(c_from_o);
         let v = servo.step(&stack).unwrap();
-        c_from_o = exp_se3(&v, 0.04).inverse() * c_from_o;
+        c_from_o = exp_se3(&v, scenario::DT).inverse() * c_from_o;
     }
     Scenario { points, desired, poses, cd_from_o }
 }
@@ -68,7 +64,7 @@ fn bench_ibvs(c: &mut Criterion) {
         ("current, SVD only", InteractionSource::Current, Solver::new().svd_only()),
     ];
     for (name, source, solver) in variants {
-        let mut servo = Servo::<8>::new(Gain::constant(0.5).unwrap(), source).with_solver(solver).unwrap();
+        let mut servo = Servo::<8>::new(Gain::constant(scenario::GAIN).unwrap(), source).with_solver(solver).unwrap();
         let mut stack = Stack::<8>::new();
         let mut k = 0usize;
         c.bench_function(&format!("ibvs 4 points/{name}: 4 points + Stack<8> + v"), |b| {
@@ -113,8 +109,9 @@ fn bench_parts(c: &mut Criterion) {
         })
         .collect();
     for (name, solver) in [("normal equations", Solver::new()), ("SVD", Solver::new().svd_only())] {
-        let mut servo =
-            Servo::<8>::new(Gain::constant(0.5).unwrap(), InteractionSource::Current).with_solver(solver).unwrap();
+        let mut servo = Servo::<8>::new(Gain::constant(scenario::GAIN).unwrap(), InteractionSource::Current)
+            .with_solver(solver)
+            .unwrap();
         c.bench_function(&format!("ibvs parts/Servo::step only, current, {name}"), |b| {
             b.iter(|| {
                 let s = black_box(&stacks[k]);
@@ -135,7 +132,7 @@ fn bench_parts(c: &mut Criterion) {
 fn bench_pbvs(c: &mut Criterion) {
     let sc = scenario();
     for (name, kind) in [("cdtc_tu", PbvsKind::CdTc), ("ctoc_tu", PbvsKind::CTo)] {
-        let mut law = PositionBased::new(Gain::constant(0.5).unwrap(), kind);
+        let mut law = PositionBased::new(Gain::constant(scenario::GAIN).unwrap(), kind);
         let mut k = 0usize;
         c.bench_function(&format!("pbvs {name}/closed form from cMo, c*Mo"), |b| {
             b.iter(|| {
@@ -144,7 +141,7 @@ fn bench_pbvs(c: &mut Criterion) {
                 black_box(law.step(p, &sc.cd_from_o).unwrap())
             })
         });
-        let mut servo = Servo::<6>::new(Gain::constant(0.5).unwrap(), InteractionSource::Current);
+        let mut servo = Servo::<6>::new(Gain::constant(scenario::GAIN).unwrap(), InteractionSource::Current);
         let mut stack = Stack::<6>::new();
         c.bench_function(&format!("pbvs {name}/Stack<6> + Servo"), |b| {
             b.iter(|| {
@@ -160,7 +157,7 @@ fn bench_pbvs(c: &mut Criterion) {
 fn bench_2half_d(c: &mut Criterion) {
     let sc = scenario();
     let des = Point::from_camera_point(&sc.cd_from_o.translation.vector).unwrap();
-    let mut law = TwoHalfD::new(Gain::constant(0.5).unwrap());
+    let mut law = TwoHalfD::new(Gain::constant(scenario::GAIN).unwrap());
     let mut k = 0usize;
     c.bench_function("2half_d/closed form from cMo, c*Mo", |b| {
         b.iter(|| {
@@ -171,7 +168,7 @@ fn bench_2half_d(c: &mut Criterion) {
             black_box(law.step(&cur, &des, &tu).unwrap())
         })
     });
-    let mut servo = Servo::<6>::new(Gain::constant(0.5).unwrap(), InteractionSource::Current);
+    let mut servo = Servo::<6>::new(Gain::constant(scenario::GAIN).unwrap(), InteractionSource::Current);
     let mut stack = Stack::<6>::new();
     c.bench_function("2half_d/Stack<6> + Servo", |b| {
         b.iter(|| {

@@ -6,22 +6,14 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
 use std::hint::black_box;
-use visual_servoing::vs_core::math::{Pose, Vec3};
+use visual_servoing::vs_core::math::Pose;
 use visual_servoing::vs_sim::batch::{Progress, convergence_map};
+use visual_servoing::vs_sim::scenario;
 use visual_servoing::vs_sim::simulator::{Config, Law, simulate_points};
 
-fn square() -> Vec<Vec3> {
-    vec![Vec3::new(-0.1, -0.1, 0.0), Vec3::new(0.1, -0.1, 0.0), Vec3::new(0.1, 0.1, 0.0), Vec3::new(-0.1, 0.1, 0.0)]
-}
-
-fn scenario_a() -> (Pose, Pose) {
-    let tu = Vector3::new(40.0f64, 10.0, 60.0).map(f64::to_radians);
-    (Pose::new(Vector3::new(-0.1, -0.1, 1.0), tu), Pose::translation(0.0, 0.0, 0.5))
-}
-
 fn bench_run(c: &mut Criterion) {
-    let (c0, cd) = scenario_a();
-    let pts = square();
+    let (c0, cd) = scenario::poses_a();
+    let pts = scenario::square();
     let mut g = c.benchmark_group("simulate_points (400 iterations)");
     for law in [Law::Ibvs, Law::PbvsCdTc, Law::TwoHalfD] {
         let cfg = Config { law, ..Config::default() };
@@ -31,8 +23,8 @@ fn bench_run(c: &mut Criterion) {
 }
 
 fn bench_batch(c: &mut Criterion) {
-    let (_, cd) = scenario_a();
-    let pts = square();
+    let (_, cd) = scenario::poses_a();
+    let pts = scenario::square();
     // 1000 initial poses: rotations about the optical axis × tilts, 400 iterations each (no early stop).
     let initial: Vec<Pose> = (0..1000)
         .map(|i| {

@@ -2,25 +2,12 @@
 //! (crates/vs-core/tests/data/visp_run_A_*.json), convergence, and the straight-line properties of the
 //! position-based laws.
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::Point3;
 use serde_json::Value;
 use visual_servoing::vs_core::law::InteractionSource;
-use visual_servoing::vs_core::math::{Pose, Vec3};
+use visual_servoing::vs_core::math::Vec3;
+use visual_servoing::vs_sim::scenario::{pose_deg, poses_a, square};
 use visual_servoing::vs_sim::simulator::{Config, Integration, Law, Run, Status, simulate_points};
-
-fn square() -> Vec<Vec3> {
-    vec![Vec3::new(-0.1, -0.1, 0.0), Vec3::new(0.1, -0.1, 0.0), Vec3::new(0.1, 0.1, 0.0), Vec3::new(-0.1, 0.1, 0.0)]
-}
-
-/// A pose `(t, θu in degrees)` as SCENARIO.md writes them.
-fn pose_deg(t: [f64; 3], tu_deg: [f64; 3]) -> Pose {
-    let tu = Vector3::from(tu_deg).map(f64::to_radians);
-    Pose::new(Vector3::from(t), tu)
-}
-
-fn scenario_a() -> (Pose, Pose) {
-    (pose_deg([-0.1, -0.1, 1.0], [40.0, 10.0, 60.0]), pose_deg([0.0, 0.0, 0.5], [0.0; 3]))
-}
 
 fn visp_run(law: &str) -> Value {
     let path = format!("{}/crates/vs-core/tests/data/visp_run_A_{law}.json", env!("CARGO_MANIFEST_DIR"));
@@ -32,7 +19,7 @@ fn run(law: Law, interaction: InteractionSource) -> Run {
 }
 
 fn run_with(law: Law, interaction: InteractionSource, integration: Integration) -> Run {
-    let (c, cd) = scenario_a();
+    let (c, cd) = poses_a();
     let cfg = Config { law, interaction, integration, ..Config::default() };
     simulate_points(&square(), &c, &cd, &cfg).unwrap()
 }
@@ -52,7 +39,7 @@ fn max_velocity_difference(ours: &Run, visp: &Value) -> f64 {
 }
 
 #[test]
-fn every_law_matches_visp_on_scenario_a() {
+fn every_law_matches_visp_on_poses_a() {
     let cases = [
         ("ibvs_current", Law::Ibvs, InteractionSource::Current),
         ("ibvs_desired", Law::Ibvs, InteractionSource::Desired),
@@ -79,7 +66,7 @@ fn the_second_two_and_a_half_d_law_converges() {
     let r = run(Law::TwoHalfDSecond, InteractionSource::Current);
     assert_eq!(r.status, Status::Completed);
     assert!(r.error_norm(r.len() - 1) < 1e-3);
-    let (_, cd) = scenario_a();
+    let (_, cd) = poses_a();
     assert!((r.final_pose.translation.vector - cd.translation.vector).norm() < 1e-3);
 }
 
@@ -100,7 +87,7 @@ fn pbvs_cto_moves_the_object_origin_on_a_straight_image_line() {
 #[test]
 fn pbvs_cdtc_moves_the_camera_centre_on_a_straight_line() {
     let r = run_with(Law::PbvsCdTc, InteractionSource::Current, Integration::Continuous { substeps: 4 });
-    let (_, cd) = scenario_a();
+    let (_, cd) = poses_a();
     // Camera centre in the desired camera frame: c*t_c = c*Mo · oMc · 0.
     let centres: Vec<Vec3> = r.poses.iter().map(|p| (cd * p.inverse() * Point3::origin()).coords).collect();
     let (a, b) = (centres[0], *centres.last().unwrap());
@@ -113,7 +100,7 @@ fn pbvs_cdtc_moves_the_camera_centre_on_a_straight_line() {
 
 #[test]
 fn a_point_passing_behind_the_camera_stops_the_run_and_says_when() {
-    let (c, cd) = scenario_a();
+    let (c, cd) = poses_a();
     // Behind the camera at the start: an error naming the pose.
     let behind = pose_deg([0.0, 0.0, -0.5], [0.0; 3]);
     let err = simulate_points(&square(), &behind, &cd, &Config::default()).unwrap_err();

@@ -18,6 +18,8 @@
 //!   refined by virtual visual servoing), both poses of the planar ambiguity, and RANSAC.
 //! - [`projection`]: 3-D lines, circles, spheres, cylinders and planar polygons of the object frame, projected
 //!   from `cMo` into vs-core's line, ellipse, cylinder-limb and moment features.
+//! - [`scenario`]: the canonical task of every reference run — the 4-point square, scenario A's `cMo` and
+//!   `cdMo`, gain 0.5, `dt` = 0.04 s, 400 iterations and the 640 × 480 camera.
 //! - [`scene`]: targets and obstacles (on parry3d): visibility of feature points (field of view and
 //!   occlusion) and range sensors for the proximity tasks.
 //! - [`simulator`]: a free-flying camera servoing on points (IBVS current/desired/mean, both PBVS and both
@@ -49,6 +51,7 @@ pub mod joint;
 pub mod pose_estimation;
 pub mod projection;
 pub mod robot_loop;
+pub mod scenario;
 pub mod scene;
 pub mod simulator;
 mod urdf;

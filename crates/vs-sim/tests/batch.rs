@@ -3,14 +3,11 @@
 
 use nalgebra::Vector3;
 use vs_core::law::InteractionSource;
-use vs_core::math::{Pose, Vec3};
+use vs_core::math::Pose;
 use vs_sim::batch::{CalibrationStudy, Progress, calibration_study, convergence_map, run, run_seed};
 use vs_sim::camera::PixelNoise;
+use vs_sim::scenario::{self, square};
 use vs_sim::simulator::Config;
-
-fn square() -> Vec<Vec3> {
-    vec![Vec3::new(-0.1, -0.1, 0.0), Vec3::new(0.1, -0.1, 0.0), Vec3::new(0.1, 0.1, 0.0), Vec3::new(-0.1, 0.1, 0.0)]
-}
 
 fn pool(threads: usize) -> rayon::ThreadPool {
     rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap()
@@ -56,8 +53,7 @@ fn cancellation_skips_the_remaining_runs() {
 
 #[test]
 fn ibvs_converges_under_calibration_errors() {
-    let c = Pose::new(Vector3::new(-0.1, -0.1, 1.0), Vector3::new(40f64, 10.0, 60.0).map(f64::to_radians));
-    let cd = Pose::translation(0.0, 0.0, 0.5);
+    let (c, cd) = scenario::poses_a();
     let study = CalibrationStudy { runs: 64, tol: 1e-3, focal: 0.1, principal_point: 20.0, depth: 0.3 };
     let cfg = Config { interaction: InteractionSource::Current, iterations: 600, seed: 3, ..Config::default() };
     let ibvs = calibration_study(&square(), &c, &cd, &cfg, &study, &Progress::new()).unwrap();

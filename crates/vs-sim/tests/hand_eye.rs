@@ -1,25 +1,19 @@
 //! Hand-eye calibration on simulated pairs of robot and camera poses: exact recovery without noise, a sensible
 //! error under noise, and typed errors for too few poses and degenerate motions.
 
-use rand::{RngExt, SeedableRng};
+mod common;
+
+use common::{gaussian, pose_error, uniform};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::StandardNormal;
 use vs_core::math::{Pose, Vec3, Vec6};
 use vs_core::se3::exp_se3;
 use vs_core::theta_u::theta_u;
 use vs_sim::Error;
 use vs_sim::hand_eye::{HandEyeOptions, calibrate_eye_in_hand, calibrate_eye_to_hand, solve_ax_xb};
 
-fn uniform(rng: &mut ChaCha8Rng, a: f64, b: f64) -> f64 {
-    rng.random_range(a..b)
-}
-
 fn random_vec(rng: &mut ChaCha8Rng, half: f64) -> Vec3 {
     Vec3::new(uniform(rng, -half, half), uniform(rng, -half, half), uniform(rng, -half, half))
-}
-
-fn pose_error(a: &Pose, b: &Pose) -> f64 {
-    (a.to_homogeneous() - b.to_homogeneous()).norm()
 }
 
 /// Rotation (rad) and translation (m) errors.
@@ -48,11 +42,6 @@ impl Scene {
     fn c_from_o(&self) -> Vec<Pose> {
         self.f_from_e.iter().map(|f_e| (f_e * self.e_from_c).inverse() * self.f_from_o).collect()
     }
-}
-
-fn gaussian(rng: &mut ChaCha8Rng, sigma: f64) -> f64 {
-    let z: f64 = rng.sample(StandardNormal);
-    sigma * z
 }
 
 /// `cMo` measured with `sigma_t` (m) and `sigma_r` (rad) of Gaussian noise per axis.

@@ -2,25 +2,19 @@
 //! both poses of its ambiguity), typed errors on bad input, RANSAC with outliers, and the chapter's Figure 6.6
 //! point that 4 coplanar points give a poorly conditioned pose.
 
+mod common;
+
+use common::{gaussian, pose_error, uniform};
 use nalgebra::Point3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rand_distr::StandardNormal;
-use vs_core::intrinsics::Intrinsics;
 use vs_core::math::{Pose, Vec2, Vec3};
 use vs_core::theta_u::theta_u;
 use vs_sim::Error;
 use vs_sim::pose_estimation::{
     Correspondences, LinearStart, PoseOptions, RansacOptions, estimate_pose, estimate_pose_ransac, refine_pose,
 };
-
-fn cam() -> Intrinsics {
-    Intrinsics::new(800.0, 800.0, 320.0, 240.0).unwrap()
-}
-
-fn pose_error(a: &Pose, b: &Pose) -> f64 {
-    (a.to_homogeneous() - b.to_homogeneous()).norm()
-}
+use vs_sim::scenario::{self, square};
 
 fn project(c_from_o: &Pose, object: &[Vec3]) -> Vec<Vec2> {
     object
@@ -30,10 +24,6 @@ fn project(c_from_o: &Pose, object: &[Vec3]) -> Vec<Vec2> {
             Vec2::new(q.x / q.z, q.y / q.z)
         })
         .collect()
-}
-
-fn uniform(rng: &mut ChaCha8Rng, a: f64, b: f64) -> f64 {
-    rng.random_range(a..b)
 }
 
 /// A random pose that puts the object origin 0.5–1.5 m in front of the camera, near the optical axis, with a
@@ -54,10 +44,6 @@ fn random_plane(rng: &mut ChaCha8Rng, n: usize, normal: &Vec3) -> Vec<Vec3> {
     let a = normal.cross(&Vec3::new(0.3, 0.5, 0.7)).normalize();
     let b = normal.cross(&a);
     (0..n).map(|_| a * uniform(rng, -0.2, 0.2) + b * uniform(rng, -0.2, 0.2)).collect()
-}
-
-fn square() -> Vec<Vec3> {
-    [(-0.1, -0.1), (0.1, -0.1), (0.1, 0.1), (-0.1, 0.1)].iter().map(|&(x, y)| Vec3::new(x, y, 0.0)).collect()
 }
 
 #[test]
@@ -86,14 +72,15 @@ fn pixels_give_the_same_pose_and_residuals_in_pixels() {
     let mut rng = ChaCha8Rng::seed_from_u64(2);
     let truth = random_pose(&mut rng);
     let object = random_cloud(&mut rng, 12);
-    let pixels: Vec<Vec2> = project(&truth, &object).iter().map(|x| cam().to_pixel(x.x, x.y)).collect();
-    let points = Correspondences::pixels(&pixels, &object, &cam()).unwrap();
+    let pixels: Vec<Vec2> =
+        project(&truth, &object).iter().map(|x| scenario::camera().intrinsics.to_pixel(x.x, x.y)).collect();
+    let points = Correspondences::pixels(&pixels, &object, &scenario::camera().intrinsics).unwrap();
     let solution = estimate_pose(&points, &PoseOptions::default()).unwrap();
     assert!(pose_error(&solution.best.c_from_o, &truth) < 1e-9);
     // Move one pixel by 3 px: the residual is in pixels.
     let mut moved = pixels.clone();
     moved[0].x += 3.0;
-    let points = Correspondences::pixels(&moved, &object, &cam()).unwrap();
+    let points = Correspondences::pixels(&moved, &object, &scenario::camera().intrinsics).unwrap();
     let at_truth = points.reprojection_errors(&truth);
     assert!((at_truth[0] - 3.0).abs() < 1e-9 && at_truth[1] < 1e-9);
     let solution = estimate_pose(&points, &PoseOptions::default()).unwrap();
@@ -188,13 +175,13 @@ fn bad_input_is_a_typed_error() {
     nan[2].y = f64::NAN;
     let err = Correspondences::normalized(&nan, &object).unwrap_err();
     assert!(matches!(err, Error::NonFiniteInput { input: "image points", index: 2, .. }), "{err}");
-    let mut inf = object.clone();
+    let mut inf = object;
     inf[1].z = f64::INFINITY;
     let err = Correspondences::normalized(&image, &inf).unwrap_err();
     assert!(matches!(err, Error::NonFiniteInput { input: "object points", index: 1, .. }), "{err}");
     let mut pixels = image.clone();
     pixels[0].x = f64::NAN;
-    let err = Correspondences::pixels(&pixels, &object, &cam()).unwrap_err();
+    let err = Correspondences::pixels(&pixels, &object, &scenario::camera().intrinsics).unwrap_err();
     assert!(matches!(err, Error::NonFiniteInput { input: "pixels", index: 0, .. }), "{err}");
     let line: Vec<Vec3> = (0..6).map(|k| Vec3::new(0.1 * k as f64, 0.05 * k as f64, 0.0)).collect();
     let err = Correspondences::normalized(&project(&truth, &line), &line).unwrap_err();
@@ -250,11 +237,6 @@ fn bad_input_is_a_typed_error() {
     assert!(matches!(refine_pose(&points, &bad_rotation, &PoseOptions::default()), Err(Error::Core(_))));
 }
 
-fn gaussian(rng: &mut ChaCha8Rng, sigma: f64) -> f64 {
-    let z: f64 = rng.sample(StandardNormal);
-    sigma * z
-}
-
 /// Correspondences with `fraction` of the pixels replaced by uniform random pixels (the outliers), and 0.5 px
 /// noise on the rest; returns the truth mask.
 fn with_outliers(rng: &mut ChaCha8Rng, truth: &Pose, object: &[Vec3], fraction: f64) -> (Vec<Vec2>, Vec<bool>) {
@@ -262,7 +244,7 @@ fn with_outliers(rng: &mut ChaCha8Rng, truth: &Pose, object: &[Vec3], fraction: 
     let outliers = (fraction * n as f64).round() as usize;
     let mut pixels: Vec<Vec2> = project(truth, object)
         .iter()
-        .map(|x| cam().to_pixel(x.x, x.y) + Vec2::new(gaussian(rng, 0.5), gaussian(rng, 0.5)))
+        .map(|x| scenario::camera().intrinsics.to_pixel(x.x, x.y) + Vec2::new(gaussian(rng, 0.5), gaussian(rng, 0.5)))
         .collect();
     let mut inlier = vec![true; n];
     let mut placed = 0;
@@ -292,7 +274,7 @@ fn ransac_recovers_the_pose_with_thirty_percent_outliers() {
         let truth = random_pose(&mut rng);
         let object = if planar { random_plane(&mut rng, 40, &Vec3::z()) } else { random_cloud(&mut rng, 40) };
         let (pixels, inlier) = with_outliers(&mut rng, &truth, &object, 0.3);
-        let points = Correspondences::pixels(&pixels, &object, &cam()).unwrap();
+        let points = Correspondences::pixels(&pixels, &object, &scenario::camera().intrinsics).unwrap();
         // Without RANSAC the outliers wreck the estimate.
         let plain = estimate_pose(&points, &options).map(|s| pose_error(&s.best.c_from_o, &truth));
         let ransac = RansacOptions::new(2.0).with_seed(case);
@@ -318,7 +300,7 @@ fn ransac_fails_cleanly_on_pure_noise() {
     let object = random_cloud(&mut rng, 12);
     let pixels: Vec<Vec2> =
         (0..12).map(|_| Vec2::new(uniform(&mut rng, 0.0, 640.0), uniform(&mut rng, 0.0, 480.0))).collect();
-    let points = Correspondences::pixels(&pixels, &object, &cam()).unwrap();
+    let points = Correspondences::pixels(&pixels, &object, &scenario::camera().intrinsics).unwrap();
     let ransac = RansacOptions { min_inliers: 10, max_trials: 200, ..RansacOptions::new(0.5) };
     let err = estimate_pose_ransac(&points, &PoseOptions::default(), &ransac).unwrap_err();
     assert!(matches!(err, Error::RansacFailed { needed: 10, .. }), "{err}");
@@ -328,12 +310,13 @@ fn ransac_fails_cleanly_on_pure_noise() {
 /// and of the rotation error angle (rad), and the mean condition number of the interaction matrix.
 fn spread(truth: &Pose, object: &[Vec3], sigma_px: f64, trials: usize, seed: u64) -> (f64, f64, f64) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let clean: Vec<Vec2> = project(truth, object).iter().map(|x| cam().to_pixel(x.x, x.y)).collect();
+    let clean: Vec<Vec2> =
+        project(truth, object).iter().map(|x| scenario::camera().intrinsics.to_pixel(x.x, x.y)).collect();
     let (mut t2, mut r2, mut cond) = (0.0, 0.0, 0.0);
     for _ in 0..trials {
         let noisy: Vec<Vec2> =
             clean.iter().map(|p| p + Vec2::new(gaussian(&mut rng, sigma_px), gaussian(&mut rng, sigma_px))).collect();
-        let points = Correspondences::pixels(&noisy, object, &cam()).unwrap();
+        let points = Correspondences::pixels(&noisy, object, &scenario::camera().intrinsics).unwrap();
         let estimate = estimate_pose(&points, &PoseOptions::default()).unwrap().best;
         let best = estimate.c_from_o;
         cond += estimate.condition / trials as f64;

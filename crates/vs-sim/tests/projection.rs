@@ -3,6 +3,9 @@
 //! conic, the limb planes of a cylinder are tangent to it, and a polygon's moments are those of the region
 //! its image bounds (checked by rasterising the image through the 3-D plane).
 
+mod common;
+
+use common::random_unit;
 use nalgebra::{Matrix2, Point3, Rotation3, Translation3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -18,15 +21,6 @@ fn random_pose(rng: &mut ChaCha8Rng) -> Pose {
     let axis = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
     let r = Rotation3::new(axis.normalize() * rng.random_range(0.0..1.2));
     Pose::from_parts(Translation3::from(t), r)
-}
-
-fn random_unit(rng: &mut ChaCha8Rng) -> Vec3 {
-    loop {
-        let v = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
-        if v.norm() > 0.1 && v.norm() < 1.0 {
-            return v.normalize();
-        }
-    }
 }
 
 fn to_camera(c_from_o: &Pose, p_o: &Vec3) -> Vec3 {

@@ -4,11 +4,8 @@ use nalgebra::Vector3;
 use vs_core::math::{Pose, Vec3};
 use vs_sim::Chain;
 use vs_sim::robot_loop::{RobotConfig, Setup, simulate_robot};
+use vs_sim::scenario::square;
 use vs_sim::simulator::Status;
-
-fn square() -> Vec<Vec3> {
-    vec![Vec3::new(-0.1, -0.1, 0.0), Vec3::new(0.1, -0.1, 0.0), Vec3::new(0.1, 0.1, 0.0), Vec3::new(-0.1, 0.1, 0.0)]
-}
 
 #[test]
 fn eye_in_hand_on_the_6_joint_arm_reaches_the_goal_within_its_limits() {

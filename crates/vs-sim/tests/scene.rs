@@ -1,6 +1,9 @@
 //! The scene: visibility (field of view, occlusion by an obstacle and by the target itself), range readings
 //! against analytic distances to a plane and a sphere, and the four-sensor planar rest [6.104]–[6.106].
 
+mod common;
+
+use common::random_unit;
 use nalgebra::{Point3, Rotation3, SMatrix, Translation3, Unit};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -19,15 +22,6 @@ fn look_at(eye: &Vec3, target: &Vec3) -> Pose {
     let y = z.cross(&x);
     let r = Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(&[x, y, z]));
     Pose::from_parts(Translation3::from(*eye), r)
-}
-
-fn random_unit(rng: &mut ChaCha8Rng) -> Vec3 {
-    loop {
-        let v = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
-        if v.norm() > 0.1 && v.norm() < 1.0 {
-            return v.normalize();
-        }
-    }
 }
 
 #[test]
