@@ -10,15 +10,16 @@ import itertools
 import numpy as np
 
 import visual_servoing as vs
-from visual_servoing.simulation import scenario_a, square
+from visual_servoing.scenario import camera, poses_a, square
 
-cMo, cdMo = scenario_a()
+cMo, cdMo = poses_a()
 depth_scales = [0.5, 1.0, 2.0, 4.0]
 focal_errors = [0.8, 1.0, 1.25]  # the focal length the controller believes, relative to the true 800 px
+px, py, u0, v0 = camera().intrinsics
 cases = list(itertools.product(["current", "desired"], depth_scales, focal_errors))
 runs = [
     dict(points=square(), cMo=cMo, cdMo=cdMo, law="ibvs", interaction=interaction, depth_scale=ds,
-         model_intrinsics=(800 * f, 800 * f, 320, 240))
+         model_intrinsics=(px * f, py * f, u0, v0))
     for interaction, ds, f in cases
 ]
 results = vs.simulate_batch(runs)

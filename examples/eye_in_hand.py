@@ -14,8 +14,7 @@ q_star = np.array([0.0, -1.2, 1.4, -1.77, -1.57, 0.3])  # the arm where the view
 fMo = robot.camera_pose(q_star) @ vs.pose([0, 0, 0.4], [0, 0, 0])  # the target 40 cm in front of it there
 q0 = q_star + np.radians([8, -6, 5, 10, -8, 15])  # start elsewhere
 
-square = np.array([[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]])
-r = vs.simulate_robot(robot, square, q0, q_star, fMo=fMo, gain=0.8, iterations=300)
+r = vs.simulate_robot(robot, vs.scenario.square(), q0, q_star, fMo=fMo, gain=0.8, iterations=300)
 
 print(f"joints: {np.round(r.final_q, 3)} ({r.status}, limits kept: {r.limits_kept})")
 print(f"‖e‖: {r.error_norm[0]:.3f} → {r.error_norm[-1]:.1e}; joint error {np.abs(r.final_q - q_star).max():.1e} rad")

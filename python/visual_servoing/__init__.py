@@ -28,6 +28,8 @@ core's message.
 - pose estimation: :func:`estimate_pose` (RANSAC with ``ransac=threshold``), :func:`refine_pose`
   (→ :class:`PoseEstimate`); hand-eye calibration: :func:`calibrate_eye_in_hand`,
   :func:`calibrate_eye_to_hand` (→ :class:`HandEyeCalibration`).
+- :mod:`visual_servoing.scenario`: the canonical task (``square()``, ``poses_a()``, ``GAIN``, ``DT``,
+  ``ITERATIONS``, ``camera()``), the same values as the Rust ``vs_sim::scenario``.
 - :mod:`visual_servoing.plot` (matplotlib, optional) and ``python -m visual_servoing.figures``.
 """
 
@@ -69,6 +71,7 @@ from ._vs import (
     project_polygon,
     project_sphere,
     rotation,
+    scenario,
     skew,
     theta_u,
     twist_transform,
@@ -97,7 +100,12 @@ from .simulation import (
 from .task import Task
 
 # The compiled submodules importable by name (`from visual_servoing.interaction import point`).
-for _name, _mod in (("interaction", interaction), ("features", features), ("moments", moments)):
+for _name, _mod in (
+    ("interaction", interaction),
+    ("features", features),
+    ("moments", moments),
+    ("scenario", scenario),
+):
     _sys.modules[f"{__name__}.{_name}"] = _mod
 del _name, _mod
 
@@ -148,6 +156,7 @@ __all__ = [
     "project_sphere",
     "refine_pose",
     "rotation",
+    "scenario",
     "simulate_batch",
     "simulate_lines",
     "simulate_points",

@@ -53,6 +53,7 @@ __all__ = [
     "project_sphere",
     "refine_pose",
     "rotation",
+    "scenario",
     "simulate_points",
     "simulate_robot",
     "skew",
@@ -200,6 +201,17 @@ class _Features(ModuleType):
     ) -> Feature: ...
 
 features: _Features
+
+class _Scenario(ModuleType):
+    GAIN: float
+    DT: float
+    ITERATIONS: int
+    SIDE: float
+    def square(self) -> _F64: ...
+    def poses_a(self) -> Tuple[_F64, _F64]: ...
+    def camera(self) -> "Camera": ...
+
+scenario: _Scenario
 
 # ---- control
 

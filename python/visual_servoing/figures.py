@@ -18,8 +18,8 @@ writes into ``--out``:
 - ``summary.csv`` — per figure: iterations to ``‖e‖ < 1e-3``, final ``‖e‖``, peak ``|v|`` (cm/s) and
   ``|ω|`` (deg/s), status; the table is printed too.
 
-Each run is the scenario's: ``λ = 0.5``, ``dt = 0.04 s``, 400 iterations, the 640 × 480 camera with
-``px = py = 800``.
+Each run is the scenario's (:mod:`visual_servoing.scenario`): ``λ = 0.5``, ``dt = 0.04 s``, 400 iterations,
+the 640 × 480 camera with ``px = py = 800``.
 """
 
 from __future__ import annotations
@@ -29,23 +29,17 @@ import csv
 import sys
 import time
 from pathlib import Path
-from typing import Callable, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from . import _vs
-from .simulation import (
-    HybridRun,
-    Result,
-    convergence_map,
-    scenario_a,
-    simulate_lines,
-    simulate_points,
-    simulate_sphere_hybrid,
-    square,
-)
+from ._vs import scenario
+from .simulation import HybridRun, Result, convergence_map, simulate_lines, simulate_points, simulate_sphere_hybrid
 
 TOL = 1e-3
+#: The scenario's gain, sampling period and run length (:mod:`visual_servoing.scenario`).
+_SCENARIO: Dict[str, Any] = dict(gain=scenario.GAIN, dt=scenario.DT, iterations=scenario.ITERATIONS)
 
 #: (file stem, title, how to run it)
 FIGURES: List[Tuple[str, str, Callable[[], Result]]] = []
@@ -53,15 +47,15 @@ FIGURES: List[Tuple[str, str, Callable[[], Result]]] = []
 
 def _points(law: str, interaction: str = "current") -> Callable[[], Result]:
     def run() -> Result:
-        cMo, cdMo = scenario_a()
-        return simulate_points(square(), cMo, cdMo, law, interaction)
+        cMo, cdMo = scenario.poses_a()
+        return simulate_points(scenario.square(), cMo, cdMo, law, interaction, **_SCENARIO)
 
     return run
 
 
 def _lines() -> Result:
-    cMo, cdMo = scenario_a()
-    return simulate_lines(square(), cMo, cdMo, "desired")
+    cMo, cdMo = scenario.poses_a()
+    return simulate_lines(scenario.square(), cMo, cdMo, "desired", **_SCENARIO)
 
 
 FIGURES += [
@@ -113,7 +107,7 @@ def convergence_grid(
     (the Rust batch :func:`~visual_servoing.convergence_map`)."""
     rz = np.arange(-180.0, 181.0, 10.0) if rz_deg is None else np.asarray(rz_deg, dtype=float)
     tilt = np.arange(0.0, 71.0, 10.0) if tilt_deg is None else np.asarray(tilt_deg, dtype=float)
-    _, cdMo = scenario_a()
+    _, cdMo = scenario.poses_a()
     initial = []
     for b in tilt:
         for a in rz:
@@ -121,7 +115,8 @@ def convergence_grid(
             M[:3, :3] = _vs.rotation([0.0, 0.0, np.radians(a)]) @ _vs.rotation([np.radians(b), 0.0, 0.0])
             M[:3, 3] = [0.0, 0.0, distance]
             initial.append(M)
-    out = convergence_map(square(), np.array(initial), cdMo, "ibvs", interaction, tol=TOL, progress=False)
+    out = convergence_map(scenario.square(), np.array(initial), cdMo, "ibvs", interaction, tol=TOL, progress=False,
+                          **_SCENARIO)
     values = np.where(out.converged, out.iterations, np.nan)
     return rz, tilt, values.reshape(len(tilt), len(rz))
 

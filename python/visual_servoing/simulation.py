@@ -40,18 +40,17 @@ GainLike = Union[float, Gain, tuple]
 _COMPLETED_KINDS = ("completed", "converged")
 
 
-def square(side: float = 0.2) -> np.ndarray:
-    """The scenario's planar square (4, 3) in the object frame, corners P1..P4."""
-    h = side / 2
-    return np.array([[-h, -h, 0.0], [h, -h, 0.0], [h, h, 0.0], [-h, h, 0.0]])
+def square(side: float = _vs.scenario.SIDE) -> np.ndarray:
+    """The scenario's planar square (4, 3) in the object frame, corners P1..P4: :func:`scenario.square`
+    (scaled when ``side`` is not the scenario's 0.2 m)."""
+    P = _vs.scenario.square()
+    return P if side == _vs.scenario.SIDE else P * (side / _vs.scenario.SIDE)
 
 
 def scenario_a() -> tuple:
-    """``(cMo, cdMo)`` of SCENARIO.md's scenario A: ``cMo = (-0.1, -0.1, 1.0, 40°, 10°, 60°)``,
-    ``cdMo = (0, 0, 0.5, 0, 0, 0)``."""
-    cMo = _vs.pose([-0.1, -0.1, 1.0], np.radians([40.0, 10.0, 60.0]))
-    cdMo = _vs.pose([0.0, 0.0, 0.5], [0.0, 0.0, 0.0])
-    return cMo, cdMo
+    """``(cMo, cdMo)`` of SCENARIO.md's scenario A (an alias of :func:`scenario.poses_a`):
+    ``cMo = (-0.1, -0.1, 1.0, 40°, 10°, 60°)``, ``cdMo = (0, 0, 0.5, 0, 0, 0)``."""
+    return _vs.scenario.poses_a()
 
 
 @dataclasses.dataclass

@@ -19,9 +19,17 @@ def project(P, M):
     return np.column_stack([X[:, :2] / X[:, 2:], X[:, 2]])
 
 
+def only_value_errors(f, *args, **kwargs):
+    """Calls ``f``: junk input may raise ``ValueError`` (``VisualServoingError``), nothing else, never a panic."""
+    try:
+        f(*args, **kwargs)
+    except ValueError:
+        pass
+
+
 @pytest.fixture
 def xyz():
     return project
 
 
-__all__ = ["vs", "project"]
+__all__ = ["vs", "project", "only_value_errors"]

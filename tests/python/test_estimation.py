@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import visual_servoing as vs
+from conftest import only_value_errors
 
 
 def roundtrip(x):
@@ -170,13 +171,6 @@ def test_depth_estimator_errors():
         est.update(np.zeros((2, 2)), np.zeros((3, 2)), np.zeros(6), 0.04)
     with pytest.raises(vs.VisualServoingError, match="time step Δt is out of range"):
         est.update(np.zeros((2, 2)), np.zeros((2, 2)), np.zeros(6), -1.0)
-
-
-def only_value_errors(f, *args, **kwargs):
-    try:
-        f(*args, **kwargs)
-    except ValueError:
-        pass
 
 
 def test_junk_never_panics():

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import visual_servoing as vs
+from conftest import only_value_errors
 
 
 def roundtrip(x):
@@ -173,13 +174,6 @@ def test_scene_errors():
         scene.range(np.eye(4), axis=[0, 0, 0])
     with pytest.raises(vs.VisualServoingError, match=r"feature points\[1\] must be finite"):
         scene.visibility(vs.Camera(), np.eye(4), [[0, 0, 1], [np.nan, 0, 1]])
-
-
-def only_value_errors(f, *args, **kwargs):
-    try:
-        f(*args, **kwargs)
-    except ValueError:
-        pass
 
 
 def test_junk_never_panics():

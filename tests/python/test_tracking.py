@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import visual_servoing as vs
+from conftest import only_value_errors
 
 
 def roundtrip(x):
@@ -156,13 +157,6 @@ def test_errors():
 
 
 JUNK = [0.0, -1.0, np.nan, np.inf, -np.inf, 1e308, 1e-308]
-
-
-def only_value_errors(f, *args, **kwargs):
-    try:
-        f(*args, **kwargs)
-    except ValueError:
-        pass
 
 
 def test_junk_never_panics():

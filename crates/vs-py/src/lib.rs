@@ -14,6 +14,7 @@ mod pose;
 mod projection;
 mod robot;
 mod robot_loop;
+mod scenario;
 mod sim;
 mod tracking;
 
@@ -46,6 +47,8 @@ mod _vs {
     use crate::robot::PyRobot;
     #[pymodule_export]
     use crate::robot_loop::simulate_robot;
+    #[pymodule_export]
+    use crate::scenario::scenario;
     #[pymodule_export]
     use crate::sim::{PyCamera, calibration_study, convergence_map, simulate_points};
     #[pymodule_export]
