@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs every check and test of the project (what CI runs): formatting, clippy, the Rust tests, the no_std
-# build of vs-core, and, once the Python package exists, its wheel and pytest.
+# build of vs-core, and, once the Python package exists, its wheel, pytest and the user guide (docs/guide).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -21,4 +21,6 @@ if [ -f pyproject.toml ]; then
   step "Python package: build, install, pytest"
   ./scripts/python-env.sh
   .venv/bin/python -m pytest -q tests/python
+  step "user guide (Sphinx, warnings as errors)"
+  .venv/bin/python -m sphinx -W --keep-going -b html docs/guide target/guide
 fi
