@@ -6,26 +6,22 @@
 //!
 //! `cargo bench --bench hybrid -- --warm-up-time 1 --measurement-time 3`
 
+mod common;
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{SMatrix, SVector};
 use std::hint::black_box;
-use visual_servoing::vs_core::features::{Select, ellipse::Ellipse, point::Point};
+use visual_servoing::vs_core::features::{Select, ellipse::Ellipse};
 use visual_servoing::vs_core::gain::Gain;
 use visual_servoing::vs_core::hybrid::{HybridTask, JointLimits, Projector, Secondary};
 use visual_servoing::vs_core::law::{InteractionSource, Servo};
-use visual_servoing::vs_core::math::{Mat6, Pose, Vec3, Vec6, pose_from_parts};
+use visual_servoing::vs_core::math::{Mat6, Vec3, Vec6, pose_from_parts};
 use visual_servoing::vs_core::robot::Configuration;
 use visual_servoing::vs_core::se3::exp_se3;
 use visual_servoing::vs_core::stack::Stack;
 use visual_servoing::vs_core::theta_u::rotation;
-use visual_servoing::vs_sim::scenario::{self, SQUARE};
 
 const RADIUS: f64 = 0.1;
-
-fn project(c_from_o: &Pose, p: &[f64; 3]) -> [f64; 3] {
-    let q = c_from_o * nalgebra::Point3::new(p[0], p[1], p[2]);
-    [q.x / q.z, q.y / q.z, q.z]
-}
 
 /// The sphere's centre in the camera frame along 400 steps of the orbit of the chapter's example.
 fn sphere_trajectory(desired: &Ellipse) -> Vec<Vec3> {
@@ -42,36 +38,6 @@ fn sphere_trajectory(desired: &Ellipse) -> Vec<Vec3> {
         c_from_o = exp_se3(&v, 0.04).inverse() * c_from_o;
     }
     out
-}
-
-/// Scenario A's 4 points along the IBVS trajectory.
-fn point_trajectory() -> (Vec<[[f64; 3]; 4]>, [Point; 4]) {
-    let (mut c_from_o, cd_from_o) = scenario::poses_a();
-    let desired = SQUARE.map(|p| {
-        let [x, y, z] = project(&cd_from_o, &p);
-        Point::new(x, y, z).unwrap()
-    });
-    let mut servo = Servo::<8>::new(Gain::constant(scenario::GAIN).unwrap(), InteractionSource::Current);
-    let mut stack = Stack::<8>::new();
-    let mut points = Vec::new();
-    for _ in 0..scenario::ITERATIONS {
-        let pts = SQUARE.map(|p| project(&c_from_o, &p));
-        stack.clear();
-        for (p, pd) in pts.iter().zip(&desired) {
-            stack.push(&Point::new(p[0], p[1], p[2]).unwrap(), pd, Select::ALL).unwrap();
-        }
-        points.push(pts);
-        let v = servo.step(&stack).unwrap();
-        c_from_o = exp_se3(&v, scenario::DT).inverse() * c_from_o;
-    }
-    (points, desired)
-}
-
-fn fill(stack: &mut Stack<8>, pts: &[[f64; 3]; 4], desired: &[Point; 4]) {
-    stack.clear();
-    for (p, pd) in pts.iter().zip(desired) {
-        stack.push(&Point::new(p[0], p[1], p[2]).unwrap(), pd, Select::ALL).unwrap();
-    }
 }
 
 fn bench_sphere(c: &mut Criterion) {
@@ -95,13 +61,13 @@ fn bench_sphere(c: &mut Criterion) {
 }
 
 fn bench_points(c: &mut Criterion) {
-    let (points, desired) = point_trajectory();
+    let common::Trajectory { points, desired, .. } = common::trajectory();
     let mut stack = Stack::<8>::new();
     let mut k = 0usize;
     let mut servo = Servo::<8>::new(Gain::constant(0.5).unwrap(), InteractionSource::Current);
     c.bench_function("hybrid 4 points/reference: plain Servo::step (no secondary task)", |b| {
         b.iter(|| {
-            fill(&mut stack, black_box(&points[k]), &desired);
+            common::fill(&mut stack, black_box(&points[k]), &desired);
             k = (k + 1) % points.len();
             black_box(servo.step(&stack).unwrap())
         })
@@ -111,7 +77,7 @@ fn bench_points(c: &mut Criterion) {
     let sec = Secondary::Velocity(Vec6::new(0.1, 0.0, 0.0, 0.0, 0.0, 0.0));
     c.bench_function("hybrid 4 points/4 points + Stack<8> + HybridTask, large projector", |b| {
         b.iter(|| {
-            fill(&mut stack, black_box(&points[k]), &desired);
+            common::fill(&mut stack, black_box(&points[k]), &desired);
             k = (k + 1) % points.len();
             black_box(large.step(&stack, &sec).unwrap())
         })
@@ -130,7 +96,7 @@ fn bench_points(c: &mut Criterion) {
     let mut joint = HybridTask::<8, 7>::new(Gain::constant(0.5).unwrap()).unwrap();
     c.bench_function("hybrid 4 points/7 joints: Stack<8> + J = L cVe eJe + HybridTask + joint limits", |b| {
         b.iter(|| {
-            fill(&mut stack, black_box(&points[k]), &desired);
+            common::fill(&mut stack, black_box(&points[k]), &desired);
             k = (k + 1) % points.len();
             let q_dot = joint.step_joint(&stack, &configuration, &Secondary::None).unwrap();
             let (q2, _) = joint.joint_limit_avoidance(&limits, black_box(&q)).unwrap();

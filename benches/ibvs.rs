@@ -5,58 +5,21 @@
 //!
 //! `cargo bench --bench ibvs -- --warm-up-time 1 --measurement-time 3`
 
+mod common;
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use visual_servoing::vs_core::features::{Select, point::Point};
+use visual_servoing::vs_core::features::point::Point;
 use visual_servoing::vs_core::gain::Gain;
 use visual_servoing::vs_core::law::{InteractionSource, Servo};
-use visual_servoing::vs_core::math::Pose;
 use visual_servoing::vs_core::pbvs::{PbvsKind, PositionBased, TwoHalfD, pbvs_stack, theta_u_feature};
-use visual_servoing::vs_core::se3::exp_se3;
 use visual_servoing::vs_core::solve::Solver;
 use visual_servoing::vs_core::stack::Stack;
 use visual_servoing::vs_core::theta_u::RotationKind;
-use visual_servoing::vs_sim::scenario::{self, SQUARE};
-
-fn project(c_from_o: &Pose, p: &[f64; 3]) -> [f64; 3] {
-    let q = c_from_o * nalgebra::Point3::new(p[0], p[1], p[2]);
-    [q.x / q.z, q.y / q.z, q.z]
-}
-
-struct Scenario {
-    /// Per iteration, (x, y, Z) of the 4 points.
-    points: Vec<[[f64; 3]; 4]>,
-    desired: [Point; 4],
-    poses: Vec<Pose>,
-    cd_from_o: Pose,
-}
-
-/// Scenario A's IBVS(current) trajectory, 400 steps.
-fn scenario() -> Scenario {
-    let (mut c_from_o, cd_from_o) = scenario::poses_a();
-    let desired = SQUARE.map(|p| {
-        let [x, y, z] = project(&cd_from_o, &p);
-        Point::new(x, y, z).unwrap()
-    });
-    let mut servo = Servo::<8>::new(Gain::constant(scenario::GAIN).unwrap(), InteractionSource::Current);
-    let mut stack = Stack::<8>::new();
-    let (mut points, mut poses) = (Vec::new(), Vec::new());
-    for _ in 0..scenario::ITERATIONS {
-        let pts = SQUARE.map(|p| project(&c_from_o, &p));
-        stack.clear();
-        for (p, pd) in pts.iter().zip(&desired) {
-            stack.push(&Point::new(p[0], p[1], p[2]).unwrap(), pd, Select::ALL).unwrap();
-        }
-        points.push(pts);
-        poses.push(c_from_o);
-        let v = servo.step(&stack).unwrap();
-        c_from_o = exp_se3(&v, scenario::DT).inverse() * c_from_o;
-    }
-    Scenario { points, desired, poses, cd_from_o }
-}
+use visual_servoing::vs_sim::scenario;
 
 fn bench_ibvs(c: &mut Criterion) {
-    let sc = scenario();
+    let sc = common::trajectory();
     let variants: [(&str, InteractionSource, Solver); 4] = [
         ("current", InteractionSource::Current, Solver::new()),
         ("desired", InteractionSource::Desired, Solver::new()),
@@ -71,10 +34,7 @@ fn bench_ibvs(c: &mut Criterion) {
             b.iter(|| {
                 let pts = black_box(&sc.points[k]);
                 k = (k + 1) % sc.points.len();
-                stack.clear();
-                for (p, pd) in pts.iter().zip(&sc.desired) {
-                    stack.push(&Point::new(p[0], p[1], p[2]).unwrap(), pd, Select::ALL).unwrap();
-                }
+                common::fill(&mut stack, pts, &sc.desired);
                 black_box(servo.step(&stack).unwrap())
             })
         });
@@ -83,17 +43,14 @@ fn bench_ibvs(c: &mut Criterion) {
 
 /// The parts of the current-interaction iteration: filling the stack, and the law on a filled stack.
 fn bench_parts(c: &mut Criterion) {
-    let sc = scenario();
+    let sc = common::trajectory();
     let mut stack = Stack::<8>::new();
     let mut k = 0usize;
     c.bench_function("ibvs parts/4 points + Stack<8> only", |b| {
         b.iter(|| {
             let pts = black_box(&sc.points[k]);
             k = (k + 1) % sc.points.len();
-            stack.clear();
-            for (p, pd) in pts.iter().zip(&sc.desired) {
-                stack.push(&Point::new(p[0], p[1], p[2]).unwrap(), pd, Select::ALL).unwrap();
-            }
+            common::fill(&mut stack, pts, &sc.desired);
             black_box(stack.error_full());
         })
     });
@@ -102,9 +59,7 @@ fn bench_parts(c: &mut Criterion) {
         .iter()
         .map(|pts| {
             let mut s = Stack::<8>::new();
-            for (p, pd) in pts.iter().zip(&sc.desired) {
-                s.push(&Point::new(p[0], p[1], p[2]).unwrap(), pd, Select::ALL).unwrap();
-            }
+            common::fill(&mut s, pts, &sc.desired);
             s
         })
         .collect();
@@ -130,7 +85,7 @@ fn bench_parts(c: &mut Criterion) {
 }
 
 fn bench_pbvs(c: &mut Criterion) {
-    let sc = scenario();
+    let sc = common::trajectory();
     for (name, kind) in [("cdtc_tu", PbvsKind::CdTc), ("ctoc_tu", PbvsKind::CTo)] {
         let mut law = PositionBased::new(Gain::constant(scenario::GAIN).unwrap(), kind);
         let mut k = 0usize;
@@ -155,7 +110,7 @@ fn bench_pbvs(c: &mut Criterion) {
 }
 
 fn bench_2half_d(c: &mut Criterion) {
-    let sc = scenario();
+    let sc = common::trajectory();
     let des = Point::from_camera_point(&sc.cd_from_o.translation.vector).unwrap();
     let mut law = TwoHalfD::new(Gain::constant(scenario::GAIN).unwrap());
     let mut k = 0usize;
