@@ -4,13 +4,12 @@ import numpy as np
 import pytest
 
 import visual_servoing as vs
-from visual_servoing.simulation import scenario_a, square
 
 
 @pytest.fixture
 def scenario():
-    cMo, cdMo = scenario_a()
-    return square(), cMo, cdMo
+    cMo, cdMo = vs.scenario.poses_a()
+    return vs.scenario.square(), cMo, cdMo
 
 
 def project(P, M):

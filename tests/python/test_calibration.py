@@ -5,7 +5,7 @@ import pytest
 
 import visual_servoing as vs
 
-SQUARE = np.array([[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]], dtype=float)
+SQUARE = vs.scenario.square()
 
 
 def project(P, cMo):

@@ -108,7 +108,7 @@ def test_servo_and_simulation_junk():
     for s, L in ((np.full(2, np.nan), np.ones((2, 6))), (np.ones(2), np.full((2, 6), np.inf)),
                  (np.ones(2), np.zeros((2, 6))), (np.full(2, 1e308), np.full((2, 6), 1e308))):
         _call_all(servo.step, (s, np.zeros(2), L))
-    P = np.array([[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]])
+    P = vs.scenario.square()
     cMo, cdMo = vs.pose([0, 0, 1.0], [0, 0, 0.2]), vs.pose([0, 0, 0.5], [0, 0, 0])
     for kw in (dict(gain=1e6), dict(dt=1e6), dict(depth_scale=-1.0), dict(noise=-1.0), dict(noise=np.nan),
                dict(model_intrinsics=(0, 0, 0, 0)), dict(iterations=0), dict(stop_error=np.nan),

@@ -6,7 +6,7 @@ import pytest
 
 import visual_servoing as vs
 
-SQUARE = np.array([[-0.1, -0.1, 0], [0.1, -0.1, 0], [0.1, 0.1, 0], [-0.1, 0.1, 0]], dtype=float)
+SQUARE = vs.scenario.square()
 Q_STAR = np.array([0.0, -1.2, 1.4, -1.77, -1.57, 0.3])
 
 

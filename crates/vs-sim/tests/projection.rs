@@ -14,6 +14,7 @@ use vs_core::math::{Pose, Vec2, Vec3};
 use vs_sim::Error;
 use vs_sim::camera::Camera;
 use vs_sim::projection::{Circle3, Cylinder3, Line3, Polygon3, Sphere};
+use vs_sim::scenario;
 
 /// A pose placing the object origin 0.8–1.6 m in front of the camera, rotated by up to ~70°.
 fn random_pose(rng: &mut ChaCha8Rng) -> Pose {
@@ -298,9 +299,7 @@ fn polygon_moments_are_those_of_its_image_region() {
 
 #[test]
 fn polygon_pixels_follow_the_camera_distortion_but_not_its_features() {
-    let square =
-        [Vec3::new(-0.1, -0.1, 0.0), Vec3::new(0.1, -0.1, 0.0), Vec3::new(0.1, 0.1, 0.0), Vec3::new(-0.1, 0.1, 0.0)];
-    let poly = Polygon3::new(&square).unwrap();
+    let poly = Polygon3::new(&scenario::square()).unwrap();
     let c_from_o = Pose::translation(0.05, 0.0, 0.5);
     let plain = poly.project(&Camera::scenario(), &c_from_o).unwrap();
     let cam = Camera::scenario().with_distortion(-0.2, 0.2).unwrap();
@@ -322,9 +321,7 @@ fn polygon_pixels_follow_the_camera_distortion_but_not_its_features() {
 fn bad_inputs_are_errors_that_name_them() {
     let msg = |e: Error| e.to_string();
     // Behind the camera.
-    let square =
-        [Vec3::new(-0.1, -0.1, 0.0), Vec3::new(0.1, -0.1, 0.0), Vec3::new(0.1, 0.1, 0.0), Vec3::new(-0.1, 0.1, 0.0)];
-    let poly = Polygon3::new(&square).unwrap();
+    let poly = Polygon3::new(&scenario::square()).unwrap();
     let tilted = Pose::from_parts(Translation3::new(0.0, 0.0, 0.05), Rotation3::from_euler_angles(1.2, 0.0, 0.0));
     let e = poly.project(&Camera::scenario(), &tilted).unwrap_err();
     assert!(matches!(e, Error::PointBehindCamera { input: "polygon vertices", index: 0, .. }), "{e}");
@@ -352,7 +349,7 @@ fn bad_inputs_are_errors_that_name_them() {
     let e = Polygon3::new(&[Vec3::zeros(), Vec3::x(), Vec3::new(1.0, 1.0, 0.001), Vec3::y()]).unwrap_err();
     assert!(msg(e).contains("not coplanar: vertex"));
     assert!(matches!(
-        Polygon3::new(&square[..2]).unwrap_err(),
+        Polygon3::new(&scenario::square()[..2]).unwrap_err(),
         Error::Core(vs_core::Error::TooFewVertices { count: 2 })
     ));
     assert!(msg(Polygon3::new(&[Vec3::zeros(), Vec3::x(), Vec3::x() * 2.0]).unwrap_err()).contains("area is zero"));
