@@ -4,13 +4,12 @@ import numpy as np
 import pytest
 
 import visual_servoing as vs
-from visual_servoing.simulation import scenario_a, square
 
 
 @pytest.fixture
 def scenario():
-    cMo, cdMo = scenario_a()
-    return square(), cMo, cdMo
+    cMo, cdMo = vs.scenario.poses_a()
+    return vs.scenario.square(), cMo, cdMo
 
 
 def project(P, M):
@@ -19,9 +18,17 @@ def project(P, M):
     return np.column_stack([X[:, :2] / X[:, 2:], X[:, 2]])
 
 
+def only_value_errors(f, *args, **kwargs):
+    """Calls ``f``: junk input may raise ``ValueError`` (``VisualServoingError``), nothing else, never a panic."""
+    try:
+        f(*args, **kwargs)
+    except ValueError:
+        pass
+
+
 @pytest.fixture
 def xyz():
     return project
 
 
-__all__ = ["vs", "project"]
+__all__ = ["vs", "project", "only_value_errors"]

@@ -12,10 +12,14 @@
 //! - [`dynamic`]: the one capacity ladder: runtime-sized front-ends of vs-core's fixed-size servos, tasks
 //!   and filters, for callers (Python) that learn their sizes at run time.
 //! - [`error`]: the crate's [`Error`], which names the offending URDF element or input.
+//! - [`joint`]: a chain's movable [`Joint`] — type, placement, axis, position and velocity limits — shared by
+//!   the URDF parser and [`Chain`].
 //! - [`pose_estimation`]: `cMo` from `n ≥ 4` point correspondences (DLT, P3P/POSIT or the planar homography,
 //!   refined by virtual visual servoing), both poses of the planar ambiguity, and RANSAC.
 //! - [`projection`]: 3-D lines, circles, spheres, cylinders and planar polygons of the object frame, projected
 //!   from `cMo` into vs-core's line, ellipse, cylinder-limb and moment features.
+//! - [`scenario`]: the canonical task of every reference run — the 4-point square, scenario A's `cMo` and
+//!   `cdMo`, gain 0.5, `dt` = 0.04 s, 400 iterations and the 640 × 480 camera.
 //! - [`scene`]: targets and obstacles (on parry3d): visibility of feature points (field of view and
 //!   occlusion) and range sensors for the proximity tasks.
 //! - [`simulator`]: a free-flying camera servoing on points (IBVS current/desired/mean, both PBVS and both
@@ -43,12 +47,15 @@ pub mod chain;
 pub mod dynamic;
 pub mod error;
 pub mod hand_eye;
+pub mod joint;
 pub mod pose_estimation;
 pub mod projection;
 pub mod robot_loop;
+pub mod scenario;
 pub mod scene;
 pub mod simulator;
 mod urdf;
 
-pub use chain::{CameraMount, Chain, JacobianFrame, Joint, JointType, PositionLimits};
+pub use chain::{CameraMount, Chain, JacobianFrame};
 pub use error::{Error, Result};
+pub use joint::{Joint, JointType, PositionLimits};
