@@ -1,5 +1,7 @@
 //! The one error type of vs-core: every fallible call says which input was wrong and why.
 
+use nalgebra::{SMatrix, SVector};
+
 /// Result alias used throughout vs-core.
 pub type Result<T, E = Error> = core::result::Result<T, E>;
 
@@ -158,4 +160,45 @@ pub(crate) fn check_tolerance(input: &'static str, tolerance: f64) -> Result<()>
     } else {
         Err(Error::OutOfRange { input, why: "must be finite and in [0, 1)", value: tolerance })
     }
+}
+
+/// Checks a covariance matrix: finite, exactly symmetric (the filters symmetrise it at every update),
+/// non-negative variances and positive semi-definite up to rounding (its correlation matrix `+ 1e-9 I` has a
+/// Cholesky factor; a zero variance must have a zero row).
+pub(crate) fn check_covariance<const N: usize>(input: &'static str, p: &SMatrix<f64, N, N>) -> Result<()> {
+    check_finite(input, p.as_slice())?;
+    for i in 0..N {
+        for j in 0..i {
+            if p[(i, j)] != p[(j, i)] {
+                return Err(Error::OutOfRange { input, why: "must be symmetric", value: p[(i, j)] - p[(j, i)] });
+            }
+        }
+        if !(p[(i, i)] >= 0.0) {
+            return Err(Error::OutOfRange { input, why: "variances (diagonal) must be ≥ 0", value: p[(i, i)] });
+        }
+    }
+    let scale = SVector::<f64, N>::from_fn(|i, _| if p[(i, i)] > 0.0 { 1.0 / libm::sqrt(p[(i, i)]) } else { 0.0 });
+    let mut c = SMatrix::<f64, N, N>::from_fn(|i, j| p[(i, j)] * scale[i] * scale[j]);
+    for i in 0..N {
+        if p[(i, i)] == 0.0 {
+            if let Some(&value) = p.row(i).iter().find(|v| **v != 0.0) {
+                return Err(Error::OutOfRange { input, why: "a zero variance needs a zero row", value });
+            }
+            c[(i, i)] = 1.0;
+        }
+        c[(i, i)] += 1e-9;
+    }
+    // LDLᵀ: every pivot of a positive definite matrix is > 0.
+    let mut l = SMatrix::<f64, N, N>::identity();
+    let mut d = SVector::<f64, N>::zeros();
+    for j in 0..N {
+        d[j] = c[(j, j)] - (0..j).map(|k| l[(j, k)] * l[(j, k)] * d[k]).sum::<f64>();
+        if !(d[j] > 0.0) {
+            return Err(Error::OutOfRange { input, why: "must be positive semi-definite", value: d[j] - 1e-9 });
+        }
+        for i in j + 1..N {
+            l[(i, j)] = (c[(i, j)] - (0..j).map(|k| l[(i, k)] * l[(j, k)] * d[k]).sum::<f64>()) / d[j];
+        }
+    }
+    Ok(())
 }

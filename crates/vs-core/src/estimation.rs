@@ -16,6 +16,9 @@
 //!   and `ρ` is propagated between them with `ρ̇ = ρ² v_z + ρ (ω_x y − ω_y x)`. IBVS then runs without
 //!   known depths.
 //!
+//! Both estimators are a public configuration and state (`config()`, `state()`), rebuilt by a checked
+//! `from_parts(config, state)` that continues bit for bit.
+//!
 //! ```
 //! use vs_core::estimation::{learn_interaction, Difference};
 //! use vs_core::features::point::Point;
@@ -34,7 +37,7 @@
 //! # Ok::<(), vs_core::Error>(())
 //! ```
 
-use crate::error::{Error, Result, check_depth, check_finite, check_tolerance};
+use crate::error::{Error, Result, check_covariance, check_depth, check_finite, check_tolerance};
 use crate::features::point::Point;
 use crate::math::{Interaction, Mat6, Vec2, Vec6};
 use crate::solve::svd_of;
@@ -124,6 +127,7 @@ pub const DEFAULT_INITIAL_COVARIANCE: f64 = 1e10;
 
 /// How [`OnlineInteraction`] updates `L̂`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum UpdateRule {
     /// Broyden's rule with step `α ∈ (0, 1]` (Jägersand): `L̂ ← L̂ + α (Δs − L̂Δr) Δrᵀ / (ΔrᵀΔr)`.
     Broyden {
@@ -137,18 +141,59 @@ pub enum UpdateRule {
     },
 }
 
+/// The configuration of an [`OnlineInteraction`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct OnlineInteractionConfig<const K: usize> {
+    /// The initial `L̂` (rows past `rows` are zero), to which [`OnlineInteraction::reset`] returns.
+    pub initial: Interaction<K>,
+    /// Number of rows in use, `1 ≤ rows ≤ K`.
+    pub rows: usize,
+    /// The update rule.
+    pub rule: UpdateRule,
+    /// `p0 > 0`: the least-squares covariance starts at `p0 I` and its trace is kept below `6 p0`.
+    pub initial_covariance: f64,
+    /// The smallest `‖Δr‖ ≥ 0` that triggers an update.
+    pub min_motion: f64,
+}
+
+/// The state of an [`OnlineInteraction`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct OnlineInteractionState<const K: usize> {
+    /// The estimate `L̂` (rows past `rows` are zero).
+    pub l: Interaction<K>,
+    /// The least-squares covariance `P` (stays `p0 I` under Broyden's rule).
+    pub p: Mat6,
+    /// Number of updates made.
+    pub updates: u64,
+    /// `‖Δs − L̂Δr‖` of the last call.
+    pub residual: f64,
+}
+
+impl<const K: usize> OnlineInteractionState<K> {
+    /// The state before any update: `L̂ = initial`, `P = p0 I`.
+    pub fn initial(config: &OnlineInteractionConfig<K>) -> Self {
+        Self { l: config.initial, p: Mat6::identity() * config.initial_covariance, updates: 0, residual: 0.0 }
+    }
+}
+
+/// Checks that rows `rows..K` of `l` are zero.
+fn check_unused_rows<const K: usize>(input: &'static str, l: &Interaction<K>, rows: usize) -> Result<()> {
+    for i in rows..K {
+        if let Some(&value) = l.row(i).iter().find(|v| **v != 0.0) {
+            return Err(Error::OutOfRange { input, why: "rows past the rows in use must be 0", value });
+        }
+    }
+    Ok(())
+}
+
 /// `L̂` estimated online from the measured `Δs` and camera displacements `Δr`. See the
 /// [module documentation](self).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OnlineInteraction<const K: usize> {
-    l: Interaction<K>,
-    rows: usize,
-    rule: UpdateRule,
-    p: Mat6,
-    p0: f64,
-    min_motion: f64,
-    updates: u64,
-    residual: f64,
+    config: OnlineInteractionConfig<K>,
+    state: OnlineInteractionState<K>,
 }
 
 impl<const K: usize> OnlineInteraction<K> {
@@ -156,14 +201,46 @@ impl<const K: usize> OnlineInteraction<K> {
     /// covariance of the least-squares rule starts at [`DEFAULT_INITIAL_COVARIANCE`]` · I` and updates are
     /// skipped for `‖Δr‖ ≤ 1e-9`.
     pub fn new(initial: &Interaction<K>, rows: usize, rule: UpdateRule) -> Result<Self> {
+        let mut initial = *initial;
+        for i in rows.min(K)..K {
+            initial.row_mut(i).fill(0.0);
+        }
+        Self::with_config(OnlineInteractionConfig {
+            initial,
+            rows,
+            rule,
+            initial_covariance: DEFAULT_INITIAL_COVARIANCE,
+            min_motion: 1e-9,
+        })
+    }
+
+    /// Sets the initial covariance `p0 I` (`p0 > 0`) of the least-squares rule; its trace is also kept below
+    /// `6 p0` (no wind-up when the motion does not excite every direction).
+    pub fn with_initial_covariance(self, p0: f64) -> Result<Self> {
+        Self::with_config(OnlineInteractionConfig { initial_covariance: p0, ..self.config })
+    }
+
+    /// Sets the smallest `‖Δr‖ ≥ 0` that triggers an update.
+    pub fn with_min_motion(self, min_motion: f64) -> Result<Self> {
+        Self::with_config(OnlineInteractionConfig { min_motion, ..self.config })
+    }
+
+    /// The estimator of `config` before any update.
+    fn with_config(config: OnlineInteractionConfig<K>) -> Result<Self> {
+        Self::from_parts(config, OnlineInteractionState::initial(&config))
+    }
+
+    fn check_config(config: &OnlineInteractionConfig<K>) -> Result<()> {
+        let rows = config.rows;
         if rows == 0 {
             return Err(Error::EmptyStack);
         }
         if rows > K {
             return Err(Error::CapacityExceeded { input: "online interaction rows", needed: rows, capacity: K });
         }
-        check_finite("initial interaction matrix", initial.as_slice())?;
-        match rule {
+        check_finite("initial interaction matrix", config.initial.as_slice())?;
+        check_unused_rows("initial interaction matrix", &config.initial, rows)?;
+        match config.rule {
             UpdateRule::Broyden { alpha } if !(alpha > 0.0 && alpha <= 1.0) => {
                 return Err(Error::OutOfRange { input: "Broyden step α", why: "must be in (0, 1]", value: alpha });
             }
@@ -176,27 +253,11 @@ impl<const K: usize> OnlineInteraction<K> {
             }
             _ => {}
         }
-        let mut l = *initial;
-        for i in rows..K {
-            l.row_mut(i).fill(0.0);
-        }
-        let p0 = DEFAULT_INITIAL_COVARIANCE;
-        Ok(Self { l, rows, rule, p: Mat6::identity() * p0, p0, min_motion: 1e-9, updates: 0, residual: 0.0 })
-    }
-
-    /// Sets the initial covariance `p0 I` (`p0 > 0`) of the least-squares rule; its trace is also kept below
-    /// `6 p0` (no wind-up when the motion does not excite every direction).
-    pub fn with_initial_covariance(mut self, p0: f64) -> Result<Self> {
+        let p0 = config.initial_covariance;
         if !(p0.is_finite() && p0 > 0.0) {
             return Err(Error::OutOfRange { input: "initial covariance p0", why: "must be finite and > 0", value: p0 });
         }
-        self.p = Mat6::identity() * p0;
-        self.p0 = p0;
-        Ok(self)
-    }
-
-    /// Sets the smallest `‖Δr‖ ≥ 0` that triggers an update.
-    pub fn with_min_motion(mut self, min_motion: f64) -> Result<Self> {
+        let min_motion = config.min_motion;
         if !(min_motion.is_finite() && min_motion >= 0.0) {
             return Err(Error::OutOfRange {
                 input: "minimum motion ‖Δr‖",
@@ -204,71 +265,158 @@ impl<const K: usize> OnlineInteraction<K> {
                 value: min_motion,
             });
         }
-        self.min_motion = min_motion;
-        Ok(self)
+        Ok(())
+    }
+
+    /// The estimator of `config` in `state`, both checked: the configuration as the constructor and the
+    /// `with_…` methods do; `L̂` finite with zero unused rows; `P` symmetric positive semi-definite with a
+    /// trace `≤ 6 p0` (exactly `p0 I` under Broyden's rule); the residual finite and `≥ 0`.
+    pub fn from_parts(config: OnlineInteractionConfig<K>, state: OnlineInteractionState<K>) -> Result<Self> {
+        Self::check_config(&config)?;
+        check_finite("estimated interaction matrix", state.l.as_slice())?;
+        check_unused_rows("estimated interaction matrix", &state.l, config.rows)?;
+        let p0 = config.initial_covariance;
+        match config.rule {
+            UpdateRule::Broyden { .. } => {
+                if state.p != Mat6::identity() * p0 {
+                    return Err(Error::Degenerate {
+                        input: "least-squares covariance",
+                        why: "must stay p0 I under Broyden's rule",
+                    });
+                }
+            }
+            UpdateRule::RecursiveLeastSquares { .. } => {
+                check_covariance("least-squares covariance", &state.p)?;
+                let trace = state.p.trace();
+                if !(trace <= 6.0 * p0 * (1.0 + 1e-12)) {
+                    return Err(Error::OutOfRange {
+                        input: "least-squares covariance trace",
+                        why: "must be ≤ 6 p0",
+                        value: trace,
+                    });
+                }
+            }
+        }
+        if !(state.residual.is_finite() && state.residual >= 0.0) {
+            return Err(Error::OutOfRange {
+                input: "prediction error ‖Δs − L̂Δr‖",
+                why: "must be finite and ≥ 0",
+                value: state.residual,
+            });
+        }
+        Ok(Self { config, state })
+    }
+
+    /// The configuration.
+    #[inline]
+    pub fn config(&self) -> &OnlineInteractionConfig<K> {
+        &self.config
+    }
+
+    /// The state.
+    #[inline]
+    pub fn state(&self) -> &OnlineInteractionState<K> {
+        &self.state
     }
 
     /// One update from the feature change `Δs` (its first `rows` entries) caused by the camera displacement
-    /// `Δr = v Δt`. Returns whether `L̂` was updated (`false` when `‖Δr‖` is below the minimum motion).
+    /// `Δr = v Δt`. Returns whether `L̂` was updated (`false` when `‖Δr‖` is below the minimum motion). A
+    /// failure leaves the state unchanged.
     pub fn update(&mut self, ds: &SVector<f64, K>, dr: &Vec6) -> Result<bool> {
-        check_finite("feature change Δs", &ds.as_slice()[..self.rows])?;
+        let rows = self.config.rows;
+        check_finite("feature change Δs", &ds.as_slice()[..rows])?;
         check_finite("camera displacement Δr", dr.as_slice())?;
         let mut ds = *ds;
-        for i in self.rows..K {
+        for i in rows..K {
             ds[i] = 0.0;
         }
-        let innovation = ds - self.l * dr;
-        self.residual = innovation.norm();
+        let innovation = ds - self.state.l * dr;
+        let residual = innovation.norm();
+        if !residual.is_finite() {
+            return Err(Error::NonFinite { input: "prediction error ‖Δs − L̂Δr‖", value: residual });
+        }
         let n2 = dr.norm_squared();
-        if !(libm::sqrt(n2) > self.min_motion) || n2 == 0.0 {
+        if !(libm::sqrt(n2) > self.config.min_motion) || n2 == 0.0 {
+            self.state.residual = residual;
             return Ok(false);
         }
-        match self.rule {
-            UpdateRule::Broyden { alpha } => {
-                self.l += innovation * (dr.transpose() * (alpha / n2));
-            }
+        let (l, p) = match self.config.rule {
+            UpdateRule::Broyden { alpha } => (self.state.l + innovation * (dr.transpose() * (alpha / n2)), self.state.p),
             UpdateRule::RecursiveLeastSquares { forgetting } => {
-                let pr: Vec6 = self.p * dr;
+                let pr: Vec6 = self.state.p * dr;
                 let denom = forgetting + dr.dot(&pr);
                 let g = pr / denom;
-                self.l += innovation * g.transpose();
-                let mut p = (self.p - g * pr.transpose()) / forgetting;
+                let l = self.state.l + innovation * g.transpose();
+                let mut p = (self.state.p - g * pr.transpose()) / forgetting;
                 p = (p + p.transpose()) * 0.5;
                 let trace = p.trace();
-                if trace > 6.0 * self.p0 {
-                    p *= 6.0 * self.p0 / trace;
+                let p0 = self.config.initial_covariance;
+                if trace > 6.0 * p0 {
+                    p *= 6.0 * p0 / trace;
                 }
                 check_finite("least-squares covariance", p.as_slice())?;
-                self.p = p;
+                (l, p)
             }
-        }
-        check_finite("estimated interaction matrix", self.l.as_slice())?;
-        self.updates += 1;
+        };
+        check_finite("estimated interaction matrix", l.as_slice())?;
+        self.state = OnlineInteractionState { l, p, updates: self.state.updates + 1, residual };
         Ok(true)
     }
 
     /// The estimate `L̂` (rows past `rows` are zero).
     #[inline]
     pub fn interaction(&self) -> &Interaction<K> {
-        &self.l
+        &self.state.l
     }
 
     /// Number of rows in use.
     #[inline]
     pub fn rows(&self) -> usize {
-        self.rows
+        self.config.rows
     }
 
     /// Number of updates made.
     #[inline]
     pub fn updates(&self) -> u64 {
-        self.updates
+        self.state.updates
     }
 
     /// `‖Δs − L̂Δr‖` of the last call, before its update (the one-step prediction error).
     #[inline]
     pub fn residual(&self) -> f64 {
-        self.residual
+        self.state.residual
+    }
+
+    /// Back to the initial matrix and covariance.
+    pub fn reset(&mut self) {
+        self.state = OnlineInteractionState::initial(&self.config);
+    }
+}
+
+/// The configuration of a [`DepthEstimator`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct DepthEstimatorConfig<const P: usize> {
+    /// The prior depths (finite, `> 0`), used until the motion says more.
+    pub prior: SVector<f64, P>,
+    /// The forgetting factor `f ∈ (0, 1]` applied to the past equations at each update.
+    pub forgetting: f64,
+}
+
+/// The state of a [`DepthEstimator`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct DepthEstimatorState<const P: usize> {
+    /// The inverse depths `ρ = 1/Z` (finite, `> 0`).
+    pub rho: SVector<f64, P>,
+    /// The information `Σ fⁿ aᵀa` behind each estimate (finite, `≥ 0`).
+    pub information: SVector<f64, P>,
+}
+
+impl<const P: usize> DepthEstimatorState<P> {
+    /// The priors alone.
+    pub fn initial(config: &DepthEstimatorConfig<P>) -> Self {
+        Self { rho: config.prior.map(|z| 1.0 / z), information: SVector::zeros() }
     }
 }
 
@@ -276,10 +424,8 @@ impl<const K: usize> OnlineInteraction<K> {
 /// IBVS without known depths. See the [module documentation](self).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DepthEstimator<const P: usize> {
-    rho: [f64; P],
-    information: [f64; P],
-    prior: [f64; P],
-    forgetting: f64,
+    config: DepthEstimatorConfig<P>,
+    state: DepthEstimatorState<P>,
 }
 
 /// `ρ̇ = ρ² v_z + ρ (ω_x y − ω_y x)` for a static point seen by a camera moving with `v`.
@@ -292,14 +438,23 @@ impl<const P: usize> DepthEstimator<P> {
     /// Starts from prior depths (finite, `> 0`; e.g. the desired depth), used until the motion says more,
     /// with the forgetting factor 0.95.
     pub fn new(prior_depths: &[f64; P]) -> Result<Self> {
-        for &z in prior_depths {
-            check_depth("prior depth Z", z)?;
-        }
-        Ok(Self { rho: prior_depths.map(|z| 1.0 / z), information: [0.0; P], prior: *prior_depths, forgetting: 0.95 })
+        let config = DepthEstimatorConfig { prior: SVector::from(*prior_depths), forgetting: 0.95 };
+        Self::check_config(&config)?;
+        Ok(Self { config, state: DepthEstimatorState::initial(&config) })
     }
 
     /// Sets the forgetting factor `f ∈ (0, 1]` applied to the past equations at each update.
     pub fn with_forgetting(mut self, forgetting: f64) -> Result<Self> {
+        self.config.forgetting = forgetting;
+        Self::check_config(&self.config)?;
+        Ok(self)
+    }
+
+    fn check_config(config: &DepthEstimatorConfig<P>) -> Result<()> {
+        for &z in config.prior.iter() {
+            check_depth("prior depth Z", z)?;
+        }
+        let forgetting = config.forgetting;
         if !(forgetting > 0.0 && forgetting <= 1.0) {
             return Err(Error::OutOfRange {
                 input: "depth forgetting factor",
@@ -307,8 +462,32 @@ impl<const P: usize> DepthEstimator<P> {
                 value: forgetting,
             });
         }
-        self.forgetting = forgetting;
-        Ok(self)
+        Ok(())
+    }
+
+    /// The estimator of `config` in `state`, both checked: the configuration as the constructor and
+    /// [`DepthEstimator::with_forgetting`] do, `ρ` finite and `> 0`, the information finite and `≥ 0`.
+    pub fn from_parts(config: DepthEstimatorConfig<P>, state: DepthEstimatorState<P>) -> Result<Self> {
+        Self::check_config(&config)?;
+        if let Some(&rho) = state.rho.iter().find(|r| !(r.is_finite() && **r > 0.0)) {
+            return Err(Error::OutOfRange { input: "inverse depth ρ", why: "must be finite and > 0", value: rho });
+        }
+        if let Some(&info) = state.information.iter().find(|i| !(i.is_finite() && **i >= 0.0)) {
+            return Err(Error::OutOfRange { input: "depth information", why: "must be finite and ≥ 0", value: info });
+        }
+        Ok(Self { config, state })
+    }
+
+    /// The configuration.
+    #[inline]
+    pub fn config(&self) -> &DepthEstimatorConfig<P> {
+        &self.config
+    }
+
+    /// The state.
+    #[inline]
+    pub fn state(&self) -> &DepthEstimatorState<P> {
+        &self.state
     }
 
     /// One update from the normalized image points `previous` and `current` (`Δt` apart) and the camera twist
@@ -317,7 +496,7 @@ impl<const P: usize> DepthEstimator<P> {
     /// Per point, at the midpoint `m` of the two images: `a = A(m) v`, `b = (x_k − x_{k−1})/Δt − B(m) ω`,
     /// and `ρ = (f I ρ̂ + aᵀb) / (f I + aᵀa)` with `I` the information gathered so far and `ρ̂` the previous
     /// estimate propagated to the midpoint; then `ρ` is propagated to `current`. A non-positive `ρ` (noise
-    /// while barely translating) resets the point to its prior.
+    /// while barely translating) or an overflow resets the point to its prior.
     pub fn update(&mut self, previous: &[Vec2; P], current: &[Vec2; P], v: &Vec6, dt: f64) -> Result<[f64; P]> {
         for (a, b) in previous.iter().zip(current) {
             check_finite("previous image point", a.as_slice())?;
@@ -328,26 +507,27 @@ impl<const P: usize> DepthEstimator<P> {
             return Err(Error::OutOfRange { input: "time step Δt", why: "must be finite and > 0", value: dt });
         }
         let half = 0.5 * dt;
+        let DepthEstimatorState { rho, information } = &mut self.state;
         for i in 0..P {
             let (x0, x1) = (previous[i], current[i]);
             let m = (x0 + x1) * 0.5;
-            let rho_mid = self.rho[i] + half * rho_rate(self.rho[i], &x0, v);
+            let rho_mid = rho[i] + half * rho_rate(rho[i], &x0, v);
             let a = Vec2::new(-v[0] + m.x * v[2], -v[1] + m.y * v[2]);
             let b_omega = Vec2::new(
                 m.x * m.y * v[3] - (1.0 + m.x * m.x) * v[4] + m.y * v[5],
                 (1.0 + m.y * m.y) * v[3] - m.x * m.y * v[4] - m.x * v[5],
             );
             let b = (x1 - x0) / dt - b_omega;
-            let prior_info = self.forgetting * self.information[i];
+            let prior_info = self.config.forgetting * information[i];
             let info = prior_info + a.norm_squared();
             let rho_mid = if info > 0.0 { (prior_info * rho_mid + a.dot(&b)) / info } else { rho_mid };
-            let rho = rho_mid + half * rho_rate(rho_mid, &x1, v);
-            if rho > 0.0 && rho.is_finite() {
-                self.rho[i] = rho;
-                self.information[i] = info;
+            let new_rho = rho_mid + half * rho_rate(rho_mid, &x1, v);
+            if new_rho > 0.0 && new_rho.is_finite() && info.is_finite() {
+                rho[i] = new_rho;
+                information[i] = info;
             } else {
-                self.rho[i] = 1.0 / self.prior[i];
-                self.information[i] = 0.0;
+                rho[i] = 1.0 / self.config.prior[i];
+                information[i] = 0.0;
             }
         }
         Ok(self.depths())
@@ -355,26 +535,25 @@ impl<const P: usize> DepthEstimator<P> {
 
     /// The current depth estimates `Z = 1/ρ`.
     pub fn depths(&self) -> [f64; P] {
-        self.rho.map(|r| 1.0 / r)
+        self.state.rho.map(|r| 1.0 / r).into()
     }
 
     /// The information `Σ fⁿ aᵀa` behind each estimate (0: the prior alone).
     pub fn information(&self) -> &[f64; P] {
-        &self.information
+        &self.state.information.data.0[0]
     }
 
     /// The points `current` with their estimated depths, ready for a stack (their `L_x` [6.16] uses them).
     pub fn points(&self, current: &[Vec2; P]) -> Result<[Point; P]> {
         let mut out = [Point::new(0.0, 0.0, 1.0)?; P];
         for i in 0..P {
-            out[i] = Point::new(current[i].x, current[i].y, 1.0 / self.rho[i])?;
+            out[i] = Point::new(current[i].x, current[i].y, 1.0 / self.state.rho[i])?;
         }
         Ok(out)
     }
 
     /// Back to the priors.
     pub fn reset(&mut self) {
-        self.rho = self.prior.map(|z| 1.0 / z);
-        self.information = [0.0; P];
+        self.state = DepthEstimatorState::initial(&self.config);
     }
 }

@@ -6,13 +6,17 @@
 //!   `v_{k−1}` applied between the two measurements (`Ĵ = L̂_s` in feature space, `I` for the task
 //!   function `e = L̂⁺(s − s*)` of the pseudo-inverse law). It also integrates the "pseudo-position"
 //!   `p_k = p_{k−1} + Δt ∂ê/∂t_k` (`p_0 = e_0`): the part of `e` the target's own motion produced.
-//! * [`Kalman`]: the raw estimate differentiates noisy measurements; a Kalman filter on the pseudo-position
+//! * [`KalmanFilter`]: the raw estimate differentiates noisy measurements; a Kalman filter on the pseudo-position
 //!   with a constant-velocity ([`ConstantVelocity`], state `(p, ṗ)`) or constant-acceleration
 //!   ([`ConstantAcceleration`], state `(p, ṗ, p̈)`) model of each component smooths it: `ṗ` is the
 //!   estimate of `∂e/∂t`. [`Tracker`] chains the two.
 //!
 //! All fixed-size, allocation-free; each component of the `M`-vector is filtered independently with the same
 //! model, so one `S × S` covariance serves all components.
+//!
+//! Each type is a configuration (`…Config`, fixed at construction) and a state (`…State`, what the updates
+//! change), both public: `config()` and `state()` read them, `from_parts(config, state)` rebuilds the
+//! filter after checking both as the constructors and updates do, so a saved filter continues bit for bit.
 //!
 //! ```
 //! use vs_core::tracking::{ConstantVelocity, RateEstimator};
@@ -31,7 +35,7 @@
 //! # Ok::<(), vs_core::Error>(())
 //! ```
 
-use crate::error::{Error, Result, check_finite};
+use crate::error::{Error, Result, check_covariance, check_finite};
 use nalgebra::{SMatrix, SVector};
 
 /// Checks a time step: finite and `> 0`.
@@ -43,38 +47,115 @@ fn check_dt(dt: f64) -> Result<()> {
     }
 }
 
+/// Checks that `values` are all zero (the state of a filter that has not been initialised).
+fn check_zero(input: &'static str, values: &[f64]) -> Result<()> {
+    match values.iter().find(|v| **v != 0.0) {
+        Some(&value) => Err(Error::OutOfRange { input, why: "must be 0 before the first measurement", value }),
+        None => Ok(()),
+    }
+}
+
+/// The configuration of an [`Integrator`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct IntegratorConfig {
+    /// The gain `μ ≥ 0` (per iteration).
+    pub mu: f64,
+}
+
+/// The state of an [`Integrator`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct IntegratorState<const M: usize> {
+    /// `I_k`.
+    pub value: SVector<f64, M>,
+}
+
 /// The integrator `I_{k+1} = I_k + μ e_k` [6.101] of an `M`-vector (the task function, or `s − s*`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Integrator<const M: usize> {
-    mu: f64,
-    value: SVector<f64, M>,
+    config: IntegratorConfig,
+    state: IntegratorState<M>,
 }
 
 impl<const M: usize> Integrator<M> {
     /// An integrator with gain `μ ≥ 0` (per iteration) and `I_0 = 0`.
     pub fn new(mu: f64) -> Result<Self> {
+        Self::from_parts(IntegratorConfig { mu }, IntegratorState { value: SVector::zeros() })
+    }
+
+    /// The integrator of `config` in `state`, both checked (`μ` finite and `≥ 0`, `I` finite).
+    pub fn from_parts(config: IntegratorConfig, state: IntegratorState<M>) -> Result<Self> {
+        let mu = config.mu;
         if !(mu.is_finite() && mu >= 0.0) {
             return Err(Error::OutOfRange { input: "integrator gain μ", why: "must be finite and ≥ 0", value: mu });
         }
-        Ok(Self { mu, value: SVector::zeros() })
+        check_finite("integrator value I", state.value.as_slice())?;
+        Ok(Self { config, state })
+    }
+
+    /// The configuration.
+    #[inline]
+    pub fn config(&self) -> &IntegratorConfig {
+        &self.config
+    }
+
+    /// The state.
+    #[inline]
+    pub fn state(&self) -> &IntegratorState<M> {
+        &self.state
     }
 
     /// `I_k`, the term to use in place of `∂ê/∂t` at iteration `k`.
     #[inline]
     pub fn value(&self) -> &SVector<f64, M> {
-        &self.value
+        &self.state.value
     }
 
-    /// `I_{k+1} = I_k + μ e_k` [6.101]: call it with the error of iteration `k` once `v_k` is computed.
+    /// `I_{k+1} = I_k + μ e_k` [6.101]: call it with the error of iteration `k` once `v_k` is computed. An
+    /// overflow leaves the state unchanged.
     pub fn update(&mut self, e: &SVector<f64, M>) -> Result<&SVector<f64, M>> {
         check_finite("integrated error e_k", e.as_slice())?;
-        self.value += e * self.mu;
-        Ok(&self.value)
+        let value = self.state.value + e * self.config.mu;
+        check_finite("integrator value I", value.as_slice())?;
+        self.state.value = value;
+        Ok(&self.state.value)
     }
 
     /// `I = 0`.
     pub fn reset(&mut self) {
-        self.value = SVector::zeros();
+        self.state.value = SVector::zeros();
+    }
+}
+
+/// The configuration of a [`RateEstimator`]: it has no parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct RateEstimatorConfig {}
+
+/// The state of a [`RateEstimator`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct RateEstimatorState<const M: usize> {
+    /// The previous error `e_{k−1}` (`None` before the first measurement; then `rate` and
+    /// `pseudo_position` are 0).
+    pub previous: Option<SVector<f64, M>>,
+    /// The last estimate of `∂e/∂t`.
+    pub rate: SVector<f64, M>,
+    /// The pseudo-position `p_k`.
+    pub pseudo_position: SVector<f64, M>,
+}
+
+impl<const M: usize> RateEstimatorState<M> {
+    /// No measurement yet.
+    pub fn new() -> Self {
+        Self { previous: None, rate: SVector::zeros(), pseudo_position: SVector::zeros() }
+    }
+}
+
+impl<const M: usize> Default for RateEstimatorState<M> {
+    fn default() -> Self {
+        Self::new()
     }
 }
 
@@ -82,9 +163,7 @@ impl<const M: usize> Integrator<M> {
 /// produces, and its integral, the pseudo-position.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RateEstimator<const M: usize> {
-    previous: Option<SVector<f64, M>>,
-    rate: SVector<f64, M>,
-    pseudo_position: SVector<f64, M>,
+    state: RateEstimatorState<M>,
 }
 
 impl<const M: usize> Default for RateEstimator<M> {
@@ -96,12 +175,39 @@ impl<const M: usize> Default for RateEstimator<M> {
 impl<const M: usize> RateEstimator<M> {
     /// No measurement yet.
     pub fn new() -> Self {
-        Self { previous: None, rate: SVector::zeros(), pseudo_position: SVector::zeros() }
+        Self { state: RateEstimatorState::new() }
+    }
+
+    /// The estimator in `state`, checked: finite, and `rate = pseudo_position = 0` without a previous error.
+    pub fn from_parts(_config: RateEstimatorConfig, state: RateEstimatorState<M>) -> Result<Self> {
+        check_finite("rate estimate ∂ê/∂t", state.rate.as_slice())?;
+        check_finite("pseudo-position p", state.pseudo_position.as_slice())?;
+        match &state.previous {
+            Some(prev) => check_finite("previous error e_{k−1}", prev.as_slice())?,
+            None => {
+                check_zero("rate estimate ∂ê/∂t", state.rate.as_slice())?;
+                check_zero("pseudo-position p", state.pseudo_position.as_slice())?;
+            }
+        }
+        Ok(Self { state })
+    }
+
+    /// The configuration (empty).
+    #[inline]
+    pub fn config(&self) -> RateEstimatorConfig {
+        RateEstimatorConfig {}
+    }
+
+    /// The state.
+    #[inline]
+    pub fn state(&self) -> &RateEstimatorState<M> {
+        &self.state
     }
 
     /// [6.102] from the error `e_k`, the Jacobian `Ĵ` of `e` (`M × C`: `L̂_s` for `e = s − s*`, the identity
     /// for the task function of the pseudo-inverse law, `L̂ M` in joint space) and the velocity `v_{k−1}`
-    /// (C components) measured between `e_{k−1}` and `e_k`, `Δt` apart. Returns 0 at the first call.
+    /// (C components) measured between `e_{k−1}` and `e_k`, `Δt` apart. Returns 0 at the first call. An
+    /// overflow leaves the state unchanged.
     pub fn update<const C: usize>(
         &mut self,
         e: &SVector<f64, M>,
@@ -113,35 +219,71 @@ impl<const M: usize> RateEstimator<M> {
         check_finite("Jacobian Ĵ of e", jacobian.as_slice())?;
         check_finite("measured velocity v_{k−1}", v_previous.as_slice())?;
         check_dt(dt)?;
-        match self.previous {
-            None => {
-                self.rate = SVector::zeros();
-                self.pseudo_position = *e;
-            }
+        let (rate, pseudo_position) = match self.state.previous {
+            None => (SVector::zeros(), *e),
             Some(prev) => {
-                self.rate = (e - prev) / dt - jacobian * v_previous;
-                self.pseudo_position += self.rate * dt;
+                let rate = (e - prev) / dt - jacobian * v_previous;
+                (rate, self.state.pseudo_position + rate * dt)
             }
-        }
-        self.previous = Some(*e);
-        Ok(self.rate)
+        };
+        check_finite("rate estimate ∂ê/∂t", rate.as_slice())?;
+        check_finite("pseudo-position p", pseudo_position.as_slice())?;
+        self.state = RateEstimatorState { previous: Some(*e), rate, pseudo_position };
+        Ok(rate)
     }
 
     /// The last estimate of `∂e/∂t`.
     #[inline]
     pub fn rate(&self) -> &SVector<f64, M> {
-        &self.rate
+        &self.state.rate
     }
 
     /// `p_k = e_0 + Σ Δt ∂ê/∂t`: the error the target's motion alone would have produced.
     #[inline]
     pub fn pseudo_position(&self) -> &SVector<f64, M> {
-        &self.pseudo_position
+        &self.state.pseudo_position
     }
 
     /// Forgets the past measurements.
     pub fn reset(&mut self) {
         *self = Self::new();
+    }
+}
+
+/// The configuration of a [`KalmanFilter`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct KalmanConfig {
+    /// The spectral density `q ≥ 0` of the white noise on the highest derivative.
+    pub process_noise: f64,
+    /// The measurement variance `r > 0`.
+    pub measurement_noise: f64,
+    /// The initial variance `> 0` of the derivatives.
+    pub initial_variance: f64,
+}
+
+/// The state of a [`KalmanFilter`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct KalmanState<const M: usize, const S: usize> {
+    /// Column `i`: `(p, ṗ, …)` of component `i`.
+    pub x: SMatrix<f64, S, M>,
+    /// The covariance shared by all components (symmetric, positive semi-definite).
+    pub p: SMatrix<f64, S, S>,
+    /// Whether the first measurement was received (before it, `x` and `p` are 0).
+    pub initialized: bool,
+}
+
+impl<const M: usize, const S: usize> KalmanState<M, S> {
+    /// Before the first measurement.
+    pub fn new() -> Self {
+        Self { x: SMatrix::zeros(), p: SMatrix::zeros(), initialized: false }
+    }
+}
+
+impl<const M: usize, const S: usize> Default for KalmanState<M, S> {
+    fn default() -> Self {
+        Self::new()
     }
 }
 
@@ -152,24 +294,32 @@ impl<const M: usize> RateEstimator<M> {
 /// Transition `F_ij = Δt^{j−i}/(j−i)!`, process noise `Q_ij = q Δt^{2S−1−i−j} / ((2S−1−i−j)(S−1−i)!(S−1−j)!)`
 /// (the discretised continuous white-noise model), update in Joseph form.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Kalman<const M: usize, const S: usize> {
-    x: SMatrix<f64, S, M>,
-    p: SMatrix<f64, S, S>,
-    q: f64,
-    r: f64,
-    initial_variance: f64,
-    initialized: bool,
+pub struct KalmanFilter<const M: usize, const S: usize> {
+    config: KalmanConfig,
+    state: KalmanState<M, S>,
 }
 
 /// A constant-velocity Kalman filter: the state of each component is `(p, ṗ)`.
-pub type ConstantVelocity<const M: usize> = Kalman<M, 2>;
+pub type ConstantVelocity<const M: usize> = KalmanFilter<M, 2>;
 /// A constant-acceleration Kalman filter: the state of each component is `(p, ṗ, p̈)`.
-pub type ConstantAcceleration<const M: usize> = Kalman<M, 3>;
+pub type ConstantAcceleration<const M: usize> = KalmanFilter<M, 3>;
 
-impl<const M: usize, const S: usize> Kalman<M, S> {
+impl<const M: usize, const S: usize> KalmanFilter<M, S> {
     /// A filter with process-noise density `q ≥ 0` and measurement variance `r > 0`; the derivatives
-    /// start at 0 with variance 1 (see [`Kalman::with_initial_variance`]). `S` must be 2 or 3.
+    /// start at 0 with variance 1 (see [`KalmanFilter::with_initial_variance`]). `S` must be 2 or 3.
     pub fn new(process_noise: f64, measurement_noise: f64) -> Result<Self> {
+        let config = KalmanConfig { process_noise, measurement_noise, initial_variance: 1.0 };
+        Self::from_parts(config, KalmanState::new())
+    }
+
+    /// Sets the initial variance `> 0` of the derivatives (the first measurement gives `p`).
+    pub fn with_initial_variance(mut self, variance: f64) -> Result<Self> {
+        self.config.initial_variance = variance;
+        Self::check_config(&self.config)?;
+        Ok(self)
+    }
+
+    fn check_config(config: &KalmanConfig) -> Result<()> {
         if S != 2 && S != 3 {
             return Err(Error::SizeMismatch {
                 input: "Kalman state order S (2: constant velocity, 3: constant acceleration)",
@@ -177,41 +327,47 @@ impl<const M: usize, const S: usize> Kalman<M, S> {
                 got: S,
             });
         }
-        if !(process_noise.is_finite() && process_noise >= 0.0) {
-            return Err(Error::OutOfRange {
-                input: "Kalman process noise q",
-                why: "must be finite and ≥ 0",
-                value: process_noise,
-            });
+        let KalmanConfig { process_noise: q, measurement_noise: r, initial_variance: var } = *config;
+        if !(q.is_finite() && q >= 0.0) {
+            return Err(Error::OutOfRange { input: "Kalman process noise q", why: "must be finite and ≥ 0", value: q });
         }
-        if !(measurement_noise.is_finite() && measurement_noise > 0.0) {
+        if !(r.is_finite() && r > 0.0) {
             return Err(Error::OutOfRange {
                 input: "Kalman measurement variance r",
                 why: "must be finite and > 0",
-                value: measurement_noise,
+                value: r,
             });
         }
-        Ok(Self {
-            x: SMatrix::zeros(),
-            p: SMatrix::zeros(),
-            q: process_noise,
-            r: measurement_noise,
-            initial_variance: 1.0,
-            initialized: false,
-        })
+        if !(var.is_finite() && var > 0.0) {
+            return Err(Error::OutOfRange { input: "Kalman initial variance", why: "must be finite and > 0", value: var });
+        }
+        Ok(())
     }
 
-    /// Sets the initial variance `> 0` of the derivatives (the first measurement gives `p`).
-    pub fn with_initial_variance(mut self, variance: f64) -> Result<Self> {
-        if !(variance.is_finite() && variance > 0.0) {
-            return Err(Error::OutOfRange {
-                input: "Kalman initial variance",
-                why: "must be finite and > 0",
-                value: variance,
-            });
+    /// The filter of `config` in `state`, both checked: the configuration as [`KalmanFilter::new`] and
+    /// [`KalmanFilter::with_initial_variance`] do, the state finite with a symmetric positive semi-definite
+    /// covariance, and all zero before the first measurement.
+    pub fn from_parts(config: KalmanConfig, state: KalmanState<M, S>) -> Result<Self> {
+        Self::check_config(&config)?;
+        check_finite("Kalman state", state.x.as_slice())?;
+        check_covariance("Kalman covariance", &state.p)?;
+        if !state.initialized {
+            check_zero("Kalman state", state.x.as_slice())?;
+            check_zero("Kalman covariance", state.p.as_slice())?;
         }
-        self.initial_variance = variance;
-        Ok(self)
+        Ok(Self { config, state })
+    }
+
+    /// The configuration.
+    #[inline]
+    pub fn config(&self) -> &KalmanConfig {
+        &self.config
+    }
+
+    /// The state.
+    #[inline]
+    pub fn state(&self) -> &KalmanState<M, S> {
+        &self.state
     }
 
     /// Predicts over `Δt` and corrects with the measurement `z` of `p`; returns the estimate of `ṗ`. The
@@ -219,20 +375,21 @@ impl<const M: usize, const S: usize> Kalman<M, S> {
     pub fn update(&mut self, z: &SVector<f64, M>, dt: f64) -> Result<SVector<f64, M>> {
         check_finite("Kalman measurement z", z.as_slice())?;
         check_dt(dt)?;
-        if !self.initialized {
-            self.x = SMatrix::zeros();
-            self.x.row_mut(0).copy_from(&z.transpose());
-            self.p = SMatrix::identity() * self.initial_variance;
-            self.p[(0, 0)] = self.r;
-            self.initialized = true;
+        let r = self.config.measurement_noise;
+        if !self.state.initialized {
+            let mut x = SMatrix::<f64, S, M>::zeros();
+            x.row_mut(0).copy_from(&z.transpose());
+            let mut p = SMatrix::identity() * self.config.initial_variance;
+            p[(0, 0)] = r;
+            self.state = KalmanState { x, p, initialized: true };
             return Ok(self.rate());
         }
         let (f, q) = self.model(dt);
         // Predict.
-        let x = f * self.x;
-        let p = f * self.p * f.transpose() + q;
+        let x = f * self.state.x;
+        let p = f * self.state.p * f.transpose() + q;
         // Correct (H = [1 0 …]).
-        let s = p[(0, 0)] + self.r;
+        let s = p[(0, 0)] + r;
         let k: SVector<f64, S> = p.column(0) / s;
         let innovation = z.transpose() - x.row(0);
         let x = x + k * innovation;
@@ -240,12 +397,12 @@ impl<const M: usize, const S: usize> Kalman<M, S> {
         for i in 0..S {
             ikh[(i, 0)] -= k[i];
         }
-        let p = ikh * p * ikh.transpose() + k * k.transpose() * self.r;
+        let p = ikh * p * ikh.transpose() + k * k.transpose() * r;
         let p = (p + p.transpose()) * 0.5;
         check_finite("Kalman state", x.as_slice())?;
         check_finite("Kalman covariance", p.as_slice())?;
-        self.x = x;
-        self.p = p;
+        self.state.x = x;
+        self.state.p = p;
         Ok(self.rate())
     }
 
@@ -260,7 +417,8 @@ impl<const M: usize, const S: usize> Kalman<M, S> {
                     f[(i, j)] = libm::pow(dt, (j - i) as f64) / FACT[j - i];
                 }
                 let n = 2 * S - 1 - i - j;
-                q[(i, j)] = self.q * libm::pow(dt, n as f64) / (n as f64 * FACT[S - 1 - i] * FACT[S - 1 - j]);
+                q[(i, j)] = self.config.process_noise * libm::pow(dt, n as f64)
+                    / (n as f64 * FACT[S - 1 - i] * FACT[S - 1 - j]);
             }
         }
         (f, q)
@@ -268,30 +426,46 @@ impl<const M: usize, const S: usize> Kalman<M, S> {
 
     /// The filtered `p`.
     pub fn position(&self) -> SVector<f64, M> {
-        self.x.row(0).transpose()
+        self.state.x.row(0).transpose()
     }
 
     /// The filtered `ṗ` (the estimate of `∂e/∂t` when `p` is the pseudo-position).
     pub fn rate(&self) -> SVector<f64, M> {
-        self.x.row(1).transpose()
+        self.state.x.row(1).transpose()
     }
 
     /// The filtered `p̈` (zero for the constant-velocity model).
     pub fn acceleration(&self) -> SVector<f64, M> {
-        if S > 2 { self.x.row(2).transpose() } else { SVector::zeros() }
+        if S > 2 { self.state.x.row(2).transpose() } else { SVector::zeros() }
     }
 
     /// The state covariance shared by all components.
     pub fn covariance(&self) -> &SMatrix<f64, S, S> {
-        &self.p
+        &self.state.p
     }
 
     /// Forgets the state (the next measurement initialises it).
     pub fn reset(&mut self) {
-        self.initialized = false;
-        self.x = SMatrix::zeros();
-        self.p = SMatrix::zeros();
+        self.state = KalmanState::new();
     }
+}
+
+/// The configuration of a [`Tracker`]: its filter's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct TrackerConfig {
+    /// The Kalman filter's configuration.
+    pub filter: KalmanConfig,
+}
+
+/// The state of a [`Tracker`]: the raw estimate's and the filter's (initialised together).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct TrackerState<const M: usize, const S: usize> {
+    /// The raw estimate [6.102].
+    pub raw: RateEstimatorState<M>,
+    /// The filter of its pseudo-position.
+    pub filter: KalmanState<M, S>,
 }
 
 /// [6.102] smoothed by a Kalman filter: the raw estimate's pseudo-position is filtered and the filtered
@@ -299,16 +473,44 @@ impl<const M: usize, const S: usize> Kalman<M, S> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tracker<const M: usize, const S: usize> {
     raw: RateEstimator<M>,
-    filter: Kalman<M, S>,
+    filter: KalmanFilter<M, S>,
 }
 
 impl<const M: usize, const S: usize> Tracker<M, S> {
     /// A tracker with the given filter.
-    pub fn new(filter: Kalman<M, S>) -> Self {
+    pub fn new(filter: KalmanFilter<M, S>) -> Self {
         Self { raw: RateEstimator::new(), filter }
     }
 
+    /// The tracker of `config` in `state`, each part checked as [`RateEstimator::from_parts`] and
+    /// [`KalmanFilter::from_parts`] do, and the filter initialised exactly when the raw estimate has had a
+    /// measurement.
+    pub fn from_parts(config: TrackerConfig, state: TrackerState<M, S>) -> Result<Self> {
+        let raw = RateEstimator::from_parts(RateEstimatorConfig {}, state.raw)?;
+        let filter = KalmanFilter::from_parts(config.filter, state.filter)?;
+        if state.raw.previous.is_some() != state.filter.initialized {
+            return Err(Error::Degenerate {
+                input: "tracker state",
+                why: "the filter must be initialised exactly when the raw estimate has a previous error",
+            });
+        }
+        Ok(Self { raw, filter })
+    }
+
+    /// The configuration.
+    #[inline]
+    pub fn config(&self) -> TrackerConfig {
+        TrackerConfig { filter: self.filter.config }
+    }
+
+    /// The state.
+    #[inline]
+    pub fn state(&self) -> TrackerState<M, S> {
+        TrackerState { raw: self.raw.state, filter: self.filter.state }
+    }
+
     /// One measurement (see [`RateEstimator::update`]); returns the filtered `∂ê/∂t` (0 at the first call).
+    /// A failure leaves the state unchanged.
     pub fn update<const C: usize>(
         &mut self,
         e: &SVector<f64, M>,
@@ -316,8 +518,9 @@ impl<const M: usize, const S: usize> Tracker<M, S> {
         v_previous: &SVector<f64, C>,
         dt: f64,
     ) -> Result<SVector<f64, M>> {
+        let before = self.raw;
         self.raw.update(e, jacobian, v_previous, dt)?;
-        self.filter.update(self.raw.pseudo_position(), dt)
+        self.filter.update(self.raw.pseudo_position(), dt).inspect_err(|_| self.raw = before)
     }
 
     /// The raw estimate [6.102] of the last update.
@@ -326,7 +529,7 @@ impl<const M: usize, const S: usize> Tracker<M, S> {
     }
 
     /// The filter.
-    pub fn filter(&self) -> &Kalman<M, S> {
+    pub fn filter(&self) -> &KalmanFilter<M, S> {
         &self.filter
     }
 

@@ -12,7 +12,7 @@ use vs_core::se3::exp_se3;
 use vs_core::solve::Solver;
 use vs_core::stack::Stack;
 use vs_core::theta_u::rotation;
-use vs_core::tracking::{ConstantAcceleration, ConstantVelocity, Integrator, Kalman, RateEstimator, Tracker};
+use vs_core::tracking::{ConstantAcceleration, ConstantVelocity, Integrator, KalmanFilter, RateEstimator, Tracker};
 use vs_core::twist::velocity_twist;
 
 const OBJECT: [[f64; 3]; 4] = [[-0.1, -0.1, 0.0], [0.1, -0.1, 0.0], [0.1, 0.1, 0.0], [-0.1, 0.1, 0.0]];
@@ -232,7 +232,7 @@ fn bad_input_is_a_typed_error() {
     assert!(matches!(Integrator::<2>::new(-1.0), Err(Error::OutOfRange { .. })));
     assert!(matches!(ConstantVelocity::<2>::new(1e-6, 0.0), Err(Error::OutOfRange { .. })));
     assert!(matches!(ConstantVelocity::<2>::new(f64::NAN, 1.0), Err(Error::OutOfRange { .. })));
-    assert!(matches!(Kalman::<2, 4>::new(1e-6, 1.0), Err(Error::SizeMismatch { .. })));
+    assert!(matches!(KalmanFilter::<2, 4>::new(1e-6, 1.0), Err(Error::SizeMismatch { .. })));
     assert!(ConstantVelocity::<2>::new(1e-6, 1.0).unwrap().with_initial_variance(0.0).is_err());
     let mut kf = ConstantAcceleration::<2>::new(1e-6, 1e-6).unwrap();
     assert!(matches!(
