@@ -331,7 +331,8 @@ impl<const K: usize> OnlineInteraction<K> {
             ds[i] = 0.0;
         }
         let innovation = ds - self.state.l * dr;
-        let residual = innovation.norm();
+        // Summed in order over the rows in use: the capacity `K` does not change the result.
+        let residual = libm::sqrt(innovation.as_slice()[..rows].iter().map(|x| x * x).sum::<f64>());
         if !residual.is_finite() {
             return Err(Error::NonFinite { input: "prediction error ‖Δs − L̂Δr‖", value: residual });
         }
@@ -341,7 +342,9 @@ impl<const K: usize> OnlineInteraction<K> {
             return Ok(false);
         }
         let (l, p) = match self.config.rule {
-            UpdateRule::Broyden { alpha } => (self.state.l + innovation * (dr.transpose() * (alpha / n2)), self.state.p),
+            UpdateRule::Broyden { alpha } => {
+                (self.state.l + innovation * (dr.transpose() * (alpha / n2)), self.state.p)
+            }
             UpdateRule::RecursiveLeastSquares { forgetting } => {
                 let pr: Vec6 = self.state.p * dr;
                 let denom = forgetting + dr.dot(&pr);

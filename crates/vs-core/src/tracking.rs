@@ -329,7 +329,9 @@ impl<const M: usize, const S: usize> KalmanFilter<M, S> {
         }
         let KalmanConfig { process_noise: q, measurement_noise: r, initial_variance: var } = *config;
         if !(q.is_finite() && q >= 0.0) {
-            return Err(Error::OutOfRange { input: "Kalman process noise q", why: "must be finite and ≥ 0", value: q });
+            return Err(Error::OutOfRange {
+                input: "Kalman process noise q", why: "must be finite and ≥ 0", value: q
+            });
         }
         if !(r.is_finite() && r > 0.0) {
             return Err(Error::OutOfRange {
@@ -339,7 +341,11 @@ impl<const M: usize, const S: usize> KalmanFilter<M, S> {
             });
         }
         if !(var.is_finite() && var > 0.0) {
-            return Err(Error::OutOfRange { input: "Kalman initial variance", why: "must be finite and > 0", value: var });
+            return Err(Error::OutOfRange {
+                input: "Kalman initial variance",
+                why: "must be finite and > 0",
+                value: var,
+            });
         }
         Ok(())
     }

@@ -4,9 +4,7 @@
 
 use nalgebra::{SMatrix, SVector};
 use vs_core::Error;
-use vs_core::estimation::{
-    DepthEstimator, DepthEstimatorState, OnlineInteraction, OnlineInteractionState, UpdateRule,
-};
+use vs_core::estimation::{DepthEstimator, DepthEstimatorState, OnlineInteraction, OnlineInteractionState, UpdateRule};
 use vs_core::math::{Interaction, Mat6, Vec2, Vec6};
 use vs_core::tracking::{
     ConstantAcceleration, ConstantVelocity, Integrator, IntegratorState, KalmanFilter, KalmanState, RateEstimator,
@@ -52,10 +50,16 @@ fn integrator_continues_bit_for_bit() {
         assert_eq!(bits(a.update(&e).unwrap().as_slice()), bits(b.update(&e).unwrap().as_slice()));
     }
     let bad = IntegratorState { value: SVector::<f64, M>::repeat(f64::NAN) };
-    assert!(matches!(Integrator::from_parts(*a.config(), bad), Err(Error::NonFinite { input: "integrator value I", .. })));
+    assert!(matches!(
+        Integrator::from_parts(*a.config(), bad),
+        Err(Error::NonFinite { input: "integrator value I", .. })
+    ));
     let mut config = *a.config();
     config.mu = -1.0;
-    assert!(matches!(Integrator::from_parts(config, *a.state()), Err(Error::OutOfRange { input: "integrator gain μ", .. })));
+    assert!(matches!(
+        Integrator::from_parts(config, *a.state()),
+        Err(Error::OutOfRange { input: "integrator gain μ", .. })
+    ));
     // An overflow is an error that leaves the state as it was.
     let mut huge = Integrator::<M>::new(1.0).unwrap();
     huge.update(&SVector::repeat(f64::MAX)).unwrap();
@@ -80,7 +84,10 @@ fn rate_estimator_continues_bit_for_bit() {
     let mut b = RateEstimator::from_parts(a.config(), *a.state()).unwrap();
     for k in STEPS..2 * STEPS {
         let (e, j, v) = rate_inputs(k, &mut noise);
-        assert_eq!(bits(a.update(&e, &j, &v, DT).unwrap().as_slice()), bits(b.update(&e, &j, &v, DT).unwrap().as_slice()));
+        assert_eq!(
+            bits(a.update(&e, &j, &v, DT).unwrap().as_slice()),
+            bits(b.update(&e, &j, &v, DT).unwrap().as_slice())
+        );
     }
     assert_eq!(a, b);
     // A rate without a previous error, and a NaN.
@@ -92,10 +99,16 @@ fn rate_estimator_continues_bit_for_bit() {
     ));
     let mut bad = *a.state();
     bad.rate[0] = f64::NAN;
-    assert!(matches!(RateEstimator::from_parts(a.config(), bad), Err(Error::NonFinite { input: "rate estimate ∂ê/∂t", .. })));
+    assert!(matches!(
+        RateEstimator::from_parts(a.config(), bad),
+        Err(Error::NonFinite { input: "rate estimate ∂ê/∂t", .. })
+    ));
     let mut bad = *a.state();
     bad.previous = Some(SVector::repeat(f64::INFINITY));
-    assert!(matches!(RateEstimator::from_parts(a.config(), bad), Err(Error::NonFinite { input: "previous error e_{k−1}", .. })));
+    assert!(matches!(
+        RateEstimator::from_parts(a.config(), bad),
+        Err(Error::NonFinite { input: "previous error e_{k−1}", .. })
+    ));
 }
 
 fn kalman_round_trip<const S: usize>(a: &mut KalmanFilter<M, S>) {
@@ -171,7 +184,10 @@ fn tracker_continues_bit_for_bit() {
     let mut b = Tracker::from_parts(a.config(), a.state()).unwrap();
     for k in STEPS..2 * STEPS {
         let (e, j, v) = rate_inputs(k, &mut noise);
-        assert_eq!(bits(a.update(&e, &j, &v, DT).unwrap().as_slice()), bits(b.update(&e, &j, &v, DT).unwrap().as_slice()));
+        assert_eq!(
+            bits(a.update(&e, &j, &v, DT).unwrap().as_slice()),
+            bits(b.update(&e, &j, &v, DT).unwrap().as_slice())
+        );
     }
     assert_eq!(a.state(), b.state());
     // The filter initialised without a raw measurement.
@@ -179,7 +195,10 @@ fn tracker_continues_bit_for_bit() {
     s.raw = RateEstimatorState::new();
     assert!(matches!(Tracker::from_parts(a.config(), s), Err(Error::Degenerate { input: "tracker state", .. })));
     let bad = TrackerConfig { filter: vs_core::tracking::KalmanConfig { process_noise: -1.0, ..a.config().filter } };
-    assert!(matches!(Tracker::from_parts(bad, a.state()), Err(Error::OutOfRange { input: "Kalman process noise q", .. })));
+    assert!(matches!(
+        Tracker::from_parts(bad, a.state()),
+        Err(Error::OutOfRange { input: "Kalman process noise q", .. })
+    ));
     // A failed filter update leaves the raw estimate as it was, so the parts stay consistent.
     let mut t = Tracker::new(ConstantVelocity::<M>::new(1e-3, 1e-5).unwrap());
     let (e, j, v) = rate_inputs(0, &mut noise);
@@ -187,7 +206,10 @@ fn tracker_continues_bit_for_bit() {
     let before = t.state();
     let (e, j, v) = rate_inputs(1, &mut noise);
     // Δt = 1e200: the raw estimate is fine, the filter's predicted covariance overflows.
-    assert!(matches!(t.update(&e, &j, &v, 1e200), Err(Error::NonFinite { input: "Kalman state" | "Kalman covariance", .. })));
+    assert!(matches!(
+        t.update(&e, &j, &v, 1e200),
+        Err(Error::NonFinite { input: "Kalman state" | "Kalman covariance", .. })
+    ));
     assert_eq!(t.state(), before);
 }
 
@@ -265,10 +287,16 @@ fn depth_estimator_continues_bit_for_bit() {
     assert_eq!(a, b);
     let mut s = *a.state();
     s.rho[1] = -2.0;
-    assert!(matches!(DepthEstimator::from_parts(*a.config(), s), Err(Error::OutOfRange { input: "inverse depth ρ", .. })));
+    assert!(matches!(
+        DepthEstimator::from_parts(*a.config(), s),
+        Err(Error::OutOfRange { input: "inverse depth ρ", .. })
+    ));
     let mut s = *a.state();
     s.information[0] = f64::NAN;
-    assert!(matches!(DepthEstimator::from_parts(*a.config(), s), Err(Error::OutOfRange { input: "depth information", .. })));
+    assert!(matches!(
+        DepthEstimator::from_parts(*a.config(), s),
+        Err(Error::OutOfRange { input: "depth information", .. })
+    ));
     let mut c = *a.config();
     c.prior[2] = 0.0;
     assert!(matches!(DepthEstimator::from_parts(c, *a.state()), Err(Error::NonPositiveDepth { .. })));

@@ -2,6 +2,9 @@
 //! time (the Python bindings, configuration files): the project's one capacity ladder. vs-core stays
 //! fixed-size; each front-end here picks the smallest capacity that holds the request, once, at set-up.
 
+pub mod estimation;
+pub mod tracking;
+
 use vs_core::Error as CoreError;
 
 /// Most feature rows a runtime-sized stack, servo or hybrid task holds.
@@ -18,11 +21,11 @@ pub fn row_capacity(input: &'static str, rows: usize) -> Result<usize, CoreError
     if rows == 0 {
         return Err(CoreError::EmptyStack);
     }
-    ROW_CAPACITIES
-        .iter()
-        .copied()
-        .find(|&c| rows <= c)
-        .ok_or(CoreError::CapacityExceeded { input, needed: rows, capacity: MAX_ROWS })
+    ROW_CAPACITIES.iter().copied().find(|&c| rows <= c).ok_or(CoreError::CapacityExceeded {
+        input,
+        needed: rows,
+        capacity: MAX_ROWS,
+    })
 }
 
 /// Checks a size against a capacity: `1 ≤ n ≤ capacity`.
