@@ -18,7 +18,7 @@ core's message.
   :func:`simulate_batch`, and the Rust batch studies :func:`convergence_map`,
   :func:`calibration_study`; robots: :class:`Robot` (URDF chains) and :func:`simulate_robot` (→ :class:`RobotResult`,
   joint-space IBVS eye-in-hand or eye-to-hand with several cameras).
-- target tracking (errors of size 6): :class:`Integrator` [6.101], :class:`RateEstimator` [6.102],
+- target tracking (errors of any size up to 16, default 6): :class:`Integrator` [6.101], :class:`RateEstimator` [6.102],
   :class:`KalmanFilter` (constant velocity or acceleration) and :class:`Tracker` (the two chained).
 - interaction matrices from data: :func:`interaction_from_samples`, :func:`learn_interaction`,
   :class:`OnlineInteraction` (Broyden / least squares), :class:`DepthEstimator` (depths of image points).

@@ -123,11 +123,11 @@ def test_online_interaction_errors():
         vs.OnlineInteraction(np.zeros((2, 6)), alpha=0.0)
     with pytest.raises(vs.VisualServoingError, match="forgetting factor ρ is out of range"):
         vs.OnlineInteraction(np.zeros((2, 6)), "rls", forgetting=1.5)
-    with pytest.raises(vs.VisualServoingError, match="1 to 16 feature rows"):
+    with pytest.raises(vs.VisualServoingError, match="online interaction rows needs 20 entries but its capacity is 16"):
         vs.OnlineInteraction(np.zeros((20, 6)))
     with pytest.raises(vs.VisualServoingError, match=r"L: expected shape \(n, 6\), got \(2, 5\)"):
         vs.OnlineInteraction(np.zeros((2, 5)))
-    with pytest.raises(vs.VisualServoingError, match=r"ds: expected shape \(2,\), got \(3,\)"):
+    with pytest.raises(vs.VisualServoingError, match="ds: expected 2 entries, got 3"):
         vs.OnlineInteraction(np.zeros((2, 6))).update(np.zeros(3), np.zeros(6))
     with pytest.raises(vs.VisualServoingError, match="camera displacement Δr must be finite"):
         vs.OnlineInteraction(np.zeros((2, 6))).update(np.zeros(2), np.full(6, np.nan))
@@ -159,14 +159,14 @@ def test_depth_estimator_lateral_translation_is_exact():
 
 
 def test_depth_estimator_errors():
-    with pytest.raises(vs.VisualServoingError, match="1 to 8 points are supported, got 9"):
-        vs.DepthEstimator(np.ones(9))
+    with pytest.raises(vs.VisualServoingError, match="depth estimator points needs 17 entries but its capacity is 16"):
+        vs.DepthEstimator(np.ones(17))
     with pytest.raises(vs.VisualServoingError, match="depth prior depth Z must be finite and > 0"):
         vs.DepthEstimator([1.0, 0.0])
     with pytest.raises(vs.VisualServoingError, match="depth forgetting factor is out of range"):
         vs.DepthEstimator([1.0], forgetting=0.0)
     est = vs.DepthEstimator([1.0, 1.0])
-    with pytest.raises(vs.VisualServoingError, match=r"current: expected shape \(2, 2\), got \(3, 2\)"):
+    with pytest.raises(vs.VisualServoingError, match="current: expected 2 entries, got 3"):
         est.update(np.zeros((2, 2)), np.zeros((3, 2)), np.zeros(6), 0.04)
     with pytest.raises(vs.VisualServoingError, match="time step Δt is out of range"):
         est.update(np.zeros((2, 2)), np.zeros((2, 2)), np.zeros(6), -1.0)

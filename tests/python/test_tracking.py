@@ -1,5 +1,5 @@
 """Target tracking (Integrator, RateEstimator, KalmanFilter, Tracker): closed forms [6.101]–[6.102], a numpy
-Kalman filter agreeing with the Rust one, error messages and pickling (the state replays exactly)."""
+Kalman filter agreeing with the Rust one, error messages and pickling (the state comes back exactly)."""
 
 import pickle
 
@@ -137,13 +137,13 @@ def test_tracker_chains_estimator_and_filter():
 def test_errors():
     with pytest.raises(vs.VisualServoingError, match="integrator gain μ is out of range"):
         vs.Integrator(-1.0)
-    with pytest.raises(vs.VisualServoingError, match=r"e: expected shape \(6,\), got \(5,\)"):
+    with pytest.raises(vs.VisualServoingError, match="e: expected 6 entries, got 5"):
         vs.Integrator(0.1).update(np.zeros(5))
     with pytest.raises(vs.VisualServoingError, match="integrated error e_k must be finite"):
         vs.Integrator(0.1).update(np.full(6, np.nan))
     with pytest.raises(vs.VisualServoingError, match="time step Δt is out of range"):
         vs.RateEstimator().update(E0, np.zeros(6), 0.0)
-    with pytest.raises(vs.VisualServoingError, match=r"J: expected shape \(6, 6\), got \(2, 6\)"):
+    with pytest.raises(vs.VisualServoingError, match=r"J rows \(the size of e\): expected 6 entries, got 2"):
         vs.RateEstimator().update(E0, np.zeros(6), DT, J=np.zeros((2, 6)))
     with pytest.raises(vs.VisualServoingError, match="model must be"):
         vs.KalmanFilter("jerk")

@@ -10,6 +10,7 @@ mod geometry;
 mod hybrid;
 mod interaction;
 mod moments;
+mod parts;
 mod pose;
 mod projection;
 mod robot;

@@ -12,6 +12,7 @@ use vs_sim::dynamic::MAX_TRACKED;
 use vs_sim::dynamic::estimation::{DynDepthEstimator, DynOnlineInteraction};
 use vs_sim::dynamic::tracking::{
     DynIntegrator, DynKalmanConfig, DynKalmanFilter, DynKalmanStateOf, DynRateEstimator, DynTracker, KalmanModel,
+    RowMajor,
 };
 
 const DT: f64 = 0.04;
@@ -66,18 +67,18 @@ fn tracking_front_ends_match_the_fixed_size_types() {
         assert_eq!(bits(integrator.0.update(&e).unwrap().as_slice()), bits(integrator.1.update(es).unwrap()));
         assert_eq!(
             bits(raw.0.update(&e, &j, &v, DT).unwrap().as_slice()),
-            bits(raw.1.update(es, Some(&js), vs, DT).unwrap())
+            bits(raw.1.update(es, Some(RowMajor { data: &js, rows: M, cols: 3 }), vs, DT).unwrap())
         );
         assert_eq!(bits(raw.0.pseudo_position().as_slice()), bits(raw.1.pseudo_position()));
         assert_eq!(bits(kcv.0.update(&e, DT).unwrap().as_slice()), bits(kcv.1.update(es, DT).unwrap()));
         assert_eq!(bits(kca.0.update(&e, DT).unwrap().as_slice()), bits(kca.1.update(es, DT).unwrap()));
         assert_eq!(
             bits(tcv.0.update(&e, &j, &v, DT).unwrap().as_slice()),
-            bits(tcv.1.update(es, Some(&js), vs, DT).unwrap())
+            bits(tcv.1.update(es, Some(RowMajor { data: &js, rows: M, cols: 3 }), vs, DT).unwrap())
         );
         assert_eq!(
             bits(tca.0.update(&e, &j, &v, DT).unwrap().as_slice()),
-            bits(tca.1.update(es, Some(&js), vs, DT).unwrap())
+            bits(tca.1.update(es, Some(RowMajor { data: &js, rows: M, cols: 3 }), vs, DT).unwrap())
         );
     }
     assert_eq!(bits(kca.0.acceleration().as_slice()), bits(&kca.1.acceleration()));
@@ -132,7 +133,10 @@ fn tracking_front_ends_continue_bit_for_bit_and_check_their_parts() {
         // Wrong lengths are typed errors naming the argument.
         assert!(matches!(i.update(&vec![0.0; dim + 1]), Err(Error::SizeMismatch { input: "e", .. })));
         let e = vec![0.0; dim];
-        assert!(matches!(r.update(&e, Some(&[0.0; 2]), &[0.0; 3], DT), Err(Error::SizeMismatch { .. })));
+        assert!(matches!(
+            r.update(&e, Some(RowMajor { data: &[0.0; 2], rows: dim, cols: 3 }), &[0.0; 3], DT),
+            Err(Error::SizeMismatch { .. })
+        ));
         assert!(matches!(k.update(&vec![0.0; dim + 1], DT), Err(Error::SizeMismatch { input: "z", .. })));
         // Tampered parts: padding, model, size.
         if dim < MAX_TRACKED {

@@ -130,6 +130,17 @@ pub struct DynRateEstimatorState {
     pub estimator: RateEstimatorState<MAX_TRACKED>,
 }
 
+/// A matrix given as its entries in row-major order (e.g. a C-ordered array).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RowMajor<'a> {
+    /// The entries, row after row.
+    pub data: &'a [f64],
+    /// Number of rows.
+    pub rows: usize,
+    /// Number of columns.
+    pub cols: usize,
+}
+
 /// The inputs of one [6.102] update: the error, the Jacobian (identity by default) and the velocity.
 struct RateInput {
     e: Vector,
@@ -138,9 +149,9 @@ struct RateInput {
 }
 
 impl RateInput {
-    /// `e` (`dim`), `jacobian` row-major `dim × len(v_previous)` (`None`: the identity, then `v_previous`
-    /// has `dim` entries) and `v_previous` (1 to [`MAX_TRACKED`] entries).
-    fn read(dim: usize, e: &[f64], jacobian: Option<&[f64]>, v_previous: &[f64]) -> Result<Self> {
+    /// `e` (`dim`), `jacobian` (`dim × len(v_previous)`; `None`: the identity, then `v_previous` has `dim`
+    /// entries) and `v_previous` (1 to [`MAX_TRACKED`] entries).
+    fn read(dim: usize, e: &[f64], jacobian: Option<RowMajor<'_>>, v_previous: &[f64]) -> Result<Self> {
         let e = padded("e", e, dim)?;
         let c = v_previous.len();
         let jacobian = match jacobian {
@@ -156,14 +167,20 @@ impl RateInput {
             }
             Some(j) => {
                 check_size("v_previous", c, MAX_TRACKED)?;
-                if j.len() != dim * c {
+                if j.rows != dim {
+                    return Err(Error::SizeMismatch { input: "J rows (the size of e)", expected: dim, got: j.rows });
+                }
+                if j.cols != c {
                     return Err(Error::SizeMismatch {
-                        input: "J (dim × len(v_previous))",
-                        expected: dim * c,
-                        got: j.len(),
+                        input: "J columns (the size of v_previous)",
+                        expected: c,
+                        got: j.cols,
                     });
                 }
-                Jacobian::from_fn(|r, k| if r < dim && k < c { j[r * c + k] } else { 0.0 })
+                if j.data.len() != dim * c {
+                    return Err(Error::SizeMismatch { input: "J entries", expected: dim * c, got: j.data.len() });
+                }
+                Jacobian::from_fn(|r, k| if r < dim && k < c { j.data[r * c + k] } else { 0.0 })
             }
         };
         Ok(Self { e, jacobian, v: padded("v_previous", v_previous, c)? })
@@ -206,10 +223,10 @@ impl DynRateEstimator {
         self.dim
     }
 
-    /// [6.102] from `e` (`dim`), the Jacobian `jacobian` of `e` (row-major `dim × len(v_previous)`; `None`:
-    /// the identity) and the velocity `v_previous` measured since the previous call, `dt` apart. Returns
+    /// [6.102] from `e` (`dim`), the Jacobian `jacobian` of `e` (`dim × len(v_previous)`; `None`: the
+    /// identity) and the velocity `v_previous` measured since the previous call, `dt` apart. Returns
     /// `∂ê/∂t` (0 at the first call).
-    pub fn update(&mut self, e: &[f64], jacobian: Option<&[f64]>, v_previous: &[f64], dt: f64) -> Result<&[f64]> {
+    pub fn update(&mut self, e: &[f64], jacobian: Option<RowMajor<'_>>, v_previous: &[f64], dt: f64) -> Result<&[f64]> {
         let input = RateInput::read(self.dim, e, jacobian, v_previous)?;
         self.inner.update(&input.e, &input.jacobian, &input.v, dt)?;
         Ok(self.rate())
@@ -509,7 +526,7 @@ impl DynTracker {
     }
 
     /// One measurement (see [`DynRateEstimator::update`]); returns the filtered `∂ê/∂t` (0 at the first call).
-    pub fn update(&mut self, e: &[f64], jacobian: Option<&[f64]>, v_previous: &[f64], dt: f64) -> Result<&[f64]> {
+    pub fn update(&mut self, e: &[f64], jacobian: Option<RowMajor<'_>>, v_previous: &[f64], dt: f64) -> Result<&[f64]> {
         let input = RateInput::read(self.dim, e, jacobian, v_previous)?;
         self.rate = either!(&mut self.chain, Chain, |t| t.update(&input.e, &input.jacobian, &input.v, dt)?);
         Ok(&self.rate.as_slice()[..self.dim])
