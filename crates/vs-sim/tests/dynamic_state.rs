@@ -1,7 +1,12 @@
 //! The runtime-sized tracking and estimation front-ends (`vs_sim::dynamic::{tracking, estimation}`): bit for
 //! bit the numbers of the vs-core type of the same size, any size from 1 to 16, `from_parts(config(),
 //! state())` continuing bit for bit, tampered padding rejected, and the parts surviving JSON (vs-sim's tests
-//! run with its `serde` feature).
+//! run with its `serde` feature), and updates that allocate nothing.
+
+// vs-core's counting global allocator (the no-allocation tests' one).
+#[path = "../../vs-core/tests/counting_alloc/mod.rs"]
+mod counting_alloc;
+use counting_alloc::allocations;
 
 use nalgebra::{SMatrix, SVector};
 use vs_core::Error;
@@ -265,4 +270,34 @@ fn parts_survive_json() {
     let back = DynTracker::from_parts(serde_json::from_str(&c).unwrap(), serde_json::from_str(&s).unwrap()).unwrap();
     assert_eq!(back, t);
     assert!(s.len() < 4000, "{} bytes", s.len());
+}
+
+#[test]
+fn updates_allocate_nothing() {
+    let config = DynKalmanConfig {
+        model: KalmanModel::ConstantAcceleration,
+        filter: KalmanConfig { process_noise: 1e-3, measurement_noise: 1e-6, initial_variance: 1.0 },
+    };
+    let (mut i, mut r) = (DynIntegrator::new(6, 0.1).unwrap(), DynRateEstimator::new(6).unwrap());
+    let (mut k, mut t) = (DynKalmanFilter::new(6, config).unwrap(), DynTracker::new(6, config).unwrap());
+    let mut o =
+        DynOnlineInteraction::new(&[[1.0; 6]; 4], UpdateRule::RecursiveLeastSquares { forgetting: 0.99 }, 1e6, 1e-9)
+            .unwrap();
+    let mut d = DynDepthEstimator::new(&[0.5; 4], 0.95).unwrap();
+    let (e, v, j) = ([0.1, 0.2, 0.3, 0.4, 0.5, 0.6], [0.01; 6], [0.5; 36]);
+    let (x0, x1) = ([[0.1, 0.2]; 4], [[0.11, 0.19]; 4]);
+    let n = allocations(|| {
+        for step in 0..20 {
+            let dt = DT * (1.0 + step as f64);
+            i.update(&e).unwrap();
+            r.update(&e, Some(RowMajor { data: &j, rows: 6, cols: 6 }), &v, dt).unwrap();
+            k.update(&e, dt).unwrap();
+            t.update(&e, None, &v, dt).unwrap();
+            o.update(&e[..4], &v).unwrap();
+            d.update(&x0, &x1, &v, dt).unwrap();
+            // Error paths too.
+            assert!(i.update(&e[..5]).is_err() && k.update(&e, -1.0).is_err() && o.update(&e, &v).is_err());
+        }
+    });
+    assert_eq!(n, 0);
 }
