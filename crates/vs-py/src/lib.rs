@@ -9,6 +9,7 @@ mod features;
 mod geometry;
 mod hybrid;
 mod moments;
+mod parts;
 mod pose;
 mod projection;
 mod robot;

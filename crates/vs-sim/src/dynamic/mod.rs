@@ -2,6 +2,9 @@
 //! time (the Python bindings, configuration files): the project's one capacity ladder. vs-core stays
 //! fixed-size; each front-end here picks the smallest capacity that holds the request, once, at set-up.
 
+pub mod estimation;
+pub mod tracking;
+
 use vs_core::Error as CoreError;
 
 /// Most feature rows a runtime-sized stack, servo or hybrid task holds.
