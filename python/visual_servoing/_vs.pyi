@@ -632,13 +632,13 @@ def estimate_pose(
     *,
     intrinsics: Optional[_Intrinsics] = None,
     ransac: Optional[float] = None,
-    seed: int = 0,
-    max_trials: int = 1000,
-    confidence: float = 0.999,
-    min_inliers: int = 4,
-    max_iterations: int = 200,
-    tolerance: float = 1e-12,
-    coplanarity_tolerance: float = 1e-6,
+    seed: int = ...,
+    max_trials: int = ...,
+    confidence: float = ...,
+    min_inliers: int = ...,
+    max_iterations: int = ...,
+    tolerance: float = ...,
+    coplanarity_tolerance: float = ...,
 ) -> dict[str, Any]: ...
 def refine_pose(
     points_2d: _ArrayLike,
@@ -647,16 +647,16 @@ def refine_pose(
     K: Optional[_ArrayLike] = None,
     *,
     intrinsics: Optional[_Intrinsics] = None,
-    max_iterations: int = 200,
-    tolerance: float = 1e-12,
+    max_iterations: int = ...,
+    tolerance: float = ...,
 ) -> dict[str, Any]: ...
 def calibrate_eye_in_hand(
-    fMe: _ArrayLike, cMo: _ArrayLike, *, max_iterations: int = 100, tolerance: float = 1e-12,
-    degeneracy_tolerance: float = 1e-3,
+    fMe: _ArrayLike, cMo: _ArrayLike, *, max_iterations: int = ..., tolerance: float = ...,
+    degeneracy_tolerance: float = ...,
 ) -> dict[str, Any]: ...
 def calibrate_eye_to_hand(
-    fMe: _ArrayLike, cMo: _ArrayLike, *, max_iterations: int = 100, tolerance: float = 1e-12,
-    degeneracy_tolerance: float = 1e-3,
+    fMe: _ArrayLike, cMo: _ArrayLike, *, max_iterations: int = ..., tolerance: float = ...,
+    degeneracy_tolerance: float = ...,
 ) -> dict[str, Any]: ...
 
 # ---- target tracking (error vectors of size dim ≤ 16, default 6)
@@ -839,7 +839,7 @@ def project_polygon(
 class Scene:
     """Targets and obstacles (parry3d): visibility of points and range sensors."""
 
-    def __new__(cls, occlusion_tolerance: float = 1e-6) -> "Scene": ...
+    def __new__(cls, occlusion_tolerance: float = ...) -> "Scene": ...
     def add_target(self, name: str, shape: Tuple[Any, ...], wMb: Optional[_ArrayLike] = None) -> int: ...
     def add_obstacle(self, name: str, shape: Tuple[Any, ...], wMb: Optional[_ArrayLike] = None) -> int: ...
     def set_pose(self, body: int, wMb: _ArrayLike) -> None: ...

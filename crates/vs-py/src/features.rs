@@ -169,128 +169,61 @@ impl PyFeature {
     }
 }
 
-/// The core constructors shared by `visual_servoing.features` and `visual_servoing.interaction`.
-pub mod build {
-    use crate::conv::{In1, vector};
+/// Feature objects (`visual_servoing.Feature`) of every kind: `.s`, `.L`, `.name`, `.angles`. The functions
+/// of `visual_servoing.interaction` with the same names return their `.L`.
+#[pymodule(submodule)]
+pub mod features {
+    use super::PyFeature;
+    use crate::conv::{In1, In2, pose, vector};
     use crate::errors::IntoPyResult;
     use crate::moments::PyMoments;
     use pyo3::prelude::*;
+    use vs_core::features::affine::Affine;
     use vs_core::features::cylinder::Cylinder;
     use vs_core::features::ellipse::Ellipse;
     use vs_core::features::line::Line;
-    use vs_core::features::moments::{DepthPlane, Normalization};
+    use vs_core::features::moments::{
+        DepthPlane, MomentAlpha, MomentArea, MomentAreaNormalized, MomentBasic, MomentCentered, MomentCentroid,
+        MomentCentroidNormalized, Normalization,
+    };
+    use vs_core::features::point::{PixelPoint, Point};
     use vs_core::features::polar::PointPolar;
-    use vs_core::features::pose3d::{Plane, Point3d, ThetaU, Translation, TranslationKind};
+    use vs_core::features::pose3d::{LogDepth, Plane, Point3d, ThetaU, Translation, TranslationKind};
     use vs_core::features::range::Range;
+    use vs_core::features::segment::{NormalizedSegment, Segment};
     use vs_core::features::vanishing::VanishingPoint;
+    use vs_core::intrinsics::Intrinsics;
     use vs_core::math::{Vec3, Vec6};
 
-    pub fn theta_u(tu: &In1<'_>, kind: &str) -> PyResult<ThetaU> {
-        let kind = kind.parse().py()?;
-        let tu: Vec3 = vector(tu, "theta_u")?;
-        ThetaU::from_theta_u(&tu, kind).py()
+    type Out = PyResult<PyFeature>;
+
+    fn intrinsics((px, py, u0, v0): (f64, f64, f64, f64)) -> PyResult<Intrinsics> {
+        Intrinsics::new(px, py, u0, v0).py()
     }
 
-    pub fn point_3d(x: &In1<'_>) -> PyResult<Point3d> {
-        Point3d::new(&vector(x, "X")?).py()
-    }
-
-    /// A translation feature of `kind` from the pose it is read from.
-    pub fn translation(m: &crate::conv::In2<'_>, kind: &str) -> PyResult<Translation> {
-        let kind: TranslationKind = kind.parse().py()?;
-        Ok(Translation::of(kind, &crate::conv::pose(m, kind.pose_name())?))
-    }
-
-    pub fn line_from_planes(p1: &In1<'_>, p2: &In1<'_>) -> PyResult<Line> {
-        let a: nalgebra::SVector<f64, 4> = vector(p1, "plane1")?;
-        let b: nalgebra::SVector<f64, 4> = vector(p2, "plane2")?;
-        Line::from_planes(&[a[0], a[1], a[2], a[3]], &[b[0], b[1], b[2], b[3]]).py()
-    }
-
-    pub fn circle(centre: &In1<'_>, normal: &In1<'_>, radius: f64) -> PyResult<Ellipse> {
-        Ellipse::from_circle(&vector(centre, "centre")?, &vector(normal, "normal")?, radius).py()
-    }
-
-    pub fn sphere(centre: &In1<'_>, radius: f64) -> PyResult<Ellipse> {
-        Ellipse::from_sphere(&vector(centre, "centre")?, radius).py()
-    }
-
-    pub fn cylinder(point: &In1<'_>, direction: &In1<'_>, radius: f64) -> PyResult<Cylinder> {
-        Cylinder::new(&vector(point, "point")?, &vector(direction, "direction")?, radius).py()
-    }
-
-    pub fn point_polar(rho: f64, theta: f64, z: f64) -> PyResult<PointPolar> {
-        PointPolar::new(rho, theta, z).py()
-    }
-
-    pub fn vanishing_point(x: f64, y: f64) -> PyResult<VanishingPoint> {
-        VanishingPoint::from_image_point(x, y).py()
-    }
-
-    pub fn plane(normal: &In1<'_>, d: f64) -> PyResult<Plane> {
-        Plane::new(&vector(normal, "normal")?, d).py()
-    }
-
-    pub fn range(d: f64, normal: &In1<'_>, origin: Option<In1<'_>>, axis: Option<In1<'_>>) -> PyResult<Range> {
-        let n: Vec3 = vector(normal, "normal")?;
-        let o: Vec3 = origin.map(|o| vector(&o, "origin")).transpose()?.unwrap_or_else(Vec3::zeros);
-        let a: Vec3 = axis.map(|a| vector(&a, "axis")).transpose()?.unwrap_or_else(|| Vec3::new(0.0, 0.0, 1.0));
-        Range::new(d, &o, &a, &n).py()
-    }
-
-    pub fn affine_params(params: &In1<'_>) -> PyResult<[f64; 6]> {
-        let p: Vec6 = vector(params, "params")?;
-        Ok([p[0], p[1], p[2], p[3], p[4], p[5]])
-    }
-
-    pub fn depth_plane(a: f64, b: f64, c: f64) -> PyResult<DepthPlane> {
+    fn depth_plane(a: f64, b: f64, c: f64) -> PyResult<DepthPlane> {
         DepthPlane::new(a, b, c).py()
     }
 
-    pub fn normalization(m: &PyMoments, z_star: f64, a_star: Option<f64>) -> PyResult<Normalization> {
+    fn normalization(m: &PyMoments, z_star: f64, a_star: Option<f64>) -> PyResult<Normalization> {
         match a_star {
             Some(a) => Normalization::new(z_star, a).py(),
             None => Normalization::from_desired(&m.inner, z_star).py(),
         }
     }
-}
-
-/// Feature objects (`visual_servoing.Feature`) of every kind: `.s`, `.L`, `.name`, `.angles`. Their
-/// arguments are those of the functions of `visual_servoing.interaction` with the same names.
-#[pymodule(submodule)]
-pub mod features {
-    use super::{PyFeature, build};
-    use crate::conv::{In1, In2};
-    use crate::errors::IntoPyResult;
-    use crate::moments::PyMoments;
-    use pyo3::prelude::*;
-    use vs_core::features::affine::Affine;
-    use vs_core::features::ellipse::Ellipse;
-    use vs_core::features::line::Line;
-    use vs_core::features::moments::{
-        MomentAlpha, MomentArea, MomentAreaNormalized, MomentBasic, MomentCentered, MomentCentroid,
-        MomentCentroidNormalized,
-    };
-    use vs_core::features::point::{PixelPoint, Point};
-    use vs_core::features::pose3d::LogDepth;
-    use vs_core::features::segment::{NormalizedSegment, Segment};
-    use vs_core::features::vanishing::VanishingPoint;
-    use vs_core::intrinsics::Intrinsics;
 
     /// An image point `(x, y)` (normalized) of depth `Z` [6.16].
     #[pyfunction]
     #[allow(non_snake_case)]
-    fn point(x: f64, y: f64, Z: f64) -> PyResult<PyFeature> {
+    fn point(x: f64, y: f64, Z: f64) -> Out {
         PyFeature::of(&Point::new(x, y, Z).py()?)
     }
 
     /// An image point in pixels `(u, v)` of depth `Z` seen with intrinsics `(px, py, u0, v0)` [6.17]–[6.19].
     #[pyfunction]
     #[allow(non_snake_case)]
-    fn pixel_point(u: f64, v: f64, Z: f64, intrinsics: (f64, f64, f64, f64)) -> PyResult<PyFeature> {
-        let (px, py, u0, v0) = intrinsics;
-        let cam = Intrinsics::new(px, py, u0, v0).py()?;
-        PyFeature::of(&PixelPoint::new(u, v, &cam, Z).py()?)
+    fn pixel_point(u: f64, v: f64, Z: f64, intrinsics: (f64, f64, f64, f64)) -> Out {
+        PyFeature::of(&PixelPoint::new(u, v, &self::intrinsics(intrinsics)?, Z).py()?)
     }
 
     /// The extra column of `L` for a zoom [6.20]: `(∂u/∂f, ∂v/∂f) = ((u − u0)/f, (v − v0)/f)` of the pixel
@@ -306,45 +239,46 @@ pub mod features {
         intrinsics: (f64, f64, f64, f64),
         focal_length: f64,
     ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
-        let (px, pyy, u0, v0) = intrinsics;
-        let cam = Intrinsics::new(px, pyy, u0, v0).py()?;
-        let c = PixelPoint::new(u, v, &cam, Z).py()?.zoom_column(focal_length).py()?;
-        Ok(numpy::PyArray1::from_slice(py, c.as_slice()))
+        let p = PixelPoint::new(u, v, &self::intrinsics(intrinsics)?, Z).py()?;
+        Ok(numpy::PyArray1::from_slice(py, p.zoom_column(focal_length).py()?.as_slice()))
     }
 
     /// An image line `(ρ, θ)` of a 3-D line on the plane `1/Z = A x + B y + C` [6.31].
     #[pyfunction]
     #[allow(non_snake_case)]
-    fn line(rho: f64, theta: f64, A: f64, B: f64, C: f64) -> PyResult<PyFeature> {
+    fn line(rho: f64, theta: f64, A: f64, B: f64, C: f64) -> Out {
         PyFeature::of(&Line::new(rho, theta, A, B, C).py()?)
     }
 
     /// The image line of the 3-D line `plane1 ∩ plane2` (planes `(A, B, C, D)`, `AX + BY + CZ + D = 0`, in
     /// the camera frame; ViSP's `vpLine` projection).
     #[pyfunction]
-    fn line_from_planes(plane1: In1<'_>, plane2: In1<'_>) -> PyResult<PyFeature> {
-        PyFeature::of(&build::line_from_planes(&plane1, &plane2)?)
+    fn line_from_planes(plane1: In1<'_>, plane2: In1<'_>) -> Out {
+        let a: nalgebra::SVector<f64, 4> = vector(&plane1, "plane1")?;
+        let b: nalgebra::SVector<f64, 4> = vector(&plane2, "plane2")?;
+        PyFeature::of(&Line::from_planes(&[a[0], a[1], a[2], a[3]], &[b[0], b[1], b[2], b[3]]).py()?)
     }
 
     /// `θu` of `c*Rc` (`kind="cdRc"`) or `cRc*` (`"cRcd"`) [6.45]/[6.49].
     #[pyfunction]
     #[pyo3(signature = (theta_u, kind = "cdRc"))]
-    fn theta_u(theta_u: In1<'_>, kind: &str) -> PyResult<PyFeature> {
-        PyFeature::of(&build::theta_u(&theta_u, kind)?)
+    fn theta_u(theta_u: In1<'_>, kind: &str) -> Out {
+        PyFeature::of(&ThetaU::from_theta_u(&vector(&theta_u, "theta_u")?, kind.parse().py()?).py()?)
     }
 
     /// A 3-D point `X` in the camera frame [6.51].
     #[pyfunction]
     #[allow(non_snake_case)]
-    fn point_3d(X: In1<'_>) -> PyResult<PyFeature> {
-        PyFeature::of(&build::point_3d(&X)?)
+    fn point_3d(X: In1<'_>) -> Out {
+        PyFeature::of(&Point3d::new(&vector(&X, "X")?).py()?)
     }
 
     /// A 3-D translation: `kind` `"cdtc"` from `cdMc` [6.54], `"cto"` from `cMo` [6.55], `"ctcd"` from
     /// `cMcd`, `"otc"` from `oMc` [6.53].
     #[pyfunction]
-    fn translation(pose: In2<'_>, kind: &str) -> PyResult<PyFeature> {
-        PyFeature::of(&build::translation(&pose, kind)?)
+    fn translation(pose: In2<'_>, kind: &str) -> Out {
+        let kind: TranslationKind = kind.parse().py()?;
+        PyFeature::of(&Translation::of(kind, &self::pose(&pose, kind.pose_name())?))
     }
 
     /// A segment `(xc, yc, l, α)` between two image points of depths `Z1`, `Z2` (normalized: `(xc/l, yc/l,
@@ -352,154 +286,141 @@ pub mod features {
     #[pyfunction]
     #[pyo3(signature = (x1, y1, Z1, x2, y2, Z2, normalized = false))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
-    fn segment(x1: f64, y1: f64, Z1: f64, x2: f64, y2: f64, Z2: f64, normalized: bool) -> PyResult<PyFeature> {
-        Ok(if normalized {
-            PyFeature::of(&NormalizedSegment::new(x1, y1, Z1, x2, y2, Z2).py()?)?
+    fn segment(x1: f64, y1: f64, Z1: f64, x2: f64, y2: f64, Z2: f64, normalized: bool) -> Out {
+        if normalized {
+            PyFeature::of(&NormalizedSegment::new(x1, y1, Z1, x2, y2, Z2).py()?)
         } else {
-            PyFeature::of(&Segment::new(x1, y1, Z1, x2, y2, Z2).py()?)?
-        })
+            PyFeature::of(&Segment::new(x1, y1, Z1, x2, y2, Z2).py()?)
+        }
     }
 
     /// An ellipse `(xc, yc, n20, n11, n02)` on the plane `1/Z = A x + B y + C`.
     #[pyfunction]
     #[allow(non_snake_case, clippy::too_many_arguments)]
-    fn ellipse(xc: f64, yc: f64, n20: f64, n11: f64, n02: f64, A: f64, B: f64, C: f64) -> PyResult<PyFeature> {
-        let plane = vs_core::math::Vec3::new(A, B, C);
-        PyFeature::of(&Ellipse::new(xc, yc, n20, n11, n02, &plane).py()?)
+    fn ellipse(xc: f64, yc: f64, n20: f64, n11: f64, n02: f64, A: f64, B: f64, C: f64) -> Out {
+        PyFeature::of(&Ellipse::new(xc, yc, n20, n11, n02, &Vec3::new(A, B, C)).py()?)
     }
 
     /// The ellipse image of a 3-D circle (centre, normal, radius in the camera frame).
     #[pyfunction]
-    fn circle(centre: In1<'_>, normal: In1<'_>, radius: f64) -> PyResult<PyFeature> {
-        PyFeature::of(&build::circle(&centre, &normal, radius)?)
+    fn circle(centre: In1<'_>, normal: In1<'_>, radius: f64) -> Out {
+        PyFeature::of(&Ellipse::from_circle(&vector(&centre, "centre")?, &vector(&normal, "normal")?, radius).py()?)
     }
 
     /// The ellipse image of a sphere (centre in the camera frame, radius).
     #[pyfunction]
-    fn sphere(centre: In1<'_>, radius: f64) -> PyResult<PyFeature> {
-        PyFeature::of(&build::sphere(&centre, radius)?)
+    fn sphere(centre: In1<'_>, radius: f64) -> Out {
+        PyFeature::of(&Ellipse::from_sphere(&vector(&centre, "centre")?, radius).py()?)
     }
 
     /// The two limb lines `(ρ1, θ1, ρ2, θ2)` of a cylinder (a point on its axis, direction, radius).
     #[pyfunction]
-    fn cylinder(point: In1<'_>, direction: In1<'_>, radius: f64) -> PyResult<PyFeature> {
-        PyFeature::of(&build::cylinder(&point, &direction, radius)?)
+    fn cylinder(point: In1<'_>, direction: In1<'_>, radius: f64) -> Out {
+        PyFeature::of(&Cylinder::new(&vector(&point, "point")?, &vector(&direction, "direction")?, radius).py()?)
     }
 
     /// A point in polar coordinates `(ρ, θ)` of depth `Z`.
     #[pyfunction]
     #[allow(non_snake_case)]
-    fn point_polar(rho: f64, theta: f64, Z: f64) -> PyResult<PyFeature> {
-        PyFeature::of(&build::point_polar(rho, theta, Z)?)
+    fn point_polar(rho: f64, theta: f64, Z: f64) -> Out {
+        PyFeature::of(&PointPolar::new(rho, theta, Z).py()?)
     }
 
     /// A vanishing point `(x, y, 1/ρ, atan(1/ρ), α)` from its image `(x, y)`.
     #[pyfunction]
-    fn vanishing_point(x: f64, y: f64) -> PyResult<PyFeature> {
-        PyFeature::of(&build::vanishing_point(x, y)?)
+    fn vanishing_point(x: f64, y: f64) -> Out {
+        PyFeature::of(&VanishingPoint::from_image_point(x, y).py()?)
     }
 
     /// The vanishing point of two image lines `(ρ1, θ1)`, `(ρ2, θ2)`.
     #[pyfunction]
-    fn vanishing_point_from_lines(rho1: f64, theta1: f64, rho2: f64, theta2: f64) -> PyResult<PyFeature> {
+    fn vanishing_point_from_lines(rho1: f64, theta1: f64, rho2: f64, theta2: f64) -> Out {
         PyFeature::of(&VanishingPoint::from_line_params(rho1, theta1, rho2, theta2).py()?)
     }
 
     /// `log(Z/Z*)` of a point `(x, y)` at depth `Z` [6.73].
     #[pyfunction]
     #[allow(non_snake_case)]
-    fn log_depth(x: f64, y: f64, Z: f64, Z_star: f64) -> PyResult<PyFeature> {
+    fn log_depth(x: f64, y: f64, Z: f64, Z_star: f64) -> Out {
         PyFeature::of(&LogDepth::new(x, y, Z, Z_star).py()?)
     }
 
     /// A plane `(u, D)` with `uᵀX = D` in the camera frame [6.58].
     #[pyfunction]
     #[allow(non_snake_case)]
-    fn plane(normal: In1<'_>, D: f64) -> PyResult<PyFeature> {
-        PyFeature::of(&build::plane(&normal, D)?)
+    fn plane(normal: In1<'_>, D: f64) -> Out {
+        PyFeature::of(&Plane::new(&vector(&normal, "normal")?, D).py()?)
     }
 
     /// A range reading `d` on a surface of `normal` from a sensor at `origin` along `axis` (camera frame;
     /// default: the optical axis) [6.103]–[6.105].
     #[pyfunction]
     #[pyo3(signature = (d, normal, origin = None, axis = None))]
-    fn range(d: f64, normal: In1<'_>, origin: Option<In1<'_>>, axis: Option<In1<'_>>) -> PyResult<PyFeature> {
-        PyFeature::of(&build::range(d, &normal, origin, axis)?)
+    fn range(d: f64, normal: In1<'_>, origin: Option<In1<'_>>, axis: Option<In1<'_>>) -> Out {
+        let n: Vec3 = vector(&normal, "normal")?;
+        let o: Vec3 = origin.map(|o| vector(&o, "origin")).transpose()?.unwrap_or_else(Vec3::zeros);
+        let a: Vec3 = axis.map(|a| vector(&a, "axis")).transpose()?.unwrap_or_else(|| Vec3::new(0.0, 0.0, 1.0));
+        PyFeature::of(&Range::new(d, &o, &a, &n).py()?)
     }
 
     /// The affine parameters `(a, b, c, d, e, f)` of a planar patch on `1/Z = A x + B y + C`.
     #[pyfunction]
     #[allow(non_snake_case)]
-    fn affine(params: In1<'_>, A: f64, B: f64, C: f64) -> PyResult<PyFeature> {
-        let p = build::affine_params(&params)?;
-        PyFeature::of(&Affine::new(&p, &vs_core::math::Vec3::new(A, B, C)).py()?)
+    fn affine(params: In1<'_>, A: f64, B: f64, C: f64) -> Out {
+        let p: Vec6 = vector(&params, "params")?;
+        PyFeature::of(&Affine::new(&[p[0], p[1], p[2], p[3], p[4], p[5]], &Vec3::new(A, B, C)).py()?)
     }
 
     /// The raw moment `m_ij` [6.36] of an object on the plane `1/Z = A x + B y + C`.
     #[pyfunction]
     #[allow(non_snake_case)]
-    fn moment(moments: &PyMoments, i: usize, j: usize, A: f64, B: f64, C: f64) -> PyResult<PyFeature> {
-        PyFeature::of(&MomentBasic::new(&moments.inner, i, j, &build::depth_plane(A, B, C)?).py()?)
+    fn moment(moments: &PyMoments, i: usize, j: usize, A: f64, B: f64, C: f64) -> Out {
+        PyFeature::of(&MomentBasic::new(&moments.inner, i, j, &depth_plane(A, B, C)?).py()?)
     }
 
     /// The centred moment `μ_ij` [6.38].
     #[pyfunction]
     #[allow(non_snake_case)]
-    fn centered_moment(moments: &PyMoments, i: usize, j: usize, A: f64, B: f64, C: f64) -> PyResult<PyFeature> {
-        PyFeature::of(&MomentCentered::new(&moments.inner, i, j, &build::depth_plane(A, B, C)?).py()?)
+    fn centered_moment(moments: &PyMoments, i: usize, j: usize, A: f64, B: f64, C: f64) -> Out {
+        PyFeature::of(&MomentCentered::new(&moments.inner, i, j, &depth_plane(A, B, C)?).py()?)
     }
 
     /// The area `a` [6.34].
     #[pyfunction]
     #[allow(non_snake_case)]
-    fn area(moments: &PyMoments, A: f64, B: f64, C: f64) -> PyResult<PyFeature> {
-        PyFeature::of(&MomentArea::new(&moments.inner, &build::depth_plane(A, B, C)?).py()?)
+    fn area(moments: &PyMoments, A: f64, B: f64, C: f64) -> Out {
+        PyFeature::of(&MomentArea::new(&moments.inner, &depth_plane(A, B, C)?).py()?)
     }
 
     /// The centroid `(xg, yg)` [6.34].
     #[pyfunction]
     #[allow(non_snake_case)]
-    fn centroid(moments: &PyMoments, A: f64, B: f64, C: f64) -> PyResult<PyFeature> {
-        PyFeature::of(&MomentCentroid::new(&moments.inner, &build::depth_plane(A, B, C)?).py()?)
+    fn centroid(moments: &PyMoments, A: f64, B: f64, C: f64) -> Out {
+        PyFeature::of(&MomentCentroid::new(&moments.inner, &depth_plane(A, B, C)?).py()?)
     }
 
     /// The orientation `α` [6.39]–[6.40] (an isotropic object has none: ValueError).
     #[pyfunction]
     #[allow(non_snake_case)]
-    fn orientation(moments: &PyMoments, A: f64, B: f64, C: f64) -> PyResult<PyFeature> {
-        PyFeature::of(&MomentAlpha::new(&moments.inner, &build::depth_plane(A, B, C)?).py()?)
+    fn orientation(moments: &PyMoments, A: f64, B: f64, C: f64) -> Out {
+        PyFeature::of(&MomentAlpha::new(&moments.inner, &depth_plane(A, B, C)?).py()?)
     }
 
     /// The normalized area `an = Z*·√(a*/a)` (Tahri & Chaumette); `a_star` defaults to this object's area.
     #[pyfunction]
     #[pyo3(signature = (moments, A, B, C, Z_star, a_star = None))]
     #[allow(non_snake_case)]
-    fn area_normalized(
-        moments: &PyMoments,
-        A: f64,
-        B: f64,
-        C: f64,
-        Z_star: f64,
-        a_star: Option<f64>,
-    ) -> PyResult<PyFeature> {
-        let norm = build::normalization(moments, Z_star, a_star)?;
-        PyFeature::of(&MomentAreaNormalized::new(&moments.inner, &build::depth_plane(A, B, C)?, &norm).py()?)
+    fn area_normalized(moments: &PyMoments, A: f64, B: f64, C: f64, Z_star: f64, a_star: Option<f64>) -> Out {
+        let norm = normalization(moments, Z_star, a_star)?;
+        PyFeature::of(&MomentAreaNormalized::new(&moments.inner, &depth_plane(A, B, C)?, &norm).py()?)
     }
 
     /// The normalized centroid `(xn, yn) = an·(xg, yg)`.
     #[pyfunction]
     #[pyo3(signature = (moments, A, B, C, Z_star, a_star = None))]
     #[allow(non_snake_case)]
-    fn centroid_normalized(
-        moments: &PyMoments,
-        A: f64,
-        B: f64,
-        C: f64,
-        Z_star: f64,
-        a_star: Option<f64>,
-    ) -> PyResult<PyFeature> {
-        let norm = build::normalization(moments, Z_star, a_star)?;
-        let plane = build::depth_plane(A, B, C)?;
-        PyFeature::of(&MomentCentroidNormalized::new(&moments.inner, &plane, &norm).py()?)
+    fn centroid_normalized(moments: &PyMoments, A: f64, B: f64, C: f64, Z_star: f64, a_star: Option<f64>) -> Out {
+        let norm = normalization(moments, Z_star, a_star)?;
+        PyFeature::of(&MomentCentroidNormalized::new(&moments.inner, &depth_plane(A, B, C)?, &norm).py()?)
     }
 }
