@@ -9,6 +9,7 @@ use nalgebra::Schur;
 
 /// How much a law computes for its diagnostics at each iteration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum DiagnosticsLevel {
     /// What the solve gives for free: on the fast path, rank 6 and the bound `κ_F ∈ [cond, 6 cond]`; the
     /// exact singular values whenever the SVD ran. The `Ker C` test always runs (one `K × 6` product).
@@ -18,8 +19,33 @@ pub enum DiagnosticsLevel {
     Full,
 }
 
+impl DiagnosticsLevel {
+    /// The accepted names, in the order of [`DiagnosticsLevel::name`].
+    pub const NAMES: &'static str = "\"basic\", \"full\"";
+
+    /// `"basic"` or `"full"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            DiagnosticsLevel::Basic => "basic",
+            DiagnosticsLevel::Full => "full",
+        }
+    }
+}
+
+impl core::str::FromStr for DiagnosticsLevel {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "basic" => Ok(DiagnosticsLevel::Basic),
+            "full" => Ok(DiagnosticsLevel::Full),
+            _ => Err(Error::UnknownName { input: "diagnostics", accepted: Self::NAMES }),
+        }
+    }
+}
+
 /// The state of the last iteration of a law.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Diagnostics {
     /// Iterations computed so far (this one included).
     pub iteration: u64,
@@ -37,6 +63,7 @@ pub struct Diagnostics {
     pub rank: usize,
     /// Condition number of `L̂` over its `min(k, 6)` singular values (an upper bound on the fast path, see
     /// [`Diagnostics::condition_is_bound`]); `∞` when the smallest is 0.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_f64"))]
     pub condition: f64,
     /// Whether [`Diagnostics::condition`] is the fast path's bound `κ_F ≥ cond` (≤ 6 cond).
     pub condition_is_bound: bool,
@@ -46,6 +73,7 @@ pub struct Diagnostics {
     pub c_rank: usize,
     /// Condition number of `C` over its non-zero singular values when it has full rank `min(k, 6)`, else `∞`
     /// (for `C = L̂⁺` it is that of `L̂`).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_f64"))]
     pub c_condition: f64,
     /// `‖P (s − s*)‖ / ‖s − s*‖ ∈ [0, 1]`, `P` the orthogonal projector on the row space of `C` (the part of
     /// the error that the law sees); `1` when `s = s*`.

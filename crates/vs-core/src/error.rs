@@ -116,6 +116,14 @@ pub enum Error {
         /// Size given.
         got: usize,
     },
+    /// A name (of an enum variant: an interaction source, an inversion…) that is not one of the accepted ones.
+    #[error("{input} must be one of {accepted}")]
+    UnknownName {
+        /// What was being named.
+        input: &'static str,
+        /// The accepted names.
+        accepted: &'static str,
+    },
     /// A configuration asks for an input that was never supplied (e.g. a user-defined interaction matrix).
     #[error("{input} is required but was not set: {why}")]
     NotSet {

@@ -27,9 +27,12 @@ pub const VISP_LAMBDA_ZERO: f64 = 1.666;
 pub const VISP_LAMBDA_INFINITY: f64 = 0.1666;
 /// ViSP's default slope at zero, `vpAdaptiveGain::DEFAULT_LAMBDA_SLOPE`.
 pub const VISP_LAMBDA_SLOPE: f64 = 1.666;
+/// The default constant gain `λ` of every law (the scenario's `λ = 0.5`).
+pub const DEFAULT_GAIN: f64 = 0.5;
 
 /// What the adaptive gain is evaluated at.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum GainInput {
     /// `x = ‖L̂⁺ e‖∞` (ViSP's choice, and the default): the infinity norm of the vector the law scales.
     #[default]
@@ -38,21 +41,98 @@ pub enum GainInput {
     ErrorNorm,
 }
 
+impl GainInput {
+    /// The accepted names, in the order of [`GainInput::name`].
+    pub const NAMES: &'static str = "\"velocity\", \"error\"";
+
+    /// `"velocity"` (`‖L̂⁺e‖∞`) or `"error"` (`‖s − s*‖`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            GainInput::VelocityInfNorm => "velocity",
+            GainInput::ErrorNorm => "error",
+        }
+    }
+}
+
+impl core::str::FromStr for GainInput {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "velocity" => Ok(GainInput::VelocityInfNorm),
+            "error" => Ok(GainInput::ErrorNorm),
+            _ => Err(Error::UnknownName { input: "gain input", accepted: Self::NAMES }),
+        }
+    }
+}
+
+/// What a [`Gain`] is built from, as the user gave it: `λ(0)`, `λ(∞)`, the slope `λ'(0)` and the input.
+/// A constant gain `λ` is `(λ, λ, 0)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct GainConfig {
+    /// `λ(0)`.
+    pub lambda_zero: f64,
+    /// `λ(∞)`.
+    pub lambda_infinity: f64,
+    /// `λ'(0)` (the slope at zero is `−slope_zero`).
+    pub slope_zero: f64,
+    /// What the gain is evaluated at.
+    pub input: GainInput,
+}
+
+impl Default for GainConfig {
+    /// The constant [`DEFAULT_GAIN`] at ViSP's input.
+    fn default() -> Self {
+        Self {
+            lambda_zero: DEFAULT_GAIN,
+            lambda_infinity: DEFAULT_GAIN,
+            slope_zero: 0.0,
+            input: GainInput::VelocityInfNorm,
+        }
+    }
+}
+
 /// A gain: constant, or adaptive with `λ(x) = a exp(−b x) + c`, `a = λ0 − λ∞`, `b = λ'0 / a`, `c = λ∞`.
-/// Always `> 0` and finite (checked on construction).
+/// Always `> 0` and finite (checked on construction). A gain has no state: [`Gain::config`] and
+/// [`Gain::from_config`] are all it takes to store and restore it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gain {
     a: f64,
     b: f64,
     c: f64,
-    input: GainInput,
+    config: GainConfig,
+}
+
+impl Default for Gain {
+    /// The constant [`DEFAULT_GAIN`].
+    fn default() -> Self {
+        Self { a: 0.0, b: 0.0, c: DEFAULT_GAIN, config: GainConfig::default() }
+    }
 }
 
 impl Gain {
     /// A constant gain `λ > 0`.
     pub fn constant(lambda: f64) -> Result<Self> {
         check_positive("gain λ", lambda)?;
-        Ok(Self { a: 0.0, b: 0.0, c: lambda, input: GainInput::VelocityInfNorm })
+        let config = GainConfig {
+            lambda_zero: lambda,
+            lambda_infinity: lambda,
+            slope_zero: 0.0,
+            input: GainInput::VelocityInfNorm,
+        };
+        Ok(Self { a: 0.0, b: 0.0, c: lambda, config })
+    }
+
+    /// The gain of a configuration, checked as [`Gain::adaptive`] checks it (`λ(0) = λ(∞)`, slope 0: the
+    /// constant gain, bit for bit).
+    pub fn from_config(config: &GainConfig) -> Result<Self> {
+        Ok(Self::adaptive(config.lambda_zero, config.lambda_infinity, config.slope_zero)?.with_input(config.input))
+    }
+
+    /// What the gain was built from.
+    #[inline]
+    pub fn config(&self) -> &GainConfig {
+        &self.config
     }
 
     /// The adaptive gain with `λ(0) = lambda_zero`, `λ(∞) = lambda_infinity` and slope `−slope_zero` at 0
@@ -77,25 +157,32 @@ impl Gain {
         let a = lambda_zero - lambda_infinity;
         // ViSP: b = 0 when |a| ≤ ε (then λ is the constant λ∞ + a).
         let b = if a.abs() <= f64::EPSILON { 0.0 } else { slope_zero / a };
-        Ok(Self { a, b, c: lambda_infinity, input: GainInput::VelocityInfNorm })
+        let config = GainConfig { lambda_zero, lambda_infinity, slope_zero, input: GainInput::VelocityInfNorm };
+        Ok(Self { a, b, c: lambda_infinity, config })
     }
 
     /// ViSP's default adaptive gain `vpAdaptiveGain()`: `(1.666, 0.1666, 1.666)`.
-    pub fn visp_adaptive_default() -> Self {
+    pub fn visp_default() -> Self {
         let a = VISP_LAMBDA_ZERO - VISP_LAMBDA_INFINITY;
-        Self { a, b: VISP_LAMBDA_SLOPE / a, c: VISP_LAMBDA_INFINITY, input: GainInput::VelocityInfNorm }
+        let config = GainConfig {
+            lambda_zero: VISP_LAMBDA_ZERO,
+            lambda_infinity: VISP_LAMBDA_INFINITY,
+            slope_zero: VISP_LAMBDA_SLOPE,
+            input: GainInput::VelocityInfNorm,
+        };
+        Self { a, b: VISP_LAMBDA_SLOPE / a, c: VISP_LAMBDA_INFINITY, config }
     }
 
     /// The same gain evaluated at another input.
     pub fn with_input(mut self, input: GainInput) -> Self {
-        self.input = input;
+        self.config.input = input;
         self
     }
 
     /// What the gain is evaluated at.
     #[inline]
     pub fn input(&self) -> GainInput {
-        self.input
+        self.config.input
     }
 
     /// Whether the gain is constant.
@@ -121,7 +208,7 @@ impl Gain {
     /// (camera-space, joint-space, hybrid, position-based) evaluates its gain here.
     #[inline]
     pub fn evaluate<const N: usize>(&self, e1: &SVector<f64, N>, error_norm: f64) -> f64 {
-        match self.input {
+        match self.config.input {
             GainInput::VelocityInfNorm => self.value(e1.amax()),
             GainInput::ErrorNorm => self.value(error_norm),
         }

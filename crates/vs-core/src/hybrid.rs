@@ -44,7 +44,7 @@
 //! ```
 
 use crate::error::{Error, Result, check_finite, check_tolerance};
-use crate::gain::Gain;
+use crate::gain::{Gain, GainConfig};
 use crate::robot::Configuration;
 use crate::solve::{VISP_RANK_TOLERANCE, svd_of};
 use crate::stack::Stack;
@@ -69,6 +69,7 @@ const BLOCKED_JOINT: f64 = 1e-9;
 
 /// The projection operator that carries the secondary task.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Projector {
     /// The classic projector `I − W⁺W` on `Ker L̂` (ViSP's `getI_WpW`): the primary task is not disturbed.
     Classic,
@@ -85,6 +86,75 @@ pub enum Projector {
 impl Projector {
     /// ViSP's large projection operator (`e0 = 0.1`, `e1 = 0.7`).
     pub const VISP_LARGE: Projector = Projector::Large { e0: VISP_LARGE_E0, e1: VISP_LARGE_E1 };
+    /// The accepted names, in the order of [`Projector::name`].
+    pub const NAMES: &'static str = "\"classic\", \"large\"";
+
+    /// `"classic"` or `"large"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Projector::Classic => "classic",
+            Projector::Large { .. } => "large",
+        }
+    }
+}
+
+impl core::str::FromStr for Projector {
+    type Err = Error;
+    /// `"classic"`, or `"large"` with ViSP's switch ([`Projector::VISP_LARGE`]).
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "classic" => Ok(Projector::Classic),
+            "large" => Ok(Projector::VISP_LARGE),
+            _ => Err(Error::UnknownName { input: "projector", accepted: Self::NAMES }),
+        }
+    }
+}
+
+/// What a [`HybridTask`] is built from (the same for every `K` and `N`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct HybridConfig {
+    /// The gain.
+    pub gain: GainConfig,
+    /// The relative rank tolerance.
+    pub rank_tolerance: f64,
+    /// The projector.
+    pub projector: Projector,
+}
+
+/// The outputs of a [`HybridTask`]'s last primary step, which its secondary task and joint-limit avoidance
+/// use (a step depends on nothing earlier: this is all the task carries between steps).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct HybridState<const N: usize> {
+    /// Whether a primary step was made.
+    pub ready: bool,
+    /// Feature rows of the last step.
+    pub rows: usize,
+    /// Rank of the task Jacobian.
+    pub rank: usize,
+    /// Its singular values (decreasing).
+    pub singular_values: SVector<f64, N>,
+    /// The gain `λ` used.
+    pub lambda: f64,
+    /// `‖s − s*‖`.
+    pub error_norm: f64,
+    /// The large projector's switch `λ̄`.
+    pub switch: f64,
+    /// `W⁺ e₁`.
+    pub w_pinv_e1: SVector<f64, N>,
+    /// `W⁺ ∂ê₁/∂t`.
+    pub w_pinv_de1: SVector<f64, N>,
+    /// `I − W⁺W`.
+    pub classic: SMatrix<f64, N, N>,
+    /// The projector used.
+    pub projector: SMatrix<f64, N, N>,
+    /// `v₁`.
+    pub primary: SVector<f64, N>,
+    /// The task function `e`.
+    pub task: SVector<f64, N>,
+    /// `∂ê/∂t`.
+    pub task_rate: SVector<f64, N>,
 }
 
 /// ViSP's switch `λ̄(‖e‖)` of the large projection operator: 0 below `e0`, 1 above `e1`, and
@@ -232,6 +302,96 @@ impl<const K: usize, const N: usize> HybridTask<K, N> {
     /// Changes the gain (from the next step).
     pub fn set_gain(&mut self, gain: Gain) {
         self.gain = gain;
+    }
+
+    /// The task of a configuration, checked as [`HybridTask::new`] and the `with_*` builders check it.
+    pub fn from_config(config: &HybridConfig) -> Result<Self> {
+        Self::new(Gain::from_config(&config.gain)?)?
+            .with_tolerance(config.rank_tolerance)?
+            .with_projector(config.projector)
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> HybridConfig {
+        HybridConfig { gain: *self.gain.config(), rank_tolerance: self.tolerance, projector: self.kind }
+    }
+
+    /// The outputs of the last step (see [`HybridState`]).
+    pub fn state(&self) -> HybridState<N> {
+        HybridState {
+            ready: self.ready,
+            rows: self.rows,
+            rank: self.rank,
+            singular_values: SVector::from_column_slice(&self.singular_values),
+            lambda: self.lambda,
+            error_norm: self.error_norm,
+            switch: self.switch,
+            w_pinv_e1: self.w_pinv_e1,
+            w_pinv_de1: self.w_pinv_de1,
+            classic: self.classic,
+            projector: self.projector,
+            primary: self.primary,
+            task: self.task,
+            task_rate: self.task_rate,
+        }
+    }
+
+    /// A task restored from `(config, state)`, as the one they were taken from. Checks the configuration as
+    /// [`HybridTask::from_config`] and the state's fields (finite, `rows ≤ K`, `rank ≤ min(rows, N)`,
+    /// `λ ≥ 0`, `λ̄ ∈ [0, 1]`), naming the field that is wrong.
+    pub fn from_parts(config: &HybridConfig, state: &HybridState<N>) -> Result<Self> {
+        let mut t = Self::from_config(config)?;
+        if state.rows > K {
+            return Err(Error::CapacityExceeded { input: "HybridState.rows", needed: state.rows, capacity: K });
+        }
+        if state.rank > state.rows.min(N) {
+            return Err(Error::SizeMismatch {
+                input: "HybridState.rank (≤ min(rows, N))",
+                expected: state.rows.min(N),
+                got: state.rank,
+            });
+        }
+        if state.ready && state.rows == 0 {
+            return Err(Error::EmptyStack);
+        }
+        check_finite("HybridState.singular_values", state.singular_values.as_slice())?;
+        check_finite("HybridState.w_pinv_e1", state.w_pinv_e1.as_slice())?;
+        check_finite("HybridState.w_pinv_de1", state.w_pinv_de1.as_slice())?;
+        check_finite("HybridState.classic", state.classic.as_slice())?;
+        check_finite("HybridState.projector", state.projector.as_slice())?;
+        check_finite("HybridState.primary", state.primary.as_slice())?;
+        check_finite("HybridState.task", state.task.as_slice())?;
+        check_finite("HybridState.task_rate", state.task_rate.as_slice())?;
+        check_finite("HybridState.error_norm", &[state.error_norm])?;
+        if !(state.lambda.is_finite() && state.lambda >= 0.0) {
+            return Err(Error::OutOfRange {
+                input: "HybridState.lambda",
+                why: "must be finite and ≥ 0",
+                value: state.lambda,
+            });
+        }
+        if !(0.0..=1.0).contains(&state.switch) {
+            return Err(Error::OutOfRange {
+                input: "HybridState.switch",
+                why: "must be in [0, 1]",
+                value: state.switch,
+            });
+        }
+        t.ready = state.ready;
+        t.rows = state.rows;
+        t.rank = state.rank;
+        t.singular_values.copy_from_slice(state.singular_values.as_slice());
+        t.lambda = state.lambda;
+        t.error_norm = state.error_norm;
+        t.switch = state.switch;
+        t.w_pinv_e1 = state.w_pinv_e1;
+        t.w_pinv_de1 = state.w_pinv_de1;
+        t.classic = state.classic;
+        t.projector = state.projector;
+        t.primary = state.primary;
+        t.task = state.task;
+        t.task_rate = state.task_rate;
+        Ok(t)
     }
 
     /// The primary task alone, from the feature error `s − s*` (its first `rows` entries), the task Jacobian
@@ -517,6 +677,24 @@ impl<const N: usize> JointLimitStatus<N> {
     }
 }
 
+/// What [`JointLimits`] are built from (they have no state: this is all there is to store).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct JointLimitsConfig<const N: usize> {
+    /// Lower limits.
+    pub q_min: SVector<f64, N>,
+    /// Upper limits.
+    pub q_max: SVector<f64, N>,
+    /// `ρ`.
+    pub rho: f64,
+    /// `ρ1`.
+    pub rho1: f64,
+    /// `λ_tune`.
+    pub lambda_tune: f64,
+    /// The return gain.
+    pub return_gain: f64,
+}
+
 /// Joint limits `q_min < q_max` of `N` joints and the parameters of their avoidance.
 ///
 /// Thresholds (Marey & Chaumette 2010, ViSP's `secondaryTaskJointLimitAvoidance`): with `Δq = q_max − q_min`,
@@ -555,6 +733,26 @@ impl<const N: usize> JointLimits<N> {
             lambda_tune: VISP_LAMBDA_TUNE,
             return_gain: DEFAULT_RETURN_GAIN,
         })
+    }
+
+    /// The limits of a configuration, checked as [`JointLimits::new`] and the `with_*` builders check them.
+    pub fn from_config(config: &JointLimitsConfig<N>) -> Result<Self> {
+        Self::new(&config.q_min, &config.q_max)?
+            .with_thresholds(config.rho, config.rho1)?
+            .with_lambda_tune(config.lambda_tune)?
+            .with_return_gain(config.return_gain)
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> JointLimitsConfig<N> {
+        JointLimitsConfig {
+            q_min: self.q_min,
+            q_max: self.q_max,
+            rho: self.rho,
+            rho1: self.rho1,
+            lambda_tune: self.lambda_tune,
+            return_gain: self.return_gain,
+        }
     }
 
     /// Sets `ρ ∈ (0, ½)` and `ρ1 ∈ (0, 1]`.

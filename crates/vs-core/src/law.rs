@@ -34,7 +34,7 @@
 
 use crate::diagnostics::{Diagnostics, DiagnosticsLevel, Positivity};
 use crate::error::{Error, Result, check_finite};
-use crate::gain::Gain;
+use crate::gain::{Gain, GainConfig};
 use crate::math::{Interaction, Mat6, Vec6};
 use crate::solve::{Method, SolveInfo, Solver, svd};
 use crate::stack::Stack;
@@ -51,6 +51,7 @@ const KERNEL_ERROR_FLOOR: f64 = 1e-9;
 
 /// Which interaction matrix `L̂` the law uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum InteractionSource {
     /// `L̂ = L_s`, at the current features, every iteration [6.82].
     Current,
@@ -62,8 +63,42 @@ pub enum InteractionSource {
     UserDefined,
 }
 
+impl InteractionSource {
+    /// The accepted names, in the order of [`InteractionSource::name`].
+    pub const NAMES: &'static str = "\"current\", \"desired\", \"mean\", \"user\"";
+
+    /// `"current"`, `"desired"`, `"mean"` or `"user"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            InteractionSource::Current => "current",
+            InteractionSource::Desired => "desired",
+            InteractionSource::Mean => "mean",
+            InteractionSource::UserDefined => "user",
+        }
+    }
+
+    /// Whether the law needs `L_{s*}` at every step (desired: at the first one).
+    pub fn needs_desired(&self) -> bool {
+        matches!(self, InteractionSource::Desired | InteractionSource::Mean)
+    }
+}
+
+impl core::str::FromStr for InteractionSource {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "current" => Ok(InteractionSource::Current),
+            "desired" => Ok(InteractionSource::Desired),
+            "mean" => Ok(InteractionSource::Mean),
+            "user" => Ok(InteractionSource::UserDefined),
+            _ => Err(Error::UnknownName { input: "interaction", accepted: Self::NAMES }),
+        }
+    }
+}
+
 /// How `C` is formed from `L̂`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Inversion {
     /// `C = L̂⁺` with the solver's rank tolerance (ViSP's `PSEUDO_INVERSE`): `v = −λ L̂⁺ (s − s*)`.
     PseudoInverse,
@@ -76,6 +111,116 @@ pub enum Inversion {
     Transpose,
     /// A `6 × k` matrix supplied with [`Servo::set_combination`]: `v = −λ (C L̂)⁺ C (s − s*)` [6.64].
     UserDefined,
+}
+
+impl Inversion {
+    /// The accepted names, in the order of [`Inversion::name`].
+    pub const NAMES: &'static str = "\"pinv\", \"dls\", \"transpose\", \"user\"";
+
+    /// `"pinv"`, `"dls"`, `"transpose"` or `"user"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Inversion::PseudoInverse => "pinv",
+            Inversion::DampedLeastSquares { .. } => "dls",
+            Inversion::Transpose => "transpose",
+            Inversion::UserDefined => "user",
+        }
+    }
+
+    /// The damping of [`Inversion::DampedLeastSquares`] (`None` for the others).
+    pub fn damping(&self) -> Option<f64> {
+        match self {
+            Inversion::DampedLeastSquares { damping } => Some(*damping),
+            _ => None,
+        }
+    }
+
+    /// The inversion named `name` ([`Inversion::NAMES`]); `damping` is required by `"dls"` and refused by
+    /// the others. The damping's value is checked by [`Servo::with_inversion`].
+    pub fn from_name(name: &str, damping: Option<f64>) -> Result<Self> {
+        let inversion = match name {
+            "pinv" => Inversion::PseudoInverse,
+            "dls" => match damping {
+                Some(damping) => Inversion::DampedLeastSquares { damping },
+                None => {
+                    return Err(Error::NotSet { input: "damping", why: "inversion \"dls\" needs damping μ > 0" });
+                }
+            },
+            "transpose" => Inversion::Transpose,
+            "user" => Inversion::UserDefined,
+            _ => return Err(Error::UnknownName { input: "inversion", accepted: Self::NAMES }),
+        };
+        match damping {
+            Some(value) if !matches!(inversion, Inversion::DampedLeastSquares { .. }) => {
+                Err(Error::OutOfRange { input: "damping", why: "only applies to inversion \"dls\"", value })
+            }
+            _ => Ok(inversion),
+        }
+    }
+}
+
+impl core::str::FromStr for Inversion {
+    type Err = Error;
+    /// [`Inversion::from_name`] without a damping (so `"dls"` is refused).
+    fn from_str(s: &str) -> Result<Self> {
+        Inversion::from_name(s, None)
+    }
+}
+
+/// What a [`Servo`] is built from (no feature-sized data: the same for every capacity `K`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ServoConfig {
+    /// The gain.
+    pub gain: GainConfig,
+    /// Which `L̂`.
+    pub source: InteractionSource,
+    /// How `C` is formed.
+    pub inversion: Inversion,
+    /// The solver's relative rank tolerance.
+    pub rank_tolerance: f64,
+    /// The solver's fast-path limit on `κ_F` (0: SVD only).
+    pub fast_limit: f64,
+    /// `μ` of continuous sequencing.
+    pub mu: f64,
+    /// The `Ker C` flag's threshold on [`Diagnostics::range_fraction`].
+    pub kernel_threshold: f64,
+    /// How much the diagnostics compute.
+    pub diagnostics: DiagnosticsLevel,
+    /// Velocity limits (`+∞`: none), if any.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_f64::vec6"))]
+    pub velocity_limits: Option<Vec6>,
+}
+
+impl Default for ServoConfig {
+    /// [`Servo::new`] with [`crate::gain::DEFAULT_GAIN`] and [`InteractionSource::Current`].
+    fn default() -> Self {
+        Servo::<1>::new(Gain::default(), InteractionSource::Current).config()
+    }
+}
+
+/// What a [`Servo`] has learnt while running, enough to continue bit for bit: the iteration count (in the
+/// diagnostics), the constant `L̂` (desired, computed at the first iteration, or user-defined) and its rows,
+/// the user `C` and its rows, `e1(0)` of sequencing and the outputs of the last step.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ServoState<const K: usize> {
+    /// The constant `L̂` (rows past `interaction_rows` are zero), `None` until it is known.
+    pub interaction: Option<Interaction<K>>,
+    /// Its rows.
+    pub interaction_rows: usize,
+    /// The user `C` (columns past `combination_rows` are zero), if set.
+    pub combination: Option<SMatrix<f64, 6, K>>,
+    /// Its columns (the rows of the stacks it applies to).
+    pub combination_rows: usize,
+    /// `e1(0)` of continuous sequencing, once stored.
+    pub e1_initial: Option<Vec6>,
+    /// The task function `e` of the last step.
+    pub task_error: Vec6,
+    /// `e1` of the last step.
+    pub e1: Vec6,
+    /// The diagnostics of the last step (its `iteration` is the iteration count).
+    pub diagnostics: Diagnostics,
 }
 
 /// A matrix set by the user, or computed once.
@@ -174,6 +319,123 @@ impl<const K: usize> Servo<K> {
             e1: Vec6::zeros(),
             diagnostics: Diagnostics::empty(),
         }
+    }
+
+    /// The servo of a configuration, checked as the `with_*` builders check it.
+    pub fn from_config(config: &ServoConfig) -> Result<Self> {
+        let solver = Solver::new().with_tolerance(config.rank_tolerance)?.with_fast_limit(config.fast_limit)?;
+        let mut servo = Self::new(Gain::from_config(&config.gain)?, config.source)
+            .with_solver(solver)?
+            .with_inversion(config.inversion)?
+            .with_mu(config.mu)?
+            .with_kernel_threshold(config.kernel_threshold)?
+            .with_diagnostics(config.diagnostics);
+        if let Some(limits) = config.velocity_limits {
+            servo = servo.with_velocity_limits(limits)?;
+        }
+        Ok(servo)
+    }
+
+    /// The configuration: `Servo::from_config(&s.config())` is a fresh servo set up as `s`.
+    pub fn config(&self) -> ServoConfig {
+        ServoConfig {
+            gain: *self.gain.config(),
+            source: self.source,
+            inversion: self.inversion,
+            rank_tolerance: self.solver.tolerance(),
+            fast_limit: self.solver.fast_limit(),
+            mu: self.mu,
+            kernel_threshold: self.kernel_threshold,
+            diagnostics: self.level,
+            velocity_limits: self.limits,
+        }
+    }
+
+    /// What the servo has learnt (see [`ServoState`]).
+    pub fn state(&self) -> ServoState<K> {
+        let c = self.c_user.as_ref();
+        ServoState {
+            interaction: (self.cache != Cache::Empty).then_some(self.l_const),
+            interaction_rows: if self.cache == Cache::Empty { 0 } else { self.l_const_rows },
+            combination: c.map(|c| c.c),
+            combination_rows: c.map_or(0, |c| c.rows),
+            e1_initial: self.e1_initial,
+            task_error: self.task_error,
+            e1: self.e1,
+            diagnostics: self.diagnostics,
+        }
+    }
+
+    /// A servo that continues from `(config, state)` exactly as the one they were taken from. Checks the
+    /// configuration as [`Servo::from_config`], the matrices as [`Servo::set_user_interaction`] and
+    /// [`Servo::set_combination`], and the state's fields (finite, sizes within `K`, an `L̂` only for a
+    /// desired or user-defined source), naming the field that is wrong.
+    pub fn from_parts(config: &ServoConfig, state: &ServoState<K>) -> Result<Self> {
+        let mut servo = Self::from_config(config)?;
+        if let Some(c) = &state.combination {
+            servo.set_combination(c, state.combination_rows).map_err(|e| state_error(e, "ServoState.combination"))?;
+        } else if state.combination_rows != 0 {
+            return Err(Error::SizeMismatch {
+                input: "ServoState.combination_rows (no C)",
+                expected: 0,
+                got: state.combination_rows,
+            });
+        }
+        match (&state.interaction, config.source) {
+            (None, _) if state.interaction_rows != 0 => {
+                return Err(Error::SizeMismatch {
+                    input: "ServoState.interaction_rows (no L̂)",
+                    expected: 0,
+                    got: state.interaction_rows,
+                });
+            }
+            (None, _) => {}
+            (Some(l), InteractionSource::Desired | InteractionSource::UserDefined) => {
+                check_rows("ServoState.interaction_rows", state.interaction_rows, K)?;
+                check_finite("ServoState.interaction", l.as_slice())?;
+                if l.rows(state.interaction_rows, K - state.interaction_rows).iter().any(|x| *x != 0.0) {
+                    return Err(Error::OutOfRange {
+                        input: "ServoState.interaction",
+                        why: "rows past interaction_rows must be zero",
+                        value: l.rows(state.interaction_rows, K - state.interaction_rows).amax(),
+                    });
+                }
+                servo.l_const = *l;
+                servo.l_const_rows = state.interaction_rows;
+                servo.cache = Cache::Matrix;
+            }
+            (Some(_), _) => {
+                return Err(Error::NotSet {
+                    input: "ServoState.interaction",
+                    why: "a constant L̂ is only stored for interaction \"desired\" or \"user\"",
+                });
+            }
+        }
+        if let Some(e) = &state.e1_initial {
+            check_finite("ServoState.e1_initial", e.as_slice())?;
+        }
+        check_finite("ServoState.task_error", state.task_error.as_slice())?;
+        check_finite("ServoState.e1", state.e1.as_slice())?;
+        let d = &state.diagnostics;
+        if d.rows > K {
+            return Err(Error::CapacityExceeded { input: "ServoState.diagnostics.rows", needed: d.rows, capacity: K });
+        }
+        if d.iteration > 0 && d.rows == 0 {
+            return Err(Error::SizeMismatch {
+                input: "ServoState.diagnostics.rows (after a step)",
+                expected: 1,
+                got: 0,
+            });
+        }
+        check_finite(
+            "ServoState.diagnostics",
+            &[d.error_norm, d.task_error_norm, d.gain, d.range_fraction, d.velocity_scale],
+        )?;
+        servo.e1_initial = state.e1_initial;
+        servo.task_error = state.task_error;
+        servo.e1 = state.e1;
+        servo.diagnostics = *d;
+        Ok(servo)
     }
 
     /// Chooses how `C` is formed (checks the damping of [`Inversion::DampedLeastSquares`]: finite, > 0).
@@ -702,6 +964,15 @@ fn user_l_missing() -> Error {
     Error::NotSet {
         input: "user-defined interaction matrix",
         why: "InteractionSource::UserDefined needs Servo::set_user_interaction",
+    }
+}
+
+/// An error of a setter, renamed after the state field it was called with.
+fn state_error(e: Error, field: &'static str) -> Error {
+    match e {
+        Error::NonFinite { value, .. } => Error::NonFinite { input: field, value },
+        Error::CapacityExceeded { needed, capacity, .. } => Error::CapacityExceeded { input: field, needed, capacity },
+        other => other,
     }
 }
 

@@ -38,6 +38,8 @@ pub mod math;
 pub mod pbvs;
 pub mod robot;
 pub mod se3;
+#[cfg(feature = "serde")]
+pub mod serde_f64;
 pub mod solve;
 pub mod stack;
 pub mod theta_u;

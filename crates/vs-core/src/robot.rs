@@ -5,8 +5,8 @@
 
 use crate::error::{Error, Result, check_finite, check_tolerance};
 use crate::gain::Gain;
-use crate::limits::{check_limits, scale_to_limits};
 use crate::law::InteractionSource;
+use crate::limits::{check_limits, scale_to_limits};
 use crate::math::{Interaction, Mat6};
 use crate::solve::{VISP_RANK_TOLERANCE, svd_of};
 use crate::stack::Stack;

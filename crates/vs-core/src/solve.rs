@@ -41,6 +41,7 @@ const MAX_SWEEPS: usize = 40;
 
 /// Which algorithm produced a solution.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Method {
     /// The normal equations `LᵀL x = Lᵀb`, inverted by 3×3 blocks (the fast path).
     NormalEquations,
@@ -501,6 +502,11 @@ impl Solver {
     #[inline]
     pub fn damping(&self) -> f64 {
         self.damping
+    }
+    /// The fast-path limit on `κ_F` as set (0: the fast path is off).
+    #[inline]
+    pub fn fast_limit(&self) -> f64 {
+        self.fast_limit
     }
 
     fn effective_fast_limit(&self) -> f64 {

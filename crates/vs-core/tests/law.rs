@@ -194,7 +194,7 @@ fn gains_constant_and_adaptive() {
         let want = (4.0 - 0.4) * (-30.0 * x / (4.0 - 0.4f64)).exp() + 0.4;
         assert!((g.value(x) - want).abs() < 1e-15);
     }
-    let visp = Gain::visp_adaptive_default();
+    let visp = Gain::visp_default();
     assert!((visp.at_zero() - 1.666).abs() < 1e-15 && (visp.at_infinity() - 0.1666).abs() < 1e-15);
     assert!(Gain::adaptive(0.7, 0.7, 5.0).unwrap().is_constant());
     // ViSP evaluates λ at ‖L̂⁺e‖∞ (the default); the alternative is ‖s − s*‖.
