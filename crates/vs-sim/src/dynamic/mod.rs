@@ -4,6 +4,9 @@
 
 use vs_core::Error as CoreError;
 
+pub mod hybrid;
+pub mod servo;
+
 /// Most feature rows a runtime-sized stack, servo or hybrid task holds.
 pub const MAX_ROWS: usize = 64;
 /// Most joints (controlled velocities) of a joint-space servo or hybrid task.
