@@ -46,7 +46,10 @@ fn stack_of(cur: &[[f64; 3]; 4], des: &[[f64; 3]; 4]) -> Stack<8> {
     stack
 }
 
-fn rows_of(stack: &Stack<8>) -> (Vec<f64>, Vec<f64>, Vec<[f64; 6]>, Vec<[f64; 6]>) {
+/// `s`, `s*`, `L_s`, `L_{s*}` as rows.
+type RowData = (Vec<f64>, Vec<f64>, Vec<[f64; 6]>, Vec<[f64; 6]>);
+
+fn rows_of(stack: &Stack<8>) -> RowData {
     let l = |m: &vs_core::math::Interaction<8>| (0..8).map(|i| core::array::from_fn(|j| m[(i, j)])).collect();
     (
         stack.s_full().as_slice().to_vec(),
