@@ -9,8 +9,10 @@ core's message.
 - :mod:`visual_servoing.interaction`: interaction matrices ``L_s`` as ``(k, 6)`` arrays;
   :mod:`visual_servoing.features`: the same features as :class:`Feature` objects (``.s``, ``.L``);
   :mod:`visual_servoing.moments`: image moments (:class:`Moments`).
-- control: :class:`Gain`, :class:`Servo` (``step``, ``step_points``, ``diagnostics``) and :class:`Task`,
-  which stacks built-in features with features written in Python.
+- control: :class:`Gain`, :class:`Servo` (``step``, ``step_points``, ``diagnostics``; ``t=`` for continuous
+  sequencing, ``de_dt=`` for the feed-forward law) and :class:`Task`, which stacks built-in features with
+  features written in Python; position-based and 2½-D laws stepped from poses: :class:`PBVS`,
+  :class:`TwoHalfD`, :class:`TwoHalfDSecond`.
 - hybrid tasks: :class:`HybridTask` with a :class:`Secondary` task through the classic or large projector,
   :class:`JointLimits` avoidance, :class:`VirtualLink` (class, name and kernel of ``L_s``),
   :func:`simulate_sphere_hybrid` (the chapter's sphere example).
@@ -46,12 +48,15 @@ from ._vs import (
     KalmanFilter,
     Moments,
     OnlineInteraction,
+    PBVS,
     RateEstimator,
     Robot,
     Scene,
     Secondary,
     Servo,
     Tracker,
+    TwoHalfD,
+    TwoHalfDSecond,
     VirtualLink,
     VisualServoingError,
     __version__,
@@ -116,6 +121,7 @@ __all__ = [
     "Moments",
     "OnlineInteraction",
     "Outcomes",
+    "PBVS",
     "PoseEstimate",
     "RateEstimator",
     "Result",
@@ -126,6 +132,8 @@ __all__ = [
     "Servo",
     "Task",
     "Tracker",
+    "TwoHalfD",
+    "TwoHalfDSecond",
     "VirtualLink",
     "VisualServoingError",
     "calibrate_eye_in_hand",

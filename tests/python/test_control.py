@@ -103,7 +103,7 @@ def test_servo_errors_name_the_problem():
         vs.Servo().step_points([[0, 0, -1.0]], [[0, 0, 1.0]])
     with pytest.raises(ValueError, match="feature error s − s\\* must be finite|must be finite"):
         vs.Servo().step([np.nan, 0], [0, 0], np.ones((2, 6)))
-    with pytest.raises(ValueError, match="at most 64 feature rows"):
+    with pytest.raises(ValueError, match="Servo feature rows needs 65 entries but its capacity is 64"):
         vs.Servo().step(np.zeros(65), np.zeros(65), np.zeros((65, 6)))
     with pytest.raises(ValueError, match="empty"):
         vs.Servo().step(np.zeros(0), np.zeros(0), np.zeros((0, 6)))

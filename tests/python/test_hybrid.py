@@ -138,7 +138,7 @@ def test_errors():
         task.rank
     with pytest.raises(vs.VisualServoingError, match=r"J: expected shape \(5, 6\)"):
         task.step(f.error(f), f.L[:4])
-    with pytest.raises(vs.VisualServoingError, match=r"secondary velocity: expected shape \(6,\), got \(5,\)"):
+    with pytest.raises(vs.VisualServoingError, match=r"secondary velocity: expected 6 entries, got 5"):
         task.step(f.error(f), f.L, vs.Secondary.velocity(np.zeros(5)))
     with pytest.raises(vs.VisualServoingError, match="secondary cost weight"):
         task.step(f.error(f), f.L, vs.Secondary.gradient(np.zeros(6), -1.0))
@@ -150,12 +150,12 @@ def test_errors():
         vs.HybridTask(0.5, "big")
     with pytest.raises(vs.VisualServoingError, match="large projector e1"):
         vs.HybridTask(0.5, "large", e0=0.5, e1=0.1)
-    with pytest.raises(vs.VisualServoingError, match="dof must be 6 or 7"):
-        vs.HybridTask(0.5, dof=4)
+    with pytest.raises(vs.VisualServoingError, match="hybrid task dof needs 17 entries but its capacity is 16"):
+        vs.HybridTask(0.5, dof=17)
     with pytest.raises(vs.VisualServoingError, match="rank tolerance"):
         vs.HybridTask(0.5, rank_tolerance=-1)
-    with pytest.raises(vs.VisualServoingError, match="at most 32"):
-        vs.HybridTask().step(np.zeros(33), np.zeros((33, 6)))
+    with pytest.raises(vs.VisualServoingError, match="hybrid task rows needs 65 entries but its capacity is 64"):
+        vs.HybridTask().step(np.zeros(65), np.zeros((65, 6)))
     e = f.error(f)
     e[0] = np.nan
     with pytest.raises(vs.VisualServoingError, match="feature error"):
@@ -164,9 +164,9 @@ def test_errors():
         vs.JointLimits(np.ones(6), np.ones(6))
     with pytest.raises(vs.VisualServoingError, match="ρ"):
         vs.JointLimits(-np.ones(6), np.ones(6), rho=0.6)
-    with pytest.raises(vs.VisualServoingError, match="6 or 7 degrees of freedom"):
-        vs.JointLimits(-np.ones(2), np.ones(2))
-    with pytest.raises(vs.VisualServoingError, match="limits have 7 joints"):
+    with pytest.raises(vs.VisualServoingError, match="joint limits \\(joints\\) needs 17 entries"):
+        vs.JointLimits(-np.ones(17), np.ones(17))
+    with pytest.raises(vs.VisualServoingError, match=r"joint limits \(joints, as the task's dof\): expected 6 entries, got 7"):
         task.step(f.error(f), f.L)
         task.joint_limit_avoidance(vs.JointLimits(-np.ones(7), np.ones(7)), np.zeros(7))
     with pytest.raises(vs.VisualServoingError, match="expected shape \\(n, 6\\)"):

@@ -16,11 +16,11 @@
 //! `θu` is that of `c*Rc` (ViSP's `vpFeatureThetaU::cdRc`, used by ViSP's runs) unless set otherwise.
 //! The gain is evaluated as in [`crate::gain`], at `‖e1‖∞` with `v = −λ e1` by default.
 
-use crate::error::{Result, check_finite};
+use crate::error::{Error, Result, check_finite};
 use crate::features::Select;
 use crate::features::point::Point;
 use crate::features::pose3d::{LogDepth, ThetaU, Translation, TranslationKind};
-use crate::gain::Gain;
+use crate::gain::{Gain, GainConfig};
 use crate::math::{Mat3, Pose, Vec3, Vec6, skew};
 use crate::solve::Solver;
 use crate::stack::Stack;
@@ -29,11 +29,83 @@ use nalgebra::Matrix6;
 
 /// Which position-based feature set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum PbvsKind {
     /// `s = (c t_o, θu)`, `s* = (c* t_o, 0)` [6.70].
     CTo,
     /// `s = (c* t_c, θu)`, `s* = 0` [6.71].
     CdTc,
+}
+
+impl PbvsKind {
+    /// The accepted names, in the order of [`PbvsKind::name`].
+    pub const NAMES: &'static str = "\"cto\", \"cdtc\"";
+
+    /// `"cto"` ([6.70]) or `"cdtc"` ([6.71]).
+    pub fn name(&self) -> &'static str {
+        match self {
+            PbvsKind::CTo => "cto",
+            PbvsKind::CdTc => "cdtc",
+        }
+    }
+}
+
+impl core::str::FromStr for PbvsKind {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "cto" => Ok(PbvsKind::CTo),
+            "cdtc" => Ok(PbvsKind::CdTc),
+            _ => Err(Error::UnknownName { input: "position-based kind", accepted: Self::NAMES }),
+        }
+    }
+}
+
+/// What a [`PositionBased`] law is built from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct PbvsConfig {
+    /// The gain.
+    pub gain: GainConfig,
+    /// The feature set.
+    pub kind: PbvsKind,
+    /// Which `θu`.
+    pub rotation: RotationKind,
+}
+
+/// The outputs of the last step of a closed-form law ([`PositionBased`], [`TwoHalfD`], [`TwoHalfDSecond`]);
+/// a step depends on nothing earlier, so this is their whole state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ClosedFormState {
+    /// `s − s*`.
+    pub error: Vec6,
+    /// `e1 = L⁻¹ (s − s*)`.
+    pub e1: Vec6,
+    /// The gain `λ` used.
+    pub lambda: f64,
+}
+
+impl ClosedFormState {
+    /// Checks the fields (finite, `λ ≥ 0`), naming the one that is wrong.
+    fn checked(self) -> Result<Self> {
+        check_finite("ClosedFormState.error", self.error.as_slice())?;
+        check_finite("ClosedFormState.e1", self.e1.as_slice())?;
+        if !(self.lambda.is_finite() && self.lambda >= 0.0) {
+            return Err(Error::OutOfRange {
+                input: "ClosedFormState.lambda",
+                why: "must be finite and ≥ 0",
+                value: self.lambda,
+            });
+        }
+        Ok(self)
+    }
+}
+
+/// The image `(x, y, Z)` of the object origin seen from `c_from_o` (the 2½-D laws' reference point).
+pub fn origin_point(c_from_o: &Pose) -> Result<Point> {
+    check_pose("cMo", c_from_o)?;
+    Point::from_camera_point(&c_from_o.translation.vector)
 }
 
 /// `θu` of the rotation between the current and desired camera frames, from the two poses of the object.
@@ -115,6 +187,24 @@ impl PositionBased {
         Self { gain, kind, rotation: RotationKind::CdRc, error: Vec6::zeros(), e1: Vec6::zeros(), lambda: 0.0 }
     }
 
+    /// The configuration.
+    pub fn config(&self) -> PbvsConfig {
+        PbvsConfig { gain: *self.gain.config(), kind: self.kind, rotation: self.rotation }
+    }
+
+    /// The outputs of the last step.
+    pub fn state(&self) -> ClosedFormState {
+        ClosedFormState { error: self.error, e1: self.e1, lambda: self.lambda }
+    }
+
+    /// The law restored from `(config, state)` (the gain checked as [`Gain::from_config`], the state's
+    /// fields finite).
+    pub fn from_parts(config: &PbvsConfig, state: &ClosedFormState) -> Result<Self> {
+        let s = state.checked()?;
+        let law = Self::new(Gain::from_config(&config.gain)?, config.kind).with_rotation(config.rotation);
+        Ok(Self { error: s.error, e1: s.e1, lambda: s.lambda, ..law })
+    }
+
     /// Uses `θu` of `kind` (`c*Rc` or `cRc*`; `s* = 0` either way).
     pub fn with_rotation(mut self, kind: RotationKind) -> Self {
         self.rotation = kind;
@@ -157,6 +247,26 @@ impl PositionBased {
     }
 }
 
+/// The reference point in the current and desired views: given, or the image of the object origin.
+fn origins(
+    c_from_o: &Pose,
+    cd_from_o: &Pose,
+    origin: Option<&Point>,
+    origin_star: Option<&Point>,
+) -> Result<(Point, Point)> {
+    check_pose("cMo", c_from_o)?;
+    check_pose("c*Mo", cd_from_o)?;
+    let o = match origin {
+        Some(p) => *p,
+        None => origin_point(c_from_o)?,
+    };
+    let od = match origin_star {
+        Some(p) => *p,
+        None => origin_point(cd_from_o)?,
+    };
+    Ok((o, od))
+}
+
 fn check_pose(input: &'static str, p: &Pose) -> Result<()> {
     check_finite(input, p.translation.vector.as_slice())?;
     check_finite(input, p.rotation.matrix().as_slice())
@@ -197,6 +307,22 @@ pub struct TwoHalfD {
 }
 
 impl TwoHalfD {
+    /// The configuration: the gain.
+    pub fn config(&self) -> GainConfig {
+        *self.gain.config()
+    }
+
+    /// The outputs of the last step.
+    pub fn state(&self) -> ClosedFormState {
+        ClosedFormState { error: self.error, e1: self.e1, lambda: self.lambda }
+    }
+
+    /// The law restored from `(config, state)` (checked as for [`PositionBased::from_parts`]).
+    pub fn from_parts(config: &GainConfig, state: &ClosedFormState) -> Result<Self> {
+        let s = state.checked()?;
+        Ok(Self { gain: Gain::from_config(config)?, error: s.error, e1: s.e1, lambda: s.lambda })
+    }
+
     /// A 2½-D law.
     pub fn new(gain: Gain) -> Self {
         Self { gain, error: Vec6::zeros(), e1: Vec6::zeros(), lambda: 0.0 }
@@ -225,6 +351,20 @@ impl TwoHalfD {
         self.e1 = e1;
         self.lambda = lambda;
         finite(-lambda * e1)
+    }
+
+    /// One iteration from the poses `cMo`, `c*Mo` with the object origin as the reference point: its image
+    /// `origin` in the current view (default: [`origin_point`] of `cMo`) and in the desired one (default: of
+    /// `c*Mo`), `θu` of `c*Rc`.
+    pub fn step_poses(
+        &mut self,
+        c_from_o: &Pose,
+        cd_from_o: &Pose,
+        origin: Option<&Point>,
+        origin_star: Option<&Point>,
+    ) -> Result<Vec6> {
+        let (o, od) = origins(c_from_o, cd_from_o, origin, origin_star)?;
+        self.step(&o, &od, &theta_u_feature(c_from_o, cd_from_o, RotationKind::CdRc))
     }
 
     /// `s − s*` of the last step.
@@ -258,6 +398,22 @@ pub struct TwoHalfDSecond {
 }
 
 impl TwoHalfDSecond {
+    /// The configuration: the gain.
+    pub fn config(&self) -> GainConfig {
+        *self.gain.config()
+    }
+
+    /// The outputs of the last step.
+    pub fn state(&self) -> ClosedFormState {
+        ClosedFormState { error: self.error, e1: self.e1, lambda: self.lambda }
+    }
+
+    /// The law restored from `(config, state)` (checked as for [`PositionBased::from_parts`]).
+    pub fn from_parts(config: &GainConfig, state: &ClosedFormState) -> Result<Self> {
+        let s = state.checked()?;
+        Ok(Self { gain: Gain::from_config(config)?, error: s.error, e1: s.e1, lambda: s.lambda })
+    }
+
     /// The law.
     pub fn new(gain: Gain) -> Self {
         Self { gain, error: Vec6::zeros(), e1: Vec6::zeros(), lambda: 0.0 }
@@ -308,6 +464,19 @@ impl TwoHalfDSecond {
         self.e1 = e1;
         self.lambda = lambda;
         finite(-lambda * e1)
+    }
+
+    /// One iteration from the poses, as [`TwoHalfD::step_poses`] (`c*Mc = c*Mo cMo⁻¹`).
+    pub fn step_poses(
+        &mut self,
+        c_from_o: &Pose,
+        cd_from_o: &Pose,
+        origin: Option<&Point>,
+        origin_star: Option<&Point>,
+    ) -> Result<Vec6> {
+        let (o, od) = origins(c_from_o, cd_from_o, origin, origin_star)?;
+        let tu = theta_u_feature(c_from_o, cd_from_o, RotationKind::CdRc);
+        self.step(&(cd_from_o * c_from_o.inverse()), &o, &od, &tu)
     }
 
     /// `s − s*` of the last step.

@@ -51,6 +51,17 @@ pub enum Method {
     Product,
 }
 
+impl Method {
+    /// `"normal_equations"`, `"svd"` or `"product"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::NormalEquations => "normal_equations",
+            Method::Svd => "svd",
+            Method::Product => "product",
+        }
+    }
+}
+
 /// What a solve reports about `L`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolveInfo {

@@ -9,11 +9,36 @@ use nalgebra::Rotation3;
 
 /// Which rotation the `θu` feature describes; it fixes the sign of `L_ω`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum RotationKind {
     /// `θu` of `c*Rc`, the current camera frame seen from the desired one (ViSP's `cdRc`) [6.45].
     CdRc,
     /// `θu` of `cRc*`, the desired camera frame seen from the current one (ViSP's `cRcd`) [6.49].
     CRcd,
+}
+
+impl RotationKind {
+    /// The accepted names, in the order of [`RotationKind::name`].
+    pub const NAMES: &'static str = "\"cdRc\", \"cRcd\"";
+
+    /// `"cdRc"` or `"cRcd"` (ViSP's names).
+    pub fn name(&self) -> &'static str {
+        match self {
+            RotationKind::CdRc => "cdRc",
+            RotationKind::CRcd => "cRcd",
+        }
+    }
+}
+
+impl core::str::FromStr for RotationKind {
+    type Err = crate::Error;
+    fn from_str(s: &str) -> crate::Result<Self> {
+        match s {
+            "cdRc" => Ok(RotationKind::CdRc),
+            "cRcd" => Ok(RotationKind::CRcd),
+            _ => Err(crate::Error::UnknownName { input: "rotation", accepted: Self::NAMES }),
+        }
+    }
 }
 
 /// `θu` of a rotation matrix [6.44], valid over the whole range `θ ∈ [0, π]`.

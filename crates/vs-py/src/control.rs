@@ -1,21 +1,18 @@
-//! The control side: `Gain`, `Servo` (the core's `law::Servo` over a `Stack` of up to 64 rows) and its
-//! `Diagnostics`.
+//! The control side: `Gain`, `Servo` (vs-sim's `DynServo`: the core's `law::Servo` over a `Stack` of up to
+//! 64 rows) and its `Diagnostics`. Conversion and error mapping only.
 
-use crate::conv::{In1, In2, out1, vec_any};
+use crate::conv::{In1, In2, out1, rows, vec_any, vector};
 use crate::errors::{IntoPyResult, to_py};
 use crate::features::{angle_flags, l_rows};
-use nalgebra::SMatrix;
 use numpy::{Complex64, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use vs_core::diagnostics::{Diagnostics, DiagnosticsLevel};
-use vs_core::features::point::Point;
-use vs_core::features::{Feature, Select};
+use vs_core::diagnostics::Diagnostics;
 use vs_core::gain::{Gain, GainInput};
-use vs_core::law::{InteractionSource, Inversion, Servo};
-use vs_core::math::{Interaction, Vec6};
-use vs_core::solve::{Method, Solver};
-use vs_core::stack::Stack;
+use vs_core::law::{DEFAULT_KERNEL_THRESHOLD, InteractionSource, Inversion, ServoConfig, VISP_MU};
+use vs_core::math::Vec6;
+use vs_core::solve::VISP_RANK_TOLERANCE;
+use vs_sim::dynamic::servo::{DynServo, DynServoState, Rows, StepMode};
 
 // ---------------------------------------------------------------------------------------------------------
 // Gain
@@ -25,35 +22,17 @@ use vs_core::stack::Stack;
 #[derive(Debug, Clone, Copy)]
 pub struct PyGain {
     pub inner: Gain,
-    lambda_zero: f64,
-    lambda_infinity: Option<f64>,
-    slope_zero: Option<f64>,
-}
-
-fn gain_input(input: &str) -> PyResult<GainInput> {
-    match input {
-        "velocity" => Ok(GainInput::VelocityInfNorm),
-        "error" => Ok(GainInput::ErrorNorm),
-        other => Err(to_py(format!("gain input must be \"velocity\" (‖L⁺e‖∞) or \"error\" (‖e‖), got {other:?}"))),
-    }
-}
-
-fn gain_input_name(input: GainInput) -> &'static str {
-    match input {
-        GainInput::VelocityInfNorm => "velocity",
-        GainInput::ErrorNorm => "error",
-    }
 }
 
 impl PyGain {
     pub(crate) fn build(l0: f64, linf: Option<f64>, slope: Option<f64>, input: &str) -> PyResult<Self> {
-        let input = gain_input(input)?;
+        let input: GainInput = input.parse().py()?;
         let inner = match (linf, slope) {
             (None, None) => Gain::constant(l0).py()?,
             (Some(li), Some(sl)) => Gain::adaptive(l0, li, sl).py()?,
             _ => return Err(to_py("an adaptive gain needs lambda_infinity and slope_zero")),
         };
-        Ok(Self { inner: inner.with_input(input), lambda_zero: l0, lambda_infinity: linf, slope_zero: slope })
+        Ok(Self { inner: inner.with_input(input) })
     }
 
     /// A gain from a `Gain`, a number (constant) or a `(λ0, λ∞, λ'0)` tuple (adaptive).
@@ -62,14 +41,27 @@ impl PyGain {
             return Ok(*g.get());
         }
         if let Ok(l) = obj.extract::<f64>() {
-            return Self::build(l, None, None, "velocity");
+            return Ok(Self { inner: Gain::constant(l).py()? });
         }
         if let Ok((a, b, c)) = obj.extract::<(f64, f64, f64)>() {
-            return Self::build(a, Some(b), Some(c), "velocity");
+            return Ok(Self { inner: Gain::adaptive(a, b, c).py()? });
         }
         Err(to_py(
             "gain must be a number, a visual_servoing.Gain or a (lambda_zero, lambda_infinity, slope_zero) tuple",
         ))
+    }
+
+    /// A gain argument, `None` for [`Gain::default`].
+    pub fn from_option(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Gain> {
+        match obj {
+            Some(g) if !g.is_none() => Ok(Self::from_arg(g)?.inner),
+            _ => Ok(Gain::default()),
+        }
+    }
+
+    fn is_plain_constant(&self) -> bool {
+        let c = self.inner.config();
+        c.lambda_zero == c.lambda_infinity && c.slope_zero == 0.0
     }
 }
 
@@ -92,9 +84,8 @@ impl PyGain {
 
     /// ViSP's default adaptive gain `(1.666, 0.1666, 1.666)`.
     #[staticmethod]
-    fn visp_default() -> PyResult<Self> {
-        use vs_core::gain::{VISP_LAMBDA_INFINITY, VISP_LAMBDA_SLOPE, VISP_LAMBDA_ZERO};
-        Self::build(VISP_LAMBDA_ZERO, Some(VISP_LAMBDA_INFINITY), Some(VISP_LAMBDA_SLOPE), "velocity")
+    fn visp_default() -> Self {
+        Self { inner: Gain::visp_default() }
     }
 
     /// `λ(x)`.
@@ -128,19 +119,21 @@ impl PyGain {
     /// `"velocity"` or `"error"`.
     #[getter]
     fn input(&self) -> &'static str {
-        gain_input_name(self.inner.input())
+        self.inner.input().name()
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let g = slf.get();
-        let args = (g.lambda_zero, g.lambda_infinity, g.slope_zero, g.input()).into_pyobject(slf.py())?;
+        let c = slf.get().inner.config();
+        let args = (c.lambda_zero, c.lambda_infinity, c.slope_zero, c.input.name()).into_pyobject(slf.py())?;
         Ok((slf.get_type().into_any(), args))
     }
 
     fn __repr__(&self) -> String {
-        match (self.lambda_infinity, self.slope_zero) {
-            (Some(li), Some(sl)) => format!("Gain({}, {li}, {sl}, input={:?})", self.lambda_zero, self.input()),
-            _ => format!("Gain({})", self.lambda_zero),
+        let c = self.inner.config();
+        if self.is_plain_constant() {
+            format!("Gain({})", c.lambda_zero)
+        } else {
+            format!("Gain({}, {}, {}, input={:?})", c.lambda_zero, c.lambda_infinity, c.slope_zero, c.input.name())
         }
     }
 }
@@ -184,14 +177,6 @@ pub struct PyDiagnostics {
     rank_deficient: bool,
 }
 
-pub fn method_name(m: Method) -> &'static str {
-    match m {
-        Method::NormalEquations => "normal_equations",
-        Method::Svd => "svd",
-        Method::Product => "product",
-    }
-}
-
 impl From<&Diagnostics> for PyDiagnostics {
     fn from(d: &Diagnostics) -> Self {
         Self {
@@ -200,7 +185,7 @@ impl From<&Diagnostics> for PyDiagnostics {
             error_norm: d.error_norm,
             task_error_norm: d.task_error_norm,
             gain: d.gain,
-            method: method_name(d.method),
+            method: d.method.name(),
             rank: d.rank,
             condition: d.condition,
             condition_is_bound: d.condition_is_bound,
@@ -255,202 +240,17 @@ impl PyDiagnostics {
 // ---------------------------------------------------------------------------------------------------------
 // Servo
 
-/// Rows of `s` and `L_s` given from Python, seen by the stack as one feature.
-struct Rows<'a> {
-    s: &'a [f64],
-    l: &'a [[f64; 6]],
-    angles: &'a [bool],
-}
-
-impl Feature for Rows<'_> {
-    fn name(&self) -> &'static str {
-        "rows"
-    }
-    fn dim(&self) -> usize {
-        self.s.len()
-    }
-    fn write(&self, s: &mut [f64], l: &mut [[f64; 6]]) {
-        s[..self.s.len()].copy_from_slice(self.s);
-        l[..self.l.len()].copy_from_slice(self.l);
-    }
-    fn is_angle(&self, i: usize) -> bool {
-        self.angles.get(i).copied().unwrap_or(false)
-    }
-}
-
-/// Largest number of feature rows a `Servo` takes.
-const MAX_ROWS: usize = 64;
-
-/// The configuration a `Servo` is rebuilt from.
-#[derive(Debug, Clone)]
-struct Config {
-    gain: PyGain,
-    source: InteractionSource,
-    inversion: Inversion,
-    tolerance: f64,
-    level: DiagnosticsLevel,
-    mu: f64,
-    kernel_threshold: f64,
-    user_l: Option<Vec<[f64; 6]>>,
-    user_c: Option<Vec<[f64; 6]>>,
-}
-
-fn make<const K: usize>(c: &Config) -> PyResult<Servo<K>> {
-    let solver = Solver::new().with_tolerance(c.tolerance).py()?;
-    let mut s = Servo::<K>::new(c.gain.inner, c.source)
-        .with_solver(solver)
-        .py()?
-        .with_inversion(c.inversion)
-        .py()?
-        .with_mu(c.mu)
-        .py()?
-        .with_diagnostics(c.level)
-        .with_kernel_threshold(c.kernel_threshold)
-        .py()?;
-    if let Some(l) = &c.user_l {
-        let m = Interaction::<K>::from_fn(|i, j| l.get(i).map_or(0.0, |r| r[j]));
-        s.set_user_interaction(&m, l.len()).py()?;
-    }
-    if let Some(ct) = &c.user_c {
-        // Stored as Cᵀ rows (k × 6).
-        let m = SMatrix::<f64, 6, K>::from_fn(|i, j| ct.get(j).map_or(0.0, |r| r[i]));
-        s.set_combination(&m, ct.len()).py()?;
-    }
-    Ok(s)
-}
-
-/// A core servo and its stack, sized for the rows.
-enum Engine {
-    K8(Box<(Servo<8>, Stack<8>)>),
-    K16(Box<(Servo<16>, Stack<16>)>),
-    K32(Box<(Servo<32>, Stack<32>)>),
-    K64(Box<(Servo<64>, Stack<64>)>),
-}
-
-impl Engine {
-    fn capacity(&self) -> usize {
-        match self {
-            Engine::K8(_) => 8,
-            Engine::K16(_) => 16,
-            Engine::K32(_) => 32,
-            Engine::K64(_) => 64,
-        }
-    }
-
-    fn new(rows: usize, c: &Config) -> PyResult<Self> {
-        Ok(match rows {
-            0..=8 => Engine::K8(Box::new((make(c)?, Stack::new()))),
-            9..=16 => Engine::K16(Box::new((make(c)?, Stack::new()))),
-            17..=32 => Engine::K32(Box::new((make(c)?, Stack::new()))),
-            33..=MAX_ROWS => Engine::K64(Box::new((make(c)?, Stack::new()))),
-            n => return Err(to_py(format!("a Servo takes at most {MAX_ROWS} feature rows, got {n}"))),
-        })
-    }
-}
-
-/// Runs `$body` with `$servo: &mut Servo<K>` and `$stack: &mut Stack<K>` of the engine.
-macro_rules! with_engine {
-    ($engine:expr, |$servo:ident, $stack:ident| $body:expr) => {
-        match $engine {
-            Engine::K8(b) => {
-                let (ref mut $servo, ref mut $stack) = **b;
-                $body
-            }
-            Engine::K16(b) => {
-                let (ref mut $servo, ref mut $stack) = **b;
-                $body
-            }
-            Engine::K32(b) => {
-                let (ref mut $servo, ref mut $stack) = **b;
-                $body
-            }
-            Engine::K64(b) => {
-                let (ref mut $servo, ref mut $stack) = **b;
-                $body
-            }
-        }
-    };
-}
-
-/// Fills a stack with rows, in chunks the stack takes.
-fn fill<const K: usize>(
-    stack: &mut Stack<K>,
-    s: &[f64],
-    s_star: &[f64],
-    l: &[[f64; 6]],
-    l_star: &[[f64; 6]],
-    angles: &[bool],
-) -> vs_core::Result<()> {
-    stack.clear();
-    let chunk = vs_core::features::MAX_FEATURE_DIM;
-    let mut start = 0;
-    while start < s.len() {
-        let end = (start + chunk).min(s.len());
-        let cur = Rows { s: &s[start..end], l: &l[start..end], angles: &angles[start..end] };
-        let des = Rows { s: &s_star[start..end], l: &l_star[start..end], angles: &angles[start..end] };
-        stack.push(&cur, &des, Select::ALL)?;
-        start = end;
-    }
-    Ok(())
-}
-
-/// Fills a stack with image points `(x, y, Z)`.
-fn fill_points<const K: usize>(
-    stack: &mut Stack<K>,
-    current: &[[f64; 3]],
-    desired: &[[f64; 3]],
-) -> vs_core::Result<()> {
-    stack.clear();
-    for (c, d) in current.iter().zip(desired) {
-        stack.push(&Point::new(c[0], c[1], c[2])?, &Point::new(d[0], d[1], d[2])?, Select::ALL)?;
-    }
-    Ok(())
-}
-
-fn source_name(s: InteractionSource) -> &'static str {
-    match s {
-        InteractionSource::Current => "current",
-        InteractionSource::Desired => "desired",
-        InteractionSource::Mean => "mean",
-        InteractionSource::UserDefined => "user",
-    }
-}
-
-/// Parses an interaction-matrix choice.
-pub fn parse_source(name: &str) -> PyResult<InteractionSource> {
-    match name {
-        "current" => Ok(InteractionSource::Current),
-        "desired" => Ok(InteractionSource::Desired),
-        "mean" => Ok(InteractionSource::Mean),
-        "user" => Ok(InteractionSource::UserDefined),
-        other => {
-            Err(to_py(format!("interaction must be \"current\", \"desired\", \"mean\" or \"user\", got {other:?}")))
-        }
-    }
-}
-
-fn parse_inversion(name: &str, damping: Option<f64>) -> PyResult<Inversion> {
-    match (name, damping) {
-        ("pinv" | "pseudo_inverse", None) => Ok(Inversion::PseudoInverse),
-        ("dls" | "damped_least_squares", Some(d)) => Ok(Inversion::DampedLeastSquares { damping: d }),
-        ("dls" | "damped_least_squares", None) => Err(to_py("inversion \"dls\" needs damping=μ > 0")),
-        ("transpose", None) => Ok(Inversion::Transpose),
-        ("user", None) => Ok(Inversion::UserDefined),
-        ("pinv" | "pseudo_inverse" | "transpose" | "user", Some(_)) => {
-            Err(to_py(format!("damping only applies to inversion=\"dls\", not {name:?}")))
-        }
-        (other, _) => {
-            Err(to_py(format!("inversion must be \"pinv\", \"dls\", \"transpose\" or \"user\", got {other:?}")))
-        }
-    }
-}
-
-fn inversion_name(i: Inversion) -> (&'static str, Option<f64>) {
-    match i {
-        Inversion::PseudoInverse => ("pinv", None),
-        Inversion::DampedLeastSquares { damping } => ("dls", Some(damping)),
-        Inversion::Transpose => ("transpose", None),
-        Inversion::UserDefined => ("user", None),
+/// Reads `t`, `e_dot_0` and `de_dt` into the law a step computes.
+fn step_mode(de_dt: Option<In1<'_>>, t: Option<f64>, e_dot_0: Option<In1<'_>>) -> PyResult<StepMode> {
+    let de_dt = de_dt.map(|d| vector::<6>(&d, "de_dt")).transpose()?;
+    let e_dot_0 = e_dot_0.map(|d| vector::<6>(&d, "e_dot_0")).transpose()?;
+    match (de_dt, t, e_dot_0) {
+        (None, None, None) => Ok(StepMode::Plain),
+        (Some(d), None, None) => Ok(StepMode::FeedForward(d)),
+        (None, Some(t), None) => Ok(StepMode::Sequenced(t)),
+        (None, Some(t), Some(e)) => Ok(StepMode::SequencedWithRate(t, e)),
+        (None, None, Some(_)) => Err(to_py("e_dot_0 is the initial task derivative of sequencing: give t too")),
+        (Some(_), _, _) => Err(to_py("de_dt (feed-forward) and t (sequencing) are two different laws: give one")),
     }
 }
 
@@ -459,42 +259,18 @@ fn inversion_name(i: Inversion) -> (&'static str, Option<f64>) {
 /// `interaction` chooses `L̂`: `"current"` (`L_s`), `"desired"` (`L_{s*}`, computed once at the first step),
 /// `"mean"` (`½(L_s + L_{s*})`) or `"user"` (`set_interaction`). `inversion` chooses `C`: `"pinv"` (ViSP's
 /// pseudo-inverse), `"dls"` (damped least squares with `damping`), `"transpose"`, or `"user"`
-/// (`set_combination`).
+/// (`set_combination`). The stack capacity (8, 16, 32 or 64 rows) grows to the rows given, keeping
+/// everything the servo has learnt.
 #[pyclass(module = "visual_servoing", name = "Servo")]
 pub struct PyServo {
-    cfg: Config,
-    engine: Option<Engine>,
+    inner: DynServo,
 }
 
 impl PyServo {
-    fn engine(&mut self, rows: usize) -> PyResult<&mut Engine> {
-        let rebuild = match &self.engine {
-            None => true,
-            Some(e) => e.capacity() < rows,
-        };
-        if rebuild {
-            self.engine = Some(Engine::new(rows, &self.cfg)?);
-        }
-        self.engine.as_mut().ok_or_else(|| to_py("internal: no engine"))
-    }
-
     /// One step over rows already read.
-    pub fn step_rows(
-        &mut self,
-        s: &[f64],
-        s_star: &[f64],
-        l: &[[f64; 6]],
-        l_star: &[[f64; 6]],
-        angles: &[bool],
-    ) -> PyResult<Vec6> {
-        if s.is_empty() {
-            return Err(to_py(vs_core::Error::EmptyStack));
-        }
-        let engine = self.engine(s.len())?;
-        with_engine!(engine, |servo, stack| {
-            fill(stack, s, s_star, l, l_star, angles).py()?;
-            servo.step(stack).py()
-        })
+    pub fn step_rows(&mut self, rows: &Rows<'_>, mode: StepMode) -> PyResult<Vec6> {
+        self.inner.reserve(rows.s.len()).py()?;
+        self.inner.step(rows, mode).py()
     }
 }
 
@@ -503,7 +279,8 @@ impl PyServo {
     #[new]
     #[pyo3(signature = (
         gain = None, interaction = "current", inversion = "pinv", damping = None, *,
-        rank_tolerance = 1e-6, diagnostics = "basic", mu = 4.0, kernel_threshold = 0.01
+        rank_tolerance = VISP_RANK_TOLERANCE, diagnostics = "basic", mu = VISP_MU,
+        kernel_threshold = DEFAULT_KERNEL_THRESHOLD
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -516,36 +293,43 @@ impl PyServo {
         mu: f64,
         kernel_threshold: f64,
     ) -> PyResult<Self> {
-        let gain = match gain {
-            Some(g) if !g.is_none() => PyGain::from_arg(g)?,
-            _ => PyGain::build(0.5, None, None, "velocity")?,
-        };
-        let level = match diagnostics {
-            "basic" => DiagnosticsLevel::Basic,
-            "full" => DiagnosticsLevel::Full,
-            other => return Err(to_py(format!("diagnostics must be \"basic\" or \"full\", got {other:?}"))),
-        };
-        let cfg = Config {
-            gain,
-            source: parse_source(interaction)?,
-            inversion: parse_inversion(inversion, damping)?,
-            tolerance: rank_tolerance,
-            level,
+        let config = ServoConfig {
+            gain: *PyGain::from_option(gain)?.config(),
+            source: interaction.parse().py()?,
+            inversion: Inversion::from_name(inversion, damping).py()?,
+            rank_tolerance,
             mu,
             kernel_threshold,
-            user_l: None,
-            user_c: None,
+            diagnostics: diagnostics.parse().py()?,
+            ..ServoConfig::default()
         };
-        // Validates every setting now rather than at the first step.
-        let engine = Some(Engine::new(1, &cfg)?);
-        Ok(Self { cfg, engine })
+        Ok(Self { inner: DynServo::new(&config, 1).py()? })
     }
 
-    /// One iteration `v = −λ e1` from `s` (k,), `s*` (k,), `L_s` (k, 6) and `L_{s*}` (k, 6; needed for
+    /// The servo that continues from `Servo.to_parts()` (JSON of its configuration and state).
+    #[staticmethod]
+    fn from_parts(config: &str, state: &str) -> PyResult<Self> {
+        let config: ServoConfig = serde_json::from_str(config).map_err(to_py)?;
+        let state: DynServoState = serde_json::from_str(state).map_err(to_py)?;
+        Ok(Self { inner: DynServo::from_parts(&config, &state).py()? })
+    }
+
+    /// `(config_json, state_json)`: everything `Servo.from_parts` needs to continue exactly as this servo.
+    fn to_parts(&self) -> PyResult<(String, String)> {
+        Ok((
+            serde_json::to_string(&self.inner.config()).map_err(to_py)?,
+            serde_json::to_string(&self.inner.state()).map_err(to_py)?,
+        ))
+    }
+
+    /// One iteration from `s` (k,), `s*` (k,), `L_s` (k, 6) and `L_{s*}` (k, 6; needed for
     /// `interaction="desired"` or `"mean"`, defaults to `L_s`). `angles`: indices (or a mask) of the angular
-    /// components, whose error is wrapped to (−π, π]. Returns `v = (v, ω)` (6,).
-    #[pyo3(signature = (s, s_star, L, L_star = None, angles = None))]
-    #[allow(non_snake_case)]
+    /// components, whose error is wrapped to (−π, π]. The law: `v = −λ e1`; with `de_dt` (6,) the
+    /// feed-forward law `v = −λ e1 − (C L̂)⁺ ∂ê/∂t` [6.64]; with `t` (the time since the task started)
+    /// ViSP's continuous sequencing `v = −λ e1 + λ e1(0) exp(−μ t)`, and with `e_dot_0` (6,) too
+    /// `v = −λ e1 + (ė(0) + λ e1(0)) exp(−μ t)`. Returns `v = (v, ω)` (6,).
+    #[pyo3(signature = (s, s_star, L, L_star = None, angles = None, *, de_dt = None, t = None, e_dot_0 = None))]
+    #[allow(non_snake_case, clippy::too_many_arguments)]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
@@ -554,111 +338,64 @@ impl PyServo {
         L: In2<'py>,
         L_star: Option<In2<'py>>,
         angles: Option<&Bound<'py, PyAny>>,
+        de_dt: Option<In1<'py>>,
+        t: Option<f64>,
+        e_dot_0: Option<In1<'py>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let mode = step_mode(de_dt, t, e_dot_0)?;
         let s = vec_any(&s);
         let s_star = vec_any(&s_star);
         let k = s.len();
-        if s_star.len() != k {
-            return Err(to_py(format!("s_star: expected shape ({k},) like s, got ({},)", s_star.len())));
-        }
         let l = l_rows(&L, k, "L")?;
-        let l_star = match L_star {
-            Some(ls) => l_rows(&ls, k, "L_star")?,
-            None if matches!(self.cfg.source, InteractionSource::Desired | InteractionSource::Mean) => {
-                return Err(to_py(format!(
-                    "interaction=\"{}\" needs L_star, the interaction matrix at the desired features",
-                    source_name(self.cfg.source)
-                )));
-            }
-            None => l.clone(),
-        };
+        let l_star = L_star.map(|ls| l_rows(&ls, k, "L_star")).transpose()?;
         let angles = angle_flags(angles, k, "angles")?;
-        let v = self.step_rows(&s, &s_star, &l, &l_star, &angles)?;
-        Ok(out1(py, &v))
+        let rows = Rows { s: &s, s_star: &s_star, l: &l, l_star: l_star.as_deref(), angles: Some(&angles) };
+        Ok(out1(py, &self.step_rows(&rows, mode)?))
     }
 
     /// One IBVS iteration on image points: `current` and `desired` are (n, 3) arrays of `(x, y, Z)`
-    /// (normalized coordinates and depth). Returns `v` (6,).
+    /// (normalized coordinates and depth). `de_dt`, `t`, `e_dot_0` as in `step`. Returns `v` (6,).
+    #[pyo3(signature = (current, desired, *, de_dt = None, t = None, e_dot_0 = None))]
     fn step_points<'py>(
         &mut self,
         py: Python<'py>,
         current: In2<'py>,
         desired: In2<'py>,
+        de_dt: Option<In1<'py>>,
+        t: Option<f64>,
+        e_dot_0: Option<In1<'py>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (c, d) = (current.as_array(), desired.as_array());
-        let (n, cols) = c.dim();
-        if cols != 3 {
-            return Err(to_py(format!("current: expected shape (n, 3) of (x, y, Z), got ({n}, {cols})")));
-        }
-        if d.dim() != (n, 3) {
-            let (r, cc) = d.dim();
-            return Err(to_py(format!("desired: expected shape ({n}, 3) like current, got ({r}, {cc})")));
-        }
-        if n == 0 {
-            return Err(to_py(vs_core::Error::EmptyStack));
-        }
-        if 2 * n > MAX_ROWS {
-            return Err(to_py(format!("a Servo takes at most {} points, got {n}", MAX_ROWS / 2)));
-        }
-        // Small stack buffers: no allocation for up to 32 points.
-        let mut cb = [[0.0; 3]; MAX_ROWS / 2];
-        let mut db = [[0.0; 3]; MAX_ROWS / 2];
-        for i in 0..n {
-            for j in 0..3 {
-                cb[i][j] = c[(i, j)];
-                db[i][j] = d[(i, j)];
-            }
-        }
-        let engine = self.engine(2 * n)?;
-        let v = with_engine!(engine, |servo, stack| {
-            fill_points(stack, &cb[..n], &db[..n]).py()?;
-            servo.step(stack).py()?
-        });
-        Ok(out1(py, &v))
+        let mode = step_mode(de_dt, t, e_dot_0)?;
+        let c = rows::<3>(&current, "current")?;
+        let d = rows::<3>(&desired, "desired")?;
+        self.inner.reserve(2 * c.len()).py()?;
+        Ok(out1(py, &self.inner.step_points(&c, &d, mode).py()?))
     }
 
     /// The diagnostics of the last step.
     #[getter]
-    fn diagnostics(&mut self) -> PyResult<PyDiagnostics> {
-        let engine = self.engine(0)?;
-        Ok(with_engine!(engine, |servo, _stack| PyDiagnostics::from(servo.diagnostics())))
+    fn diagnostics(&self) -> PyDiagnostics {
+        PyDiagnostics::from(&self.inner.diagnostics())
     }
 
     /// `e1 = (C L̂)⁺ C (s − s*)` of the last step (`v = −λ e1`).
     #[getter]
-    fn e1<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let engine = self.engine(0)?;
-        let e1 = with_engine!(engine, |servo, _stack| *servo.e1());
-        Ok(out1(py, &e1))
+    fn e1<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        out1(py, &self.inner.e1())
     }
 
     /// The task function `e = C (s − s*)` of the last step [6.59].
     #[getter]
-    fn task_error<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let engine = self.engine(0)?;
-        let e = with_engine!(engine, |servo, _stack| *servo.task_error());
-        Ok(out1(py, &e))
+    fn task_error<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        out1(py, &self.inner.task_error())
     }
 
     /// The eigenvalues of `C L_s (C L̂)⁻¹` for the true interaction matrix `L_true` (k, 6) at the last step's
     /// features [6.66], [6.81]: the law is locally stable when all have a positive real part. Returns
     /// `(eigenvalues (6,) complex, min_real)`.
     #[allow(non_snake_case)]
-    fn positivity<'py>(
-        &mut self,
-        py: Python<'py>,
-        L_true: In2<'py>,
-    ) -> PyResult<(Bound<'py, PyArray1<Complex64>>, f64)> {
-        let engine = self.engine(0)?;
-        let p = with_engine!(engine, |servo, stack| {
-            let k = stack.len();
-            if k == 0 {
-                return Err(to_py("positivity needs a step first"));
-            }
-            let rows = l_rows(&L_true, k, "L_true")?;
-            let m = Interaction::from_fn(|i, j| rows.get(i).map_or(0.0, |r| r[j]));
-            servo.positivity(stack, &m).py()?
-        });
+    fn positivity<'py>(&self, py: Python<'py>, L_true: In2<'py>) -> PyResult<(Bound<'py, PyArray1<Complex64>>, f64)> {
+        let p = self.inner.positivity(&rows::<6>(&L_true, "L_true")?).py()?;
         let ev: Vec<Complex64> = p.eigenvalues.iter().map(|&(re, im)| Complex64::new(re, im)).collect();
         Ok((PyArray1::from_vec(py, ev), p.min_real))
     }
@@ -666,13 +403,9 @@ impl PyServo {
     /// Sets `L̂` of `interaction="user"`, shape (k, 6).
     #[allow(non_snake_case)]
     fn set_interaction(&mut self, L: In2<'_>) -> PyResult<()> {
-        let k = L.as_array().dim().0;
-        let rows = l_rows(&L, k, "L")?;
-        let mut cfg = self.cfg.clone();
-        cfg.user_l = Some(rows);
-        self.engine = Some(Engine::new(k, &cfg)?);
-        self.cfg = cfg;
-        Ok(())
+        let l = rows::<6>(&L, "L")?;
+        self.inner.reserve(l.len()).py()?;
+        self.inner.set_user_interaction(&l).py()
     }
 
     /// Sets the combination matrix `C` (6, k) of `inversion="user"`: `v = −λ (C L̂)⁺ C (s − s*)` [6.64].
@@ -684,108 +417,86 @@ impl PyServo {
             return Err(to_py(format!("C: expected shape (6, k), got ({r}, {k})")));
         }
         let ct: Vec<[f64; 6]> = (0..k).map(|j| core::array::from_fn(|i| view[(i, j)])).collect();
-        let mut cfg = self.cfg.clone();
-        cfg.user_c = Some(ct);
-        self.engine = Some(Engine::new(k, &cfg)?);
-        self.cfg = cfg;
-        Ok(())
+        self.inner.reserve(k).py()?;
+        self.inner.set_combination(&ct).py()
     }
 
     /// Forces `L_{s*}` to be recomputed at the next step (after the desired features changed).
-    fn refresh_desired(&mut self) -> PyResult<()> {
-        let engine = self.engine(0)?;
-        with_engine!(engine, |servo, _stack| servo.refresh_desired());
-        Ok(())
+    fn refresh_desired(&mut self) {
+        self.inner.refresh_desired();
     }
 
-    /// Forgets the iteration count and the desired matrix computed at the first step.
-    fn reset(&mut self) -> PyResult<()> {
-        let engine = self.engine(0)?;
-        with_engine!(engine, |servo, _stack| servo.reset());
-        Ok(())
+    /// Forgets the iteration count, `e1(0)` of sequencing and the desired matrix computed at the first step.
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+
+    /// Forgets `e1(0)`: the next sequenced step (`t=…`) starts a new task.
+    fn reset_sequencing(&mut self) {
+        self.inner.reset_sequencing();
     }
 
     /// The gain.
     #[getter]
-    fn gain(&self) -> PyGain {
-        self.cfg.gain
+    fn gain(&self) -> PyResult<PyGain> {
+        Ok(PyGain { inner: Gain::from_config(&self.inner.config().gain).py()? })
     }
 
     /// Changes the gain (next step).
     #[setter]
     fn set_gain(&mut self, gain: &Bound<'_, PyAny>) -> PyResult<()> {
-        let g = PyGain::from_arg(gain)?;
-        self.cfg.gain = g;
-        if let Some(engine) = self.engine.as_mut() {
-            with_engine!(engine, |servo, _stack| servo.set_gain(g.inner));
-        }
+        self.inner.set_gain(PyGain::from_arg(gain)?.inner);
         Ok(())
     }
 
     /// `"current"`, `"desired"`, `"mean"` or `"user"`.
     #[getter]
     fn interaction(&self) -> &'static str {
-        source_name(self.cfg.source)
+        self.inner.config().source.name()
     }
 
     /// `"pinv"`, `"dls"`, `"transpose"` or `"user"`.
     #[getter]
     fn inversion(&self) -> &'static str {
-        inversion_name(self.cfg.inversion).0
+        self.inner.config().inversion.name()
     }
 
     /// The damping of `"dls"` (None otherwise).
     #[getter]
     fn damping(&self) -> Option<f64> {
-        inversion_name(self.cfg.inversion).1
+        self.inner.config().inversion.damping()
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let py = slf.py();
-        let me = slf.borrow();
-        let c = &me.cfg;
-        let (inv, damping) = inversion_name(c.inversion);
-        let args = (Py::new(py, c.gain)?, source_name(c.source), inv, damping).into_pyobject(py)?;
-        let kwargs = PyDict::new(py);
-        kwargs.set_item("rank_tolerance", c.tolerance)?;
-        kwargs.set_item("diagnostics", if c.level == DiagnosticsLevel::Full { "full" } else { "basic" })?;
-        kwargs.set_item("mu", c.mu)?;
-        kwargs.set_item("kernel_threshold", c.kernel_threshold)?;
-        let state = (c.user_l.clone(), c.user_c.clone(), kwargs).into_pyobject(py)?;
-        (slf.get_type(), args, state).into_pyobject(py)
+    /// `μ` of continuous sequencing.
+    #[getter]
+    fn mu(&self) -> f64 {
+        self.inner.config().mu
     }
 
-    fn __repr__(&self) -> String {
-        let (inv, damping) = inversion_name(self.cfg.inversion);
-        let d = damping.map(|d| format!(", damping={d}")).unwrap_or_default();
-        format!("Servo(gain={}, interaction={:?}, inversion={inv:?}{d})", self.cfg.gain.__repr__(), self.interaction())
+    /// The stack capacity in rows (8, 16, 32 or 64).
+    #[getter]
+    fn capacity(&self) -> usize {
+        self.inner.capacity()
     }
 
-    /// Restores the user matrices and options after unpickling.
-    #[allow(clippy::type_complexity)]
-    fn __setstate__(
-        &mut self,
-        state: (Option<Vec<[f64; 6]>>, Option<Vec<[f64; 6]>>, Bound<'_, PyDict>),
-    ) -> PyResult<()> {
-        let (user_l, user_c, options) = state;
-        let mut cfg = self.cfg.clone();
-        if let Some(v) = options.get_item("rank_tolerance")? {
-            cfg.tolerance = v.extract()?;
-        }
-        if let Some(v) = options.get_item("diagnostics")? {
-            cfg.level = if v.extract::<String>()? == "full" { DiagnosticsLevel::Full } else { DiagnosticsLevel::Basic };
-        }
-        if let Some(v) = options.get_item("mu")? {
-            cfg.mu = v.extract()?;
-        }
-        if let Some(v) = options.get_item("kernel_threshold")? {
-            cfg.kernel_threshold = v.extract()?;
-        }
-        cfg.user_l = user_l;
-        cfg.user_c = user_c;
-        let rows = cfg.user_l.as_ref().map(Vec::len).max(cfg.user_c.as_ref().map(Vec::len)).unwrap_or(1);
-        self.engine = Some(Engine::new(rows, &cfg)?);
-        self.cfg = cfg;
-        Ok(())
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
+        let parts = slf.borrow().to_parts()?;
+        Ok((slf.get_type().getattr("from_parts")?, parts))
     }
+
+    fn __repr__(&self) -> PyResult<String> {
+        let c = self.inner.config();
+        let d = c.inversion.damping().map(|d| format!(", damping={d}")).unwrap_or_default();
+        Ok(format!(
+            "Servo(gain={}, interaction={:?}, inversion={:?}{d})",
+            self.gain()?.__repr__(),
+            c.source.name(),
+            c.inversion.name()
+        ))
+    }
+}
+
+/// Parses an interaction-matrix choice (`vs_core`'s names).
+pub fn parse_source(name: &str) -> PyResult<InteractionSource> {
+    name.parse().py()
 }

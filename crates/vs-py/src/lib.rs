@@ -10,6 +10,7 @@ mod geometry;
 mod hybrid;
 mod interaction;
 mod moments;
+mod pbvs;
 mod pose;
 mod projection;
 mod robot;
@@ -38,6 +39,8 @@ mod _vs {
     use crate::interaction::interaction;
     #[pymodule_export]
     use crate::moments::{PyMoments, moments};
+    #[pymodule_export]
+    use crate::pbvs::{PyPbvs, PyTwoHalfD, PyTwoHalfDSecond};
     #[pymodule_export]
     use crate::pose::{calibrate_eye_in_hand, calibrate_eye_to_hand, estimate_pose, refine_pose};
     #[pymodule_export]
