@@ -25,12 +25,15 @@ __all__ = [
     "KalmanFilter",
     "Moments",
     "OnlineInteraction",
+    "PBVS",
     "RateEstimator",
     "Robot",
     "Scene",
     "Secondary",
     "Servo",
     "Tracker",
+    "TwoHalfD",
+    "TwoHalfDSecond",
     "VirtualLink",
     "VisualServoingError",
     "calibrate_eye_in_hand",
@@ -277,10 +280,10 @@ class Servo:
         inversion: str = "pinv",
         damping: Optional[float] = None,
         *,
-        rank_tolerance: float = 1e-6,
+        rank_tolerance: float = ...,  # vs_core::solve::VISP_RANK_TOLERANCE (1e-6)
         diagnostics: str = "basic",
-        mu: float = 4.0,
-        kernel_threshold: float = 0.01,
+        mu: float = ...,  # vs_core::law::VISP_MU (4)
+        kernel_threshold: float = ...,  # vs_core::law::DEFAULT_KERNEL_THRESHOLD (0.01)
     ) -> "Servo": ...
     @staticmethod
     def from_parts(config: str, state: str) -> "Servo": ...
@@ -601,21 +604,22 @@ class Secondary:
 
 @final
 class JointLimits:
-    """Joint limits and the parameters of their avoidance (6 or 7 joints)."""
+    """Joint limits and the parameters of their avoidance (1 to 16 joints). The defaults are vs-core's
+    ``VISP_RHO`` (0.1), ``VISP_RHO1`` (0.3), ``VISP_LAMBDA_TUNE`` (0.7) and ``DEFAULT_RETURN_GAIN`` (1)."""
 
     def __new__(
         cls,
         q_min: _ArrayLike,
         q_max: _ArrayLike,
         *,
-        rho: float = 0.1,
-        rho1: float = 0.3,
-        lambda_tune: float = 0.7,
-        return_gain: float = 1.0,
+        rho: float = ...,
+        rho1: float = ...,
+        lambda_tune: float = ...,
+        return_gain: float = ...,
     ) -> "JointLimits": ...
     @staticmethod
     def from_robot(
-        robot: Any, *, rho: float = 0.1, rho1: float = 0.3, lambda_tune: float = 0.7, return_gain: float = 1.0
+        robot: Any, *, rho: float = ..., rho1: float = ..., lambda_tune: float = ..., return_gain: float = ...
     ) -> "JointLimits": ...
     @property
     def dof(self) -> int: ...
@@ -638,9 +642,9 @@ class HybridTask:
         gain: Optional[_GainLike] = None,
         projector: str = "classic",
         *,
-        e0: float = 0.1,
-        e1: float = 0.7,
-        rank_tolerance: float = 1e-6,
+        e0: float = ...,  # vs_core::hybrid::VISP_LARGE_E0 (0.1)
+        e1: float = ...,  # vs_core::hybrid::VISP_LARGE_E1 (0.7)
+        rank_tolerance: float = ...,  # vs_core::solve::VISP_RANK_TOLERANCE (1e-6)
         dof: int = 6,
     ) -> "HybridTask": ...
     @staticmethod

@@ -78,8 +78,12 @@ def test_tampered_state_raises():
     with pytest.raises(vs.VisualServoingError, match="ServoState.interaction_rows needs 9 entries but its capacity is 8"):
         vs.Servo.from_parts(config, json.dumps(s))
     s = json.loads(state)
-    s[cap]["e1"][0] = "nan"
-    with pytest.raises(vs.VisualServoingError, match="ServoState.e1 must be finite"):
+    s[cap]["diagnostics"]["rows"] = 64
+    with pytest.raises(vs.VisualServoingError, match="ServoState.diagnostics.rows needs 64 entries but its capacity is 8"):
+        vs.Servo.from_parts(config, json.dumps(s))
+    s = json.loads(state)
+    s[cap]["e1"][0] = "nan"  # JSON has no NaN: refused when read
+    with pytest.raises(vs.VisualServoingError, match="expected f64"):
         vs.Servo.from_parts(config, json.dumps(s))
     c = json.loads(config)
     c["mu"] = -1.0
@@ -119,8 +123,9 @@ def test_mu_changes_the_velocity_as_visp_says(scenario):
         v2 = servo.step_points(cur1, des, t=t, e_dot_0=e_dot_0)
         np.testing.assert_allclose(v2, want + e_dot_0 * np.exp(-mu * t), rtol=0, atol=1e-15)
         outs[mu] = v
-        servo.reset_sequencing()
-        np.testing.assert_array_equal(servo.step_points(cur1, des, t=t), np.zeros(6))
+        servo.reset_sequencing()  # e1(0) is taken again, now at cur1
+        v3 = servo.step_points(cur1, des, t=t)
+        np.testing.assert_allclose(v3, -0.5 * servo.e1 * (1 - np.exp(-mu * t)), rtol=0, atol=1e-15)
     assert np.abs(outs[4.0] - outs[1.0]).max() > 1e-4
 
 
