@@ -247,6 +247,32 @@ impl PositionBased {
     }
 }
 
+/// `config()`, `state()` and `from_parts` of a closed-form law whose configuration is its gain.
+macro_rules! gain_configured {
+    ($law:ident) => {
+        impl $law {
+            /// The configuration: the gain.
+            pub fn config(&self) -> GainConfig {
+                *self.gain.config()
+            }
+
+            /// The outputs of the last step.
+            pub fn state(&self) -> ClosedFormState {
+                ClosedFormState { error: self.error, e1: self.e1, lambda: self.lambda }
+            }
+
+            /// The law restored from `(config, state)` (checked as for [`PositionBased::from_parts`]).
+            pub fn from_parts(config: &GainConfig, state: &ClosedFormState) -> Result<Self> {
+                let s = state.checked()?;
+                Ok(Self { gain: Gain::from_config(config)?, error: s.error, e1: s.e1, lambda: s.lambda })
+            }
+        }
+    };
+}
+
+gain_configured!(TwoHalfD);
+gain_configured!(TwoHalfDSecond);
+
 /// The reference point in the current and desired views: given, or the image of the object origin.
 fn origins(
     c_from_o: &Pose,
@@ -307,22 +333,6 @@ pub struct TwoHalfD {
 }
 
 impl TwoHalfD {
-    /// The configuration: the gain.
-    pub fn config(&self) -> GainConfig {
-        *self.gain.config()
-    }
-
-    /// The outputs of the last step.
-    pub fn state(&self) -> ClosedFormState {
-        ClosedFormState { error: self.error, e1: self.e1, lambda: self.lambda }
-    }
-
-    /// The law restored from `(config, state)` (checked as for [`PositionBased::from_parts`]).
-    pub fn from_parts(config: &GainConfig, state: &ClosedFormState) -> Result<Self> {
-        let s = state.checked()?;
-        Ok(Self { gain: Gain::from_config(config)?, error: s.error, e1: s.e1, lambda: s.lambda })
-    }
-
     /// A 2½-D law.
     pub fn new(gain: Gain) -> Self {
         Self { gain, error: Vec6::zeros(), e1: Vec6::zeros(), lambda: 0.0 }
@@ -398,22 +408,6 @@ pub struct TwoHalfDSecond {
 }
 
 impl TwoHalfDSecond {
-    /// The configuration: the gain.
-    pub fn config(&self) -> GainConfig {
-        *self.gain.config()
-    }
-
-    /// The outputs of the last step.
-    pub fn state(&self) -> ClosedFormState {
-        ClosedFormState { error: self.error, e1: self.e1, lambda: self.lambda }
-    }
-
-    /// The law restored from `(config, state)` (checked as for [`PositionBased::from_parts`]).
-    pub fn from_parts(config: &GainConfig, state: &ClosedFormState) -> Result<Self> {
-        let s = state.checked()?;
-        Ok(Self { gain: Gain::from_config(config)?, error: s.error, e1: s.e1, lambda: s.lambda })
-    }
-
     /// The law.
     pub fn new(gain: Gain) -> Self {
         Self { gain, error: Vec6::zeros(), e1: Vec6::zeros(), lambda: 0.0 }

@@ -215,3 +215,27 @@ fn enums_parse_their_names() {
     assert!(matches!(Inversion::from_name("pinv", Some(0.1)), Err(Error::OutOfRange { input: "damping", .. })));
     assert!(matches!("x".parse::<InteractionSource>(), Err(Error::UnknownName { input: "interaction", .. })));
 }
+
+#[test]
+fn closed_form_laws_restored_from_their_parts() {
+    use vs_core::pbvs::{PbvsKind, PositionBased, TwoHalfD, origin_point};
+    let (c0, cd) = scenario_a();
+    let mut pbvs = PositionBased::new(Gain::adaptive(1.0, 0.2, 3.0).unwrap(), PbvsKind::CTo);
+    pbvs.step(&c0, &cd).unwrap();
+    let mut back = PositionBased::from_parts(&pbvs.config(), &pbvs.state()).unwrap();
+    assert_eq!(back, pbvs);
+    assert_eq!(back.step(&cd, &c0).unwrap(), pbvs.step(&cd, &c0).unwrap());
+    let mut s = pbvs.state();
+    s.lambda = -1.0;
+    assert!(matches!(
+        PositionBased::from_parts(&pbvs.config(), &s),
+        Err(Error::OutOfRange { input: "ClosedFormState.lambda", .. })
+    ));
+    // 2½-D from poses: the object origin is the reference point.
+    let mut law = TwoHalfD::new(Gain::constant(0.5).unwrap());
+    let v = law.step_poses(&c0, &cd, None, None).unwrap();
+    let tu = vs_core::pbvs::theta_u_feature(&c0, &cd, vs_core::theta_u::RotationKind::CdRc);
+    let mut again = TwoHalfD::new(Gain::constant(0.5).unwrap());
+    assert_eq!(again.step(&origin_point(&c0).unwrap(), &origin_point(&cd).unwrap(), &tu).unwrap(), v);
+    assert_eq!(TwoHalfD::from_parts(&law.config(), &law.state()).unwrap(), law);
+}
