@@ -10,8 +10,10 @@ core's message, as the subclass of its family where one applies: :class:`ShapeEr
 - :mod:`visual_servoing.features`: every feature as a :class:`Feature` object (``.s``, ``.L``, angles);
   :mod:`visual_servoing.interaction`: aliases of the same names returning only ``L_s`` as ``(k, 6)`` arrays;
   :mod:`visual_servoing.moments`: image moments (:class:`Moments`).
-- control: :class:`Gain`, :class:`Servo` (``step``, ``step_points``, ``diagnostics``) and :class:`Task`,
-  which stacks built-in features with features written in Python.
+- control: :class:`Gain`, :class:`Servo` (``step``, ``step_points``, ``diagnostics``; ``t=`` for continuous
+  sequencing, ``de_dt=`` for the feed-forward law) and :class:`Task`, which stacks built-in features with
+  features written in Python; position-based and 2½-D laws stepped from poses: :class:`PBVS`,
+  :class:`TwoHalfD`, :class:`TwoHalfDSecond`.
 - hybrid tasks: :class:`HybridTask` with a :class:`Secondary` task through the classic or large projector,
   :class:`JointLimits` avoidance, :class:`VirtualLink` (class, name and kernel of ``L_s``),
   :func:`simulate_sphere_hybrid` (the chapter's sphere example).
@@ -49,12 +51,15 @@ from ._vs import (
     KalmanFilter,
     Moments,
     OnlineInteraction,
+    PBVS,
     RateEstimator,
     Robot,
     Scene,
     Secondary,
     Servo,
     Tracker,
+    TwoHalfD,
+    TwoHalfDSecond,
     VirtualLink,
     DegenerateGeometryError,
     NonFiniteError,
@@ -125,6 +130,7 @@ __all__ = [
     "Moments",
     "OnlineInteraction",
     "Outcomes",
+    "PBVS",
     "PoseEstimate",
     "RateEstimator",
     "Result",
@@ -135,6 +141,8 @@ __all__ = [
     "Servo",
     "Task",
     "Tracker",
+    "TwoHalfD",
+    "TwoHalfDSecond",
     "VirtualLink",
     "VisualServoingError",
     "ShapeError",

@@ -25,12 +25,15 @@ __all__ = [
     "KalmanFilter",
     "Moments",
     "OnlineInteraction",
+    "PBVS",
     "RateEstimator",
     "Robot",
     "Scene",
     "Secondary",
     "Servo",
     "Tracker",
+    "TwoHalfD",
+    "TwoHalfDSecond",
     "VirtualLink",
     "VisualServoingError",
     "ShapeError",
@@ -269,11 +272,14 @@ class Servo:
         inversion: str = "pinv",
         damping: Optional[float] = None,
         *,
-        rank_tolerance: float = 1e-6,
+        rank_tolerance: float = ...,  # vs_core::solve::VISP_RANK_TOLERANCE (1e-6)
         diagnostics: str = "basic",
-        mu: float = 4.0,
-        kernel_threshold: float = 0.01,
+        mu: float = ...,  # vs_core::law::VISP_MU (4)
+        kernel_threshold: float = ...,  # vs_core::law::DEFAULT_KERNEL_THRESHOLD (0.01)
     ) -> "Servo": ...
+    @staticmethod
+    def from_parts(config: str, state: str) -> "Servo": ...
+    def to_parts(self) -> Tuple[str, str]: ...
     def step(
         self,
         s: _ArrayLike,
@@ -281,8 +287,20 @@ class Servo:
         L: _ArrayLike,
         L_star: Optional[_ArrayLike] = None,
         angles: Optional[Any] = None,
+        *,
+        de_dt: Optional[_ArrayLike] = None,
+        t: Optional[float] = None,
+        e_dot_0: Optional[_ArrayLike] = None,
     ) -> _F64: ...
-    def step_points(self, current: _ArrayLike, desired: _ArrayLike) -> _F64: ...
+    def step_points(
+        self,
+        current: _ArrayLike,
+        desired: _ArrayLike,
+        *,
+        de_dt: Optional[_ArrayLike] = None,
+        t: Optional[float] = None,
+        e_dot_0: Optional[_ArrayLike] = None,
+    ) -> _F64: ...
     @property
     def diagnostics(self) -> Diagnostics: ...
     @property
@@ -294,6 +312,7 @@ class Servo:
     def set_combination(self, C: _ArrayLike) -> None: ...
     def refresh_desired(self) -> None: ...
     def reset(self) -> None: ...
+    def reset_sequencing(self) -> None: ...
     @property
     def gain(self) -> Gain: ...
     @gain.setter
@@ -304,8 +323,84 @@ class Servo:
     def inversion(self) -> str: ...
     @property
     def damping(self) -> Optional[float]: ...
-    def __reduce__(self) -> Tuple[Any, ...]: ...
-    def __setstate__(self, state: Tuple[Any, Any, dict[str, Any]]) -> None: ...
+    @property
+    def mu(self) -> float: ...
+    @property
+    def capacity(self) -> int: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[str, str]]: ...
+
+@final
+class PBVS:
+    """Position-based servoing [6.70]/[6.71] in closed form, stepped from ``cMo`` and ``cdMo``."""
+
+    def __new__(cls, kind: str = "cdtc", gain: Optional[_GainLike] = None, *, rotation: str = "cdRc") -> "PBVS": ...
+    def step(self, cMo: _ArrayLike, cdMo: _ArrayLike) -> _F64: ...
+    @staticmethod
+    def from_parts(config: str, state: str) -> "PBVS": ...
+    def to_parts(self) -> Tuple[str, str]: ...
+    @property
+    def error(self) -> _F64: ...
+    @property
+    def e1(self) -> _F64: ...
+    @property
+    def lambda_(self) -> float: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def rotation(self) -> str: ...
+    @property
+    def gain(self) -> Gain: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[str, str]]: ...
+
+@final
+class TwoHalfD:
+    """2½-D servoing [6.73]–[6.74] in closed form, stepped from ``cMo`` and ``cdMo``."""
+
+    def __new__(cls, gain: Optional[_GainLike] = None) -> "TwoHalfD": ...
+    def step(
+        self,
+        cMo: _ArrayLike,
+        cdMo: _ArrayLike,
+        origin: Optional[_ArrayLike] = None,
+        origin_star: Optional[_ArrayLike] = None,
+    ) -> _F64: ...
+    @staticmethod
+    def from_parts(config: str, state: str) -> "TwoHalfD": ...
+    def to_parts(self) -> Tuple[str, str]: ...
+    @property
+    def error(self) -> _F64: ...
+    @property
+    def e1(self) -> _F64: ...
+    @property
+    def lambda_(self) -> float: ...
+    @property
+    def gain(self) -> Gain: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[str, str]]: ...
+
+@final
+class TwoHalfDSecond:
+    """The second 2½-D law [6.75]–[6.76] in closed form, stepped from ``cMo`` and ``cdMo``."""
+
+    def __new__(cls, gain: Optional[_GainLike] = None) -> "TwoHalfDSecond": ...
+    def step(
+        self,
+        cMo: _ArrayLike,
+        cdMo: _ArrayLike,
+        origin: Optional[_ArrayLike] = None,
+        origin_star: Optional[_ArrayLike] = None,
+    ) -> _F64: ...
+    @staticmethod
+    def from_parts(config: str, state: str) -> "TwoHalfDSecond": ...
+    def to_parts(self) -> Tuple[str, str]: ...
+    @property
+    def error(self) -> _F64: ...
+    @property
+    def e1(self) -> _F64: ...
+    @property
+    def lambda_(self) -> float: ...
+    @property
+    def gain(self) -> Gain: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[str, str]]: ...
 
 # ---- simulation
 
@@ -501,21 +596,22 @@ class Secondary:
 
 @final
 class JointLimits:
-    """Joint limits and the parameters of their avoidance (6 or 7 joints)."""
+    """Joint limits and the parameters of their avoidance (1 to 16 joints). The defaults are vs-core's
+    ``VISP_RHO`` (0.1), ``VISP_RHO1`` (0.3), ``VISP_LAMBDA_TUNE`` (0.7) and ``DEFAULT_RETURN_GAIN`` (1)."""
 
     def __new__(
         cls,
         q_min: _ArrayLike,
         q_max: _ArrayLike,
         *,
-        rho: float = 0.1,
-        rho1: float = 0.3,
-        lambda_tune: float = 0.7,
-        return_gain: float = 1.0,
+        rho: float = ...,
+        rho1: float = ...,
+        lambda_tune: float = ...,
+        return_gain: float = ...,
     ) -> "JointLimits": ...
     @staticmethod
     def from_robot(
-        robot: Any, *, rho: float = 0.1, rho1: float = 0.3, lambda_tune: float = 0.7, return_gain: float = 1.0
+        robot: Any, *, rho: float = ..., rho1: float = ..., lambda_tune: float = ..., return_gain: float = ...
     ) -> "JointLimits": ...
     @property
     def dof(self) -> int: ...
@@ -538,11 +634,14 @@ class HybridTask:
         gain: Optional[_GainLike] = None,
         projector: str = "classic",
         *,
-        e0: float = 0.1,
-        e1: float = 0.7,
-        rank_tolerance: float = 1e-6,
+        e0: float = ...,  # vs_core::hybrid::VISP_LARGE_E0 (0.1)
+        e1: float = ...,  # vs_core::hybrid::VISP_LARGE_E1 (0.7)
+        rank_tolerance: float = ...,  # vs_core::solve::VISP_RANK_TOLERANCE (1e-6)
         dof: int = 6,
     ) -> "HybridTask": ...
+    @staticmethod
+    def from_parts(config: str, state: str) -> "HybridTask": ...
+    def to_parts(self) -> Tuple[str, str]: ...
     def step(
         self,
         error: _ArrayLike,
@@ -586,8 +685,7 @@ class HybridTask:
     def task_error(self) -> _F64: ...
     @property
     def task_rate(self) -> _F64: ...
-    def __reduce__(self) -> Tuple[Any, ...]: ...
-    def __setstate__(self, state: Optional[Tuple[Any, ...]]) -> None: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[str, str]]: ...
 
 @final
 class VirtualLink:

@@ -118,13 +118,13 @@ pub enum Error {
         /// Size given.
         got: usize,
     },
-    /// A name that is not one of those accepted (an enum parsed from text).
-    #[error("{input} must be one of {expected}")]
+    /// A name (of an enum variant: an interaction source, an inversion…) that is not one of the accepted ones.
+    #[error("{input} must be one of {accepted}")]
     UnknownName {
-        /// Which input.
+        /// What was being named.
         input: &'static str,
         /// The accepted names.
-        expected: &'static str,
+        accepted: &'static str,
     },
     /// A configuration asks for an input that was never supplied (e.g. a user-defined interaction matrix).
     #[error("{input} is required but was not set: {why}")]
@@ -177,13 +177,6 @@ impl Error {
             | Error::UnknownName { .. } => ErrorKind::Invalid,
         }
     }
-}
-
-/// Parses `name` as one of the `(name, value)` pairs of `table`, or [`Error::UnknownName`] naming `input` and
-/// listing the `expected` names. Every enum that is spelled in text (Python arguments, configuration files)
-/// parses through here, in the crate that defines it.
-pub fn parse_name<T: Copy>(input: &'static str, expected: &'static str, table: &[(&str, T)], name: &str) -> Result<T> {
-    table.iter().find(|(n, _)| *n == name).map(|(_, v)| *v).ok_or(Error::UnknownName { input, expected })
 }
 
 /// Checks that every value is finite, naming `input` otherwise.

@@ -9,6 +9,7 @@ use nalgebra::Rotation3;
 
 /// Which rotation the `θu` feature describes; it fixes the sign of `L_ω`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum RotationKind {
     /// `θu` of `c*Rc`, the current camera frame seen from the desired one (ViSP's `cdRc`) [6.45].
     CdRc,
@@ -17,7 +18,10 @@ pub enum RotationKind {
 }
 
 impl RotationKind {
-    /// The name (`"cdRc"`, `"cRcd"`), ViSP's spelling.
+    /// The accepted names, in the order of [`RotationKind::name`].
+    pub const NAMES: &'static str = "\"cdRc\", \"cRcd\"";
+
+    /// `"cdRc"` or `"cRcd"` (ViSP's names).
     pub fn name(&self) -> &'static str {
         match self {
             RotationKind::CdRc => "cdRc",
@@ -28,10 +32,12 @@ impl RotationKind {
 
 impl core::str::FromStr for RotationKind {
     type Err = crate::Error;
-    /// Parses [`RotationKind::name`].
-    fn from_str(name: &str) -> crate::Result<Self> {
-        let table = [("cdRc", RotationKind::CdRc), ("cRcd", RotationKind::CRcd)];
-        crate::error::parse_name("θu kind", "\"cdRc\" (θu of c*Rc), \"cRcd\" (θu of cRc*)", &table, name)
+    fn from_str(s: &str) -> crate::Result<Self> {
+        match s {
+            "cdRc" => Ok(RotationKind::CdRc),
+            "cRcd" => Ok(RotationKind::CRcd),
+            _ => Err(crate::Error::UnknownName { input: "rotation", accepted: Self::NAMES }),
+        }
     }
 }
 

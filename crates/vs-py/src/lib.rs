@@ -10,6 +10,7 @@ mod geometry;
 mod hybrid;
 mod moments;
 mod parts;
+mod pbvs;
 mod pose;
 mod projection;
 mod robot;
@@ -39,6 +40,8 @@ mod _vs {
     use crate::hybrid::{PyHybridTask, PyJointLimits, PySecondary, PyVirtualLink};
     #[pymodule_export]
     use crate::moments::{PyMoments, moments};
+    #[pymodule_export]
+    use crate::pbvs::{PyPbvs, PyTwoHalfD, PyTwoHalfDSecond};
     #[pymodule_export]
     use crate::pose::{calibrate_eye_in_hand, calibrate_eye_to_hand, estimate_pose, refine_pose};
     #[pymodule_export]

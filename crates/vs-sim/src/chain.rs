@@ -59,6 +59,9 @@ pub enum JacobianFrame {
 }
 
 impl JacobianFrame {
+    /// The accepted names, in the order of [`JacobianFrame::name`].
+    pub const NAMES: &'static str = "\"base\", \"tip\", \"spatial\"";
+
     /// The name: `"base"`, `"tip"` or `"spatial"`.
     pub fn name(&self) -> &'static str {
         match self {
@@ -73,8 +76,12 @@ impl core::str::FromStr for JacobianFrame {
     type Err = Error;
     /// Parses [`JacobianFrame::name`].
     fn from_str(name: &str) -> Result<Self> {
-        let table = [("base", JacobianFrame::Base), ("tip", JacobianFrame::Tip), ("spatial", JacobianFrame::Spatial)];
-        Ok(vs_core::error::parse_name("Jacobian frame", "\"base\", \"tip\", \"spatial\"", &table, name)?)
+        match name {
+            "base" => Ok(JacobianFrame::Base),
+            "tip" => Ok(JacobianFrame::Tip),
+            "spatial" => Ok(JacobianFrame::Spatial),
+            _ => Err(vs_core::Error::UnknownName { input: "Jacobian frame", accepted: Self::NAMES }.into()),
+        }
     }
 }
 

@@ -107,6 +107,9 @@ pub enum TranslationKind {
 }
 
 impl TranslationKind {
+    /// The accepted names, in the order of [`TranslationKind::name`], with the pose each is read from.
+    pub const NAMES: &'static str = "\"cdtc\" (pose cdMc), \"cto\" (cMo), \"ctcd\" (cMcd), \"otc\" (oMc)";
+
     /// The name: `"cdtc"`, `"cto"`, `"ctcd"` or `"otc"`.
     pub fn name(&self) -> &'static str {
         match self {
@@ -131,14 +134,13 @@ impl core::str::FromStr for TranslationKind {
     type Err = crate::Error;
     /// Parses [`TranslationKind::name`].
     fn from_str(name: &str) -> Result<Self> {
-        let table = [
-            ("cdtc", TranslationKind::CdTc),
-            ("cto", TranslationKind::CTo),
-            ("ctcd", TranslationKind::CTcd),
-            ("otc", TranslationKind::OTc),
-        ];
-        let expected = "\"cdtc\" (pose cdMc), \"cto\" (cMo), \"ctcd\" (cMcd), \"otc\" (oMc)";
-        crate::error::parse_name("translation kind", expected, &table, name)
+        match name {
+            "cdtc" => Ok(TranslationKind::CdTc),
+            "cto" => Ok(TranslationKind::CTo),
+            "ctcd" => Ok(TranslationKind::CTcd),
+            "otc" => Ok(TranslationKind::OTc),
+            _ => Err(crate::Error::UnknownName { input: "translation kind", accepted: Self::NAMES }),
+        }
     }
 }
 

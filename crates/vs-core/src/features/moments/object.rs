@@ -55,6 +55,9 @@ pub enum MomentKind {
 }
 
 impl MomentKind {
+    /// The accepted names, in the order of [`MomentKind::name`].
+    pub const NAMES: &'static str = "\"polygon\" (a region), \"points\" (a point set)";
+
     /// The name: `"polygon"` ([`MomentKind::Dense`]) or `"points"` ([`MomentKind::Discrete`]).
     pub fn name(&self) -> &'static str {
         match self {
@@ -68,8 +71,11 @@ impl core::str::FromStr for MomentKind {
     type Err = Error;
     /// Parses [`MomentKind::name`].
     fn from_str(name: &str) -> Result<Self> {
-        let table = [("polygon", MomentKind::Dense), ("points", MomentKind::Discrete)];
-        crate::error::parse_name("moments kind", "\"polygon\" (a region), \"points\" (a point set)", &table, name)
+        match name {
+            "polygon" => Ok(MomentKind::Dense),
+            "points" => Ok(MomentKind::Discrete),
+            _ => Err(Error::UnknownName { input: "moments kind", accepted: Self::NAMES }),
+        }
     }
 }
 
