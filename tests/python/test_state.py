@@ -200,5 +200,5 @@ def test_two_half_d_steps_as_simulate_points(scenario, cls, name):
 def test_pbvs_errors():
     with pytest.raises(vs.VisualServoingError, match="position-based kind must be one of"):
         vs.PBVS("ctc")
-    with pytest.raises(vs.VisualServoingError, match="rotation must be one of"):
+    with pytest.raises(vs.VisualServoingError, match="rotation kind must be one of"):
         vs.PBVS("cto", rotation="RR")

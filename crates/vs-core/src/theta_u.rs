@@ -36,7 +36,7 @@ impl core::str::FromStr for RotationKind {
         match s {
             "cdRc" => Ok(RotationKind::CdRc),
             "cRcd" => Ok(RotationKind::CRcd),
-            _ => Err(crate::Error::UnknownName { input: "rotation", accepted: Self::NAMES }),
+            _ => Err(crate::Error::UnknownName { input: "rotation kind", accepted: Self::NAMES }),
         }
     }
 }

@@ -20,8 +20,8 @@ fn names_round_trip_and_bad_names_are_typed_errors() {
         assert_eq!(k.name().parse::<MomentKind>().unwrap(), k);
     }
     let e = "cdrc".parse::<RotationKind>().unwrap_err();
-    assert!(matches!(e, Error::UnknownName { input: "rotation", .. }));
-    assert_eq!(e.to_string(), "rotation must be one of \"cdRc\", \"cRcd\"");
+    assert!(matches!(e, Error::UnknownName { input: "rotation kind", .. }));
+    assert_eq!(e.to_string(), "rotation kind must be one of \"cdRc\", \"cRcd\"");
     assert_eq!(e.kind(), ErrorKind::Invalid);
     assert!("blob".parse::<MomentKind>().unwrap_err().to_string().contains("\"polygon\""));
 }
