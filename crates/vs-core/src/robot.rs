@@ -5,8 +5,8 @@
 
 use crate::error::{Error, Result, check_finite, check_tolerance};
 use crate::gain::Gain;
-use crate::limits::{check_limits, scale_to_limits};
 use crate::law::InteractionSource;
+use crate::limits::{check_limits, scale_to_limits};
 use crate::math::{Interaction, Mat6};
 use crate::solve::{VISP_RANK_TOLERANCE, svd_of};
 use crate::stack::Stack;
@@ -98,146 +98,261 @@ impl<const N: usize> Configuration<N> {
     }
 }
 
+/// How the joint-space law inverts its task Jacobian `J = L̂ M`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum JointInversion {
+    /// `J⁺` of the SVD with the rank tolerance (ViSP's `PSEUDO_INVERSE`): `q̇ = −λ J⁺ e` [6.5].
+    PseudoInverse,
+    /// Damped least squares `(JᵀJ + μ²I)⁻¹ Jᵀ` (`μ = damping > 0`), bounded near singular configurations.
+    DampedLeastSquares {
+        /// The damping `μ`.
+        damping: f64,
+    },
+}
+
+/// The configuration of a [`JointServo`]: everything set before the first step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointServoConfig<const K: usize, const N: usize> {
+    /// The gain (evaluated as [`Gain::evaluate`] says, at `‖J⁺e‖∞` by default, like [`crate::law::Servo`]).
+    pub gain: Gain,
+    /// Which `L̂` the law uses.
+    pub source: InteractionSource,
+    /// How `J` is inverted.
+    pub inversion: JointInversion,
+    /// The relative rank tolerance of the pseudo-inverse (`0 ≤ tol < 1`).
+    pub tolerance: f64,
+    /// Joint-velocity limits (`> 0`, `+∞`: none); `q̇` is scaled as a whole to respect them.
+    pub limits: Option<SVector<f64, N>>,
+    /// The matrix of [`InteractionSource::UserDefined`] and its number of rows.
+    pub user_interaction: Option<(Interaction<K>, usize)>,
+}
+
+/// What a [`JointServo`] carries from one step to the next, and what its last step measured.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct JointServoState<const K: usize, const N: usize> {
+    /// `L_{s*}` and its rows, computed at the first step of [`InteractionSource::Desired`].
+    pub desired_interaction: Option<(Interaction<K>, usize)>,
+    /// Rank of `J` at the last step.
+    pub rank: usize,
+    /// Singular values of `J` at the last step (decreasing).
+    pub singular_values: SVector<f64, N>,
+    /// The factor the velocity limits applied at the last step (1: none).
+    pub scale: f64,
+    /// `λ` of the last step.
+    pub lambda: f64,
+    /// `e1 = J⁺ (s − s*)` (or its damped counterpart) of the last step.
+    pub e1: SVector<f64, N>,
+}
+
+impl<const K: usize, const N: usize> Default for JointServoState<K, N> {
+    fn default() -> Self {
+        Self {
+            desired_interaction: None,
+            rank: 0,
+            singular_values: SVector::zeros(),
+            scale: 1.0,
+            lambda: 0.0,
+            e1: SVector::zeros(),
+        }
+    }
+}
+
 /// A visual servo in joint space: `q̇ = −λ J⁺ (s − s*)` with the task Jacobian `J = L̂ M` (`K × N`) of a
-/// [`Configuration`]; any number of joints `N ≤ 16`, also fewer than 6 (then `J⁺` is the least-squares
-/// inverse of a `K × N` matrix and the uncontrollable camera motions are simply not commanded). `L̂` is the
-/// current, desired (computed once, at the first iteration) or mean interaction matrix. The pseudo-inverse
-/// is the SVD's with ViSP's rank tolerance; the optional joint-velocity limits scale the whole `q̇`.
+/// [`Configuration`] [6.5], [6.9]–[6.11]; any number of joints `N ≤ 16`, also fewer than 6 (then `J⁺` is the
+/// least-squares inverse of a `K × N` matrix and the uncontrollable camera motions are simply not
+/// commanded). `L̂` is the current, desired (computed once, at the first iteration), mean or a user-defined
+/// interaction matrix. `J⁺` is the SVD's with ViSP's rank tolerance, or damped least squares
+/// ([`JointInversion`]); `λ` is evaluated like [`crate::law::Servo`]'s ([`Gain::evaluate`]); the optional
+/// joint-velocity limits scale the whole `q̇`. Zero columns of `M` (unused joints) give zero rows of `J⁺`,
+/// so a chain may be padded to a larger `N` without changing the law.
 #[derive(Debug, Clone)]
 pub struct JointServo<const K: usize, const N: usize> {
-    gain: Gain,
-    source: InteractionSource,
-    tolerance: f64,
-    limits: Option<SVector<f64, N>>,
-    l_desired: Option<(Interaction<K>, usize)>,
-    l_user: Option<(Interaction<K>, usize)>,
-    rank: usize,
-    singular_values: [f64; N],
-    scale: f64,
-    e1: SVector<f64, N>,
+    config: JointServoConfig<K, N>,
+    state: JointServoState<K, N>,
 }
 
 impl<const K: usize, const N: usize> JointServo<K, N> {
     /// A joint-space servo with interaction matrix `source` (`UserDefined`: set it with
     /// [`JointServo::set_user_interaction`]). `N` must be in `1..=16`.
     pub fn new(gain: Gain, source: InteractionSource) -> Result<Self> {
+        let config = JointServoConfig {
+            gain,
+            source,
+            inversion: JointInversion::PseudoInverse,
+            tolerance: VISP_RANK_TOLERANCE,
+            limits: None,
+            user_interaction: None,
+        };
+        Self::from_parts(config, JointServoState::default())
+    }
+
+    /// A servo from a configuration and a state (e.g. saved with [`JointServo::config`] and
+    /// [`JointServo::state`]), validated as the constructor and the setters validate them.
+    pub fn from_parts(config: JointServoConfig<K, N>, state: JointServoState<K, N>) -> Result<Self> {
         if N == 0 || N > 16 {
             return Err(Error::SizeMismatch { input: "JointServo joints N (1..=16)", expected: 16, got: N });
         }
-        Ok(Self {
-            gain,
-            source,
-            tolerance: VISP_RANK_TOLERANCE,
-            limits: None,
-            l_desired: None,
-            l_user: None,
-            rank: 0,
-            singular_values: [0.0; N],
-            scale: 1.0,
-            e1: SVector::zeros(),
-        })
+        check_tolerance("rank tolerance", config.tolerance)?;
+        check_inversion(&config.inversion)?;
+        if let Some(l) = &config.limits {
+            check_limits(l)?;
+        }
+        if let Some((l, rows)) = &config.user_interaction {
+            check_interaction("user interaction matrix", l, *rows)?;
+        }
+        if let Some((l, rows)) = &state.desired_interaction {
+            check_interaction("desired interaction matrix", l, *rows)?;
+        }
+        if state.rank > N {
+            return Err(Error::SizeMismatch { input: "JointServo state rank (≤ N)", expected: N, got: state.rank });
+        }
+        check_finite("JointServo state singular values", state.singular_values.as_slice())?;
+        check_finite("JointServo state e1", state.e1.as_slice())?;
+        check_finite("JointServo state scale and λ", &[state.scale, state.lambda])?;
+        Ok(Self { config, state })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &JointServoConfig<K, N> {
+        &self.config
+    }
+
+    /// The state.
+    pub fn state(&self) -> &JointServoState<K, N> {
+        &self.state
     }
 
     /// The relative rank tolerance of the pseudo-inverse (`0 ≤ tol < 1`).
     pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self> {
         check_tolerance("rank tolerance", tolerance)?;
-        self.tolerance = tolerance;
+        self.config.tolerance = tolerance;
+        Ok(self)
+    }
+
+    /// How `J` is inverted (a damping must be finite and `> 0`).
+    pub fn with_inversion(mut self, inversion: JointInversion) -> Result<Self> {
+        check_inversion(&inversion)?;
+        self.config.inversion = inversion;
         Ok(self)
     }
 
     /// Joint-velocity limits (`> 0`, `+∞` for none): `q̇` is scaled as a whole to respect them.
     pub fn with_limits(mut self, limits: SVector<f64, N>) -> Result<Self> {
         check_limits(&limits)?;
-        self.limits = Some(limits);
+        self.config.limits = Some(limits);
         Ok(self)
     }
 
     /// The matrix of [`InteractionSource::UserDefined`] (its first `rows` rows; finite).
     pub fn set_user_interaction(&mut self, l: &Interaction<K>, rows: usize) -> Result<()> {
-        if rows == 0 || rows > K {
-            return Err(Error::SizeMismatch { input: "user interaction matrix rows", expected: K, got: rows });
-        }
-        check_finite("user interaction matrix", l.as_slice())?;
+        check_interaction("user interaction matrix", l, rows)?;
         let mut m = *l;
         for i in rows..K {
             m.row_mut(i).fill(0.0);
         }
-        self.l_user = Some((m, rows));
+        self.config.user_interaction = Some((m, rows));
         Ok(())
     }
 
     /// Forces the desired interaction matrix to be recomputed at the next step.
     pub fn refresh_desired(&mut self) {
-        self.l_desired = None;
+        self.state.desired_interaction = None;
+    }
+
+    /// `L̂` of this step for `stack` (the desired one is kept from the first step).
+    fn interaction(&mut self, stack: &Stack<K>) -> Result<Interaction<K>> {
+        let rows = stack.len();
+        let fixed = |stored: (Interaction<K>, usize), input: &'static str| {
+            if stored.1 != rows {
+                return Err(Error::SizeMismatch { input, expected: stored.1, got: rows });
+            }
+            Ok(stored.0)
+        };
+        match self.config.source {
+            InteractionSource::Current => Ok(*stack.interaction_full()),
+            InteractionSource::Mean => Ok((stack.interaction_full() + stack.interaction_desired_full()) * 0.5),
+            InteractionSource::Desired => {
+                let stored = *self.state.desired_interaction.get_or_insert((*stack.interaction_desired_full(), rows));
+                fixed(stored, "stack rows vs the desired L computed at the first iteration (call refresh_desired)")
+            }
+            InteractionSource::UserDefined => {
+                let stored = self.config.user_interaction.ok_or(Error::NotSet {
+                    input: "user-defined interaction matrix",
+                    why: "InteractionSource::UserDefined needs JointServo::set_user_interaction",
+                })?;
+                fixed(stored, "stack rows vs the user-defined interaction matrix rows")
+            }
+        }
     }
 
     /// One iteration: `q̇ = −λ J⁺ (s − s*)`, `J = L̂ M`, then scaled to the limits.
     pub fn step(&mut self, stack: &Stack<K>, configuration: &Configuration<N>) -> Result<SVector<f64, N>> {
-        let rows = stack.len();
-        if rows == 0 {
+        if stack.is_empty() {
             return Err(Error::EmptyStack);
         }
         let e = stack.error_full();
         check_finite("feature error s − s*", e.as_slice())?;
         let m = configuration.velocity_map()?;
-        let j: SMatrix<f64, K, N> = match self.source {
-            InteractionSource::Desired => {
-                let (l, r) = *self.l_desired.get_or_insert((*stack.interaction_desired_full(), rows));
-                if r != rows {
-                    return Err(Error::SizeMismatch {
-                        input: "stack rows vs the desired L computed at the first iteration (call refresh_desired)",
-                        expected: r,
-                        got: rows,
-                    });
-                }
-                l * m
-            }
-            InteractionSource::Mean => (stack.interaction_full() + stack.interaction_desired_full()) * 0.5 * m,
-            InteractionSource::Current => stack.interaction_full() * m,
-            InteractionSource::UserDefined => {
-                let (l, r) = self.l_user.ok_or(Error::NotSet {
-                    input: "user-defined interaction matrix",
-                    why: "InteractionSource::UserDefined needs JointServo::set_user_interaction",
-                })?;
-                if r != rows {
-                    return Err(Error::SizeMismatch {
-                        input: "stack rows vs the user-defined interaction matrix rows",
-                        expected: r,
-                        got: rows,
-                    });
-                }
-                l * m
-            }
-        };
+        let j: SMatrix<f64, K, N> = self.interaction(stack)? * m;
         let s = svd_of(&j);
-        let e1 = s.solve(e, self.tolerance);
-        let q_dot = -self.gain.evaluate(&e1, e.norm()) * e1;
+        let e1 = match self.config.inversion {
+            JointInversion::PseudoInverse => s.solve(e, self.config.tolerance),
+            JointInversion::DampedLeastSquares { damping } => s.solve_damped(e, damping),
+        };
+        let lambda = self.config.gain.evaluate(&e1, e.norm());
+        let q_dot = -lambda * e1;
         check_finite("computed joint velocity", q_dot.as_slice())?;
-        let (q_dot, scale) = match &self.limits {
+        let (q_dot, scale) = match &self.config.limits {
             Some(l) => scale_to_limits(&q_dot, l)?,
             None => (q_dot, 1.0),
         };
-        self.rank = s.rank(self.tolerance);
-        self.singular_values = s.singular_values();
-        self.scale = scale;
-        self.e1 = e1;
+        self.state.rank = s.rank(self.config.tolerance);
+        self.state.singular_values = SVector::from(s.singular_values());
+        self.state.scale = scale;
+        self.state.lambda = lambda;
+        self.state.e1 = e1;
         Ok(q_dot)
     }
 
     /// Rank of the task Jacobian `J = L̂ M` at the last step.
     pub fn rank(&self) -> usize {
-        self.rank
+        self.state.rank
     }
     /// Singular values of `J` at the last step (decreasing).
-    pub fn singular_values(&self) -> &[f64; N] {
-        &self.singular_values
+    pub fn singular_values(&self) -> &SVector<f64, N> {
+        &self.state.singular_values
     }
     /// The factor the limits applied at the last step (1: none).
     pub fn scale(&self) -> f64 {
-        self.scale
+        self.state.scale
+    }
+    /// `λ` of the last step.
+    pub fn lambda(&self) -> f64 {
+        self.state.lambda
     }
     /// `J⁺ (s − s*)` of the last step.
     pub fn e1(&self) -> &SVector<f64, N> {
-        &self.e1
+        &self.state.e1
     }
+}
+
+/// A damping must be finite and `> 0`.
+fn check_inversion(inversion: &JointInversion) -> Result<()> {
+    match *inversion {
+        JointInversion::PseudoInverse => Ok(()),
+        JointInversion::DampedLeastSquares { damping } if damping.is_finite() && damping > 0.0 => Ok(()),
+        JointInversion::DampedLeastSquares { damping } => {
+            Err(Error::OutOfRange { input: "damping μ", why: "must be finite and > 0", value: damping })
+        }
+    }
+}
+
+/// A stored interaction matrix: `1 ≤ rows ≤ K`, finite.
+fn check_interaction<const K: usize>(input: &'static str, l: &Interaction<K>, rows: usize) -> Result<()> {
+    if rows == 0 || rows > K {
+        return Err(Error::SizeMismatch { input, expected: K, got: rows });
+    }
+    check_finite(input, l.as_slice())
 }
