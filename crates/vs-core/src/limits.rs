@@ -38,4 +38,3 @@ pub fn check_limits<const N: usize>(limits: &SVector<f64, N>) -> Result<()> {
         None => Ok(()),
     }
 }
-

@@ -42,6 +42,7 @@ pub mod camera;
 pub mod chain;
 pub mod dynamic;
 pub mod error;
+pub mod feature_model;
 pub mod hand_eye;
 pub mod pose_estimation;
 pub mod projection;

@@ -2,20 +2,34 @@
 //! in the base frame watching points on the tool (eye-to-hand, [6.9]–[6.11]; several cameras stack their
 //! features into one task, e.g. a stereo pair).
 //!
-//! The law is ViSP's in joint space: `q̇ = −λ J⁺ (s − s*)` with `J = L_s · cVe · eJe` eye-in-hand and
-//! `J = −L_s · cVe · eJe` eye-to-hand (the tool moves, not the camera), `J⁺` dropping singular values
-//! `≤ 1e-6 σ_max`. Joint velocities are scaled as a whole to respect velocity limits and the joints are
-//! clamped to their position limits by [`Chain::integrate`].
+//! The law is vs-core's [`JointServo`]: `q̇ = −λ J⁺ (s − s*)` with `J = L̂ M` for the [`Configuration`]
+//! `M` ViSP names — the camera velocity (then `q̇ = (cVe eJe)⁺ v_c`), `cVe eJe` eye-in-hand, `−cVe eJe`,
+//! `−cVf fVe eJe` or `−cVf fJe` eye-to-hand — with the current, desired or mean `L̂`, the pseudo-inverse or
+//! damped least squares, and `λ` evaluated as every law of vs-core evaluates it ([`Gain::evaluate`]). A
+//! failing solve ends the run with [`Status::Failed`], never a zero velocity. Joint velocities are scaled as
+//! a whole to the velocity limits and the joints clamped to their position limits by [`Chain::integrate`].
+//!
+//! **Run-time number of joints.** vs-core's law is fixed-size (`N` joints); the chain's dof is known at run
+//! time. Chains of up to 6 joints run with `N = 6`, longer ones (≤ [`MAX_JOINTS`]) are padded to
+//! `N = MAX_JOINTS` with zero columns of `M`: the one-sided Jacobi SVD never rotates a zero column, so the
+//! padded `J⁺` has exactly zero rows there and the other rows are those of the unpadded solve (checked to
+//! 1e-14 in the tests). Two sizes instead of sixteen keep the code size down; the padding costs nothing in
+//! accuracy.
 
-use crate::camera::Camera;
+use crate::camera::{Camera, PixelNoise};
 use crate::chain::{Chain, JacobianFrame};
+use crate::dynamic::{MAX_JOINTS, check_size, row_capacity};
 use crate::error::{Error, Result};
-use crate::simulator::Status;
-use nalgebra::{DMatrix, DVector, Point3};
-use vs_core::features::point::Point;
+use crate::feature_model::{FeatureModel, Observed, Points, Rows, Sensor};
+use crate::simulator::{ControllerModel, Occlusion, Status, check_common, stack_rows};
+use nalgebra::{Matrix6xX, Point3, SMatrix, SVector};
 use vs_core::gain::Gain;
-use vs_core::math::{Pose, Vec3};
-use vs_core::solve::VISP_RANK_TOLERANCE;
+use vs_core::law::InteractionSource;
+use vs_core::limits::scale_to_limits;
+use vs_core::math::{Mat6, Pose, Vec3, Vec6};
+use vs_core::robot::{Configuration, JointInversion, JointServo};
+use vs_core::solve::{VISP_RANK_TOLERANCE, svd_of};
+use vs_core::stack::Stack;
 use vs_core::twist::velocity_twist;
 
 /// Where the cameras are.
@@ -37,10 +51,97 @@ pub enum Setup {
     },
 }
 
+impl Setup {
+    /// `"eye_in_hand"` or `"eye_to_hand"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Setup::EyeInHand { .. } => "eye_in_hand",
+            Setup::EyeToHand { .. } => "eye_to_hand",
+        }
+    }
+
+    /// Number of cameras.
+    pub fn cameras(&self) -> usize {
+        match self {
+            Setup::EyeInHand { .. } => 1,
+            Setup::EyeToHand { f_from_c, .. } => f_from_c.len(),
+        }
+    }
+}
+
+/// Which task Jacobian the law inverts (vs-core's [`Configuration`], ViSP's names).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum RobotConfiguration {
+    /// The law gives the camera twist, turned into joint velocities by `(cVe eJe)⁺` (eye-in-hand).
+    CameraVelocity,
+    /// `J = L̂ cVe eJe` (eye-in-hand) [6.5].
+    EyeInHand,
+    /// `J = −L̂ cVe eJe`, `cVe` from the fixed camera to the end effector (eye-to-hand) [6.9].
+    EyeToHand,
+    /// `J = −L̂ cVf fVe eJe` (eye-to-hand through the base frame).
+    EyeToHandFixedFrame,
+    /// `J = −L̂ cVf fJe`, `fJe` the spatial Jacobian (the twist at the base origin), so `cVf fJe = cVe eJe`.
+    EyeToHandBaseJacobian,
+}
+
+impl RobotConfiguration {
+    /// The name as the Python API spells it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            RobotConfiguration::CameraVelocity => "camera",
+            RobotConfiguration::EyeInHand => "eye_in_hand",
+            RobotConfiguration::EyeToHand => "eye_to_hand",
+            RobotConfiguration::EyeToHandFixedFrame => "eye_to_hand_cVf_fVe_eJe",
+            RobotConfiguration::EyeToHandBaseJacobian => "eye_to_hand_cVf_fJe",
+        }
+    }
+
+    /// Parses [`RobotConfiguration::name`].
+    pub fn parse(name: &str) -> Result<Self> {
+        Ok(match name {
+            "camera" => RobotConfiguration::CameraVelocity,
+            "eye_in_hand" => RobotConfiguration::EyeInHand,
+            "eye_to_hand" => RobotConfiguration::EyeToHand,
+            "eye_to_hand_cVf_fVe_eJe" => RobotConfiguration::EyeToHandFixedFrame,
+            "eye_to_hand_cVf_fJe" => RobotConfiguration::EyeToHandBaseJacobian,
+            other => {
+                return Err(Error::Invalid {
+                    input: "configuration",
+                    why: format!(
+                        "must be one of camera, eye_in_hand, eye_to_hand, eye_to_hand_cVf_fVe_eJe, \
+                         eye_to_hand_cVf_fJe; got {other:?}"
+                    ),
+                });
+            }
+        })
+    }
+
+    /// The setup's usual configuration: [`RobotConfiguration::EyeInHand`] or [`RobotConfiguration::EyeToHand`].
+    pub fn default_for(setup: &Setup) -> Self {
+        match setup {
+            Setup::EyeInHand { .. } => RobotConfiguration::EyeInHand,
+            Setup::EyeToHand { .. } => RobotConfiguration::EyeToHand,
+        }
+    }
+
+    fn is_eye_to_hand(&self) -> bool {
+        !matches!(self, RobotConfiguration::CameraVelocity | RobotConfiguration::EyeInHand)
+    }
+}
+
+/// What the features should look like at the end.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Goal {
+    /// The features seen at these joint positions `q*`.
+    Joints(Vec<f64>),
+    /// The features seen from this pose of the (first) camera relative to the object, `c*Mo`.
+    CameraPose(Pose),
+}
+
 /// Settings of a robot run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobotConfig {
-    /// The gain.
+    /// The gain (evaluated as vs-core's laws evaluate it: at `‖J⁺e‖∞` by default).
     pub gain: Gain,
     /// Time step (s).
     pub dt: f64,
@@ -50,6 +151,20 @@ pub struct RobotConfig {
     pub camera: Camera,
     /// Stop once `‖s − s*‖` falls below this.
     pub stop_error: Option<f64>,
+    /// Which `L̂` the law uses (current, desired or mean).
+    pub interaction: InteractionSource,
+    /// Pseudo-inverse or damped least squares.
+    pub inversion: JointInversion,
+    /// The task Jacobian (`None`: [`RobotConfiguration::default_for`] the setup).
+    pub configuration: Option<RobotConfiguration>,
+    /// What the controller believes about the camera.
+    pub model: ControllerModel,
+    /// Pixel noise and quantisation of the measurements.
+    pub noise: PixelNoise,
+    /// Seed of the noise.
+    pub seed: u64,
+    /// Bodies that may hide the points (scene in the base frame).
+    pub occlusion: Option<Occlusion>,
 }
 
 impl Default for RobotConfig {
@@ -60,7 +175,25 @@ impl Default for RobotConfig {
             iterations: 400,
             camera: Camera::scenario(),
             stop_error: None,
+            interaction: InteractionSource::Current,
+            inversion: JointInversion::PseudoInverse,
+            configuration: None,
+            model: ControllerModel::default(),
+            noise: PixelNoise::default(),
+            seed: 0,
+            occlusion: None,
         }
+    }
+}
+
+impl RobotConfig {
+    /// Checks every setting (as [`crate::simulator::Config::validate`], plus a damping `> 0`).
+    pub fn validate(&self) -> Result<()> {
+        check_common(self.dt, &self.noise, self.stop_error, &self.model, self.interaction)?;
+        if let JointInversion::DampedLeastSquares { damping } = self.inversion {
+            crate::simulator::check_positive("damping", damping)?;
+        }
+        Ok(())
     }
 }
 
@@ -85,6 +218,10 @@ pub struct RobotRun {
     pub visible: Vec<bool>,
     /// Rank of `J` per row.
     pub rank: Vec<usize>,
+    /// `λ` per row.
+    pub lambda: Vec<f64>,
+    /// The camera twist of [`RobotConfiguration::CameraVelocity`] per row (empty otherwise).
+    pub camera_velocity: Vec<Vec6>,
     /// Whether every joint stayed within its position limits on every row.
     pub limits_kept: bool,
     /// `q` after the last step.
@@ -100,136 +237,318 @@ impl RobotRun {
     }
 }
 
-/// The poses `cMo` of the cameras at `q`.
-fn camera_views(chain: &Chain, setup: &Setup, q: &[f64]) -> Result<Vec<Pose>> {
+/// The poses `cMo` of the cameras at `q` (and `fMe`).
+fn camera_views(chain: &Chain, setup: &Setup, q: &[f64], out: &mut Vec<Pose>) -> Result<Pose> {
     let f_from_e = chain.fkine(q)?;
-    Ok(match setup {
-        Setup::EyeInHand { e_from_c, f_from_o } => vec![(f_from_e * e_from_c).inverse() * f_from_o],
-        Setup::EyeToHand { f_from_c, e_from_o } => f_from_c.iter().map(|c| c.inverse() * f_from_e * e_from_o).collect(),
-    })
-}
-
-/// The image points of `points_o` in every view, with their depths; `Err(point)` if one is behind a camera.
-fn observe(views: &[Pose], points_o: &[Vec3]) -> Result<core::result::Result<Vec<Point>, usize>> {
-    let mut out = Vec::with_capacity(views.len() * points_o.len());
-    for c_from_o in views {
-        for (i, p) in points_o.iter().enumerate() {
-            let p_c = (c_from_o * Point3::from(*p)).coords;
-            if !(p_c.z > 0.0) {
-                return Ok(Err(i));
-            }
-            out.push(Point::from_camera_point(&p_c)?);
+    out.clear();
+    match setup {
+        Setup::EyeInHand { e_from_c, f_from_o } => out.push((f_from_e * e_from_c).inverse() * f_from_o),
+        Setup::EyeToHand { f_from_c, e_from_o } => {
+            out.extend(f_from_c.iter().map(|c| c.inverse() * f_from_e * e_from_o));
         }
     }
-    Ok(Ok(out))
+    Ok(f_from_e)
 }
 
-/// `J⁺ b` with ViSP's rank rule, and the rank.
-fn pinv_solve(j: &DMatrix<f64>, b: &DVector<f64>) -> (DVector<f64>, usize) {
-    let svd = j.clone().svd(true, true);
-    let smax = svd.singular_values.max();
-    let tol = VISP_RANK_TOLERANCE * smax;
-    let rank = svd.singular_values.iter().filter(|&&s| s > tol).count();
-    let x = svd.solve(b, tol).unwrap_or_else(|_| DVector::zeros(j.ncols()));
-    (x, rank)
-}
-
-/// Runs the joint-space servo on `chain` from `q0` to the image of the points at `q_star`.
+/// Runs the joint-space servo on `chain` from `q0` to the image of `points_o` at `goal`.
 pub fn simulate_robot(
     chain: &Chain,
     setup: &Setup,
     points_o: &[Vec3],
     q0: &[f64],
-    q_star: &[f64],
+    goal: &Goal,
     cfg: &RobotConfig,
 ) -> Result<RobotRun> {
-    if points_o.is_empty() {
-        return Err(Error::Invalid { input: "points", why: "at least one point is needed".into() });
+    cfg.validate()?;
+    let mut model = Points::new(points_o)?;
+    let cameras = setup.cameras();
+    if cameras == 0 {
+        return Err(Error::Invalid { input: "fMc", why: "eye-to-hand needs at least one camera".into() });
     }
-    if let Setup::EyeToHand { f_from_c, .. } = setup
-        && f_from_c.is_empty()
-    {
-        return Err(Error::Invalid { input: "cameras", why: "eye-to-hand needs at least one camera".into() });
+    let configuration = cfg.configuration.unwrap_or(RobotConfiguration::default_for(setup));
+    if configuration.is_eye_to_hand() != matches!(setup, Setup::EyeToHand { .. }) {
+        return Err(Error::Invalid {
+            input: "configuration",
+            why: format!("{} does not fit a {} setup", configuration.name(), setup.name()),
+        });
     }
-    if !(cfg.dt.is_finite() && cfg.dt > 0.0) {
-        return Err(Error::Invalid { input: "dt", why: format!("must be finite and > 0, got {}", cfg.dt) });
-    }
-    let desired = match observe(&camera_views(chain, setup, q_star)?, points_o)? {
-        Ok(d) => d,
-        Err(i) => return Err(Error::Invalid { input: "q_star", why: format!("point {i} is behind a camera") }),
-    };
-    let s_star: Vec<f64> = desired.iter().flat_map(|p| [p.x(), p.y()]).collect();
-    let dim = s_star.len();
-    let n = chain.dof();
-    let mut q = q0.to_vec();
-    if !chain.within_limits(&q)? {
+    let dof = chain.dof();
+    check_size("robot joints", dof, MAX_JOINTS)?;
+    if !chain.within_limits(q0)? {
         return Err(Error::Invalid { input: "q0", why: "outside the joint limits".into() });
     }
-    let mut out = RobotRun {
-        dim,
-        q: Vec::new(),
-        qdot: Vec::new(),
-        features: Vec::new(),
-        desired: s_star.clone(),
-        errors: Vec::new(),
-        c_from_o: Vec::new(),
-        visible: Vec::new(),
-        rank: Vec::new(),
-        limits_kept: true,
-        final_q: q.clone(),
-        status: Status::Completed,
-    };
-    let mut tip_j = nalgebra::Matrix6xX::<f64>::zeros(n);
-    for k in 0..cfg.iterations {
-        let views = camera_views(chain, setup, &q)?;
-        let current = match observe(&views, points_o)? {
-            Ok(c) => c,
-            Err(point) => {
+    // The desired views.
+    let mut views = Vec::with_capacity(cameras);
+    match goal {
+        Goal::Joints(q_star) => {
+            camera_views(chain, setup, q_star, &mut views).map_err(|e| rename(e, "q_star"))?;
+        }
+        Goal::CameraPose(cd_from_o) => {
+            crate::projection::check_pose("cdMo", cd_from_o)?;
+            views.push(*cd_from_o);
+            if let Setup::EyeToHand { f_from_c, .. } = setup {
+                views.extend(f_from_c[1..].iter().map(|c| c.inverse() * f_from_c[0] * cd_from_o));
+            }
+        }
+    }
+    let goal_input = if matches!(goal, Goal::Joints(_)) { "q_star" } else { "cdMo" };
+    let mut sensor = Sensor::new(&cfg.camera, &cfg.model, &cfg.noise, cfg.seed);
+    let mut desired = Rows::default();
+    for view in &views {
+        if let Observed::Behind(i) = model.observe(view, &mut sensor, false, &mut desired)? {
+            return Err(Error::Invalid { input: goal_input, why: format!("point {i} is behind a camera") });
+        }
+    }
+    let loop_ = Loop { chain, setup, cfg, configuration, sensor, desired };
+    let rows = row_capacity("robot features", loop_.desired.len())?;
+    match (rows, dof <= 6) {
+        (8, true) => loop_.run::<8, 6>(&mut model, q0),
+        (16, true) => loop_.run::<16, 6>(&mut model, q0),
+        (32, true) => loop_.run::<32, 6>(&mut model, q0),
+        (_, true) => loop_.run::<64, 6>(&mut model, q0),
+        (8, false) => loop_.run::<8, MAX_JOINTS>(&mut model, q0),
+        (16, false) => loop_.run::<16, MAX_JOINTS>(&mut model, q0),
+        (32, false) => loop_.run::<32, MAX_JOINTS>(&mut model, q0),
+        (_, false) => loop_.run::<64, MAX_JOINTS>(&mut model, q0),
+    }
+}
+
+/// An error about the joint vector renamed after the input it came from.
+fn rename(e: Error, input: &'static str) -> Error {
+    match e {
+        Error::JointCountMismatch { expected, got, .. } => Error::JointCountMismatch { input, expected, got },
+        other => Error::Invalid { input, why: other.to_string() },
+    }
+}
+
+/// The law of a robot run: joint space, or the camera twist then the camera Jacobian's inverse (one per
+/// run, built once).
+#[allow(clippy::large_enum_variant)]
+enum RobotLaw<const K: usize, const N: usize> {
+    Joint(JointServo<K, N>),
+    Camera(JointServo<K, 6>),
+}
+
+/// A robot run being set up.
+struct Loop<'a> {
+    chain: &'a Chain,
+    setup: &'a Setup,
+    cfg: &'a RobotConfig,
+    configuration: RobotConfiguration,
+    sensor: Sensor,
+    desired: Rows,
+}
+
+/// `a` (6 × dof) copied into the first columns of a `6 × N` matrix (the others zero).
+fn padded<const N: usize>(a: &Matrix6xX<f64>) -> SMatrix<f64, 6, N> {
+    SMatrix::<f64, 6, N>::from_fn(|r, c| if c < a.ncols() { a[(r, c)] } else { 0.0 })
+}
+
+/// `L ← L · v` for every row of `rows` in `range`.
+fn transform_rows(rows: &mut Rows, range: core::ops::Range<usize>, v: &Mat6) {
+    for row in &mut rows.l[range] {
+        let r = nalgebra::RowVector6::from_row_slice(row) * v;
+        row.copy_from_slice(r.as_slice());
+    }
+}
+
+impl Loop<'_> {
+    fn run<const K: usize, const N: usize>(mut self, model: &mut Points, q0: &[f64]) -> Result<RobotRun> {
+        let (chain, setup, cfg) = (self.chain, self.setup, self.cfg);
+        let dof = chain.dof();
+        let cameras = setup.cameras();
+        let per_camera = self.desired.len() / cameras;
+        // Joint-velocity limits, padded with +∞.
+        let limits = SVector::<f64, N>::from_fn(|i, _| {
+            chain.joints().get(i).and_then(|j| j.velocity_limit()).unwrap_or(f64::INFINITY)
+        });
+        let mut law: RobotLaw<K, N> = match self.configuration {
+            RobotConfiguration::CameraVelocity => {
+                RobotLaw::Camera(JointServo::<K, 6>::new(cfg.gain, cfg.interaction)?.with_inversion(cfg.inversion)?)
+            }
+            _ => RobotLaw::Joint(
+                JointServo::<K, N>::new(cfg.gain, cfg.interaction)?
+                    .with_inversion(cfg.inversion)?
+                    .with_limits(limits)?,
+            ),
+        };
+        // Eye-to-hand with several cameras: the rows of camera i are expressed for camera 0,
+        // `L_i M_i = L_i c_iVc_0 M_0` (the cameras are fixed).
+        let to_first: Vec<Mat6> = match setup {
+            Setup::EyeToHand { f_from_c, .. } => {
+                f_from_c.iter().map(|c| velocity_twist(&(c.inverse() * f_from_c[0]))).collect()
+            }
+            Setup::EyeInHand { .. } => vec![Mat6::identity()],
+        };
+        for (i, v) in to_first.iter().enumerate().skip(1) {
+            transform_rows(&mut self.desired, i * per_camera..(i + 1) * per_camera, v);
+        }
+        let mut q = q0.to_vec();
+        let mut out = RobotRun {
+            dim: self.desired.len(),
+            q: Vec::new(),
+            qdot: Vec::new(),
+            features: Vec::new(),
+            desired: self.desired.s.clone(),
+            errors: Vec::new(),
+            c_from_o: Vec::new(),
+            visible: Vec::new(),
+            rank: Vec::new(),
+            lambda: Vec::new(),
+            camera_velocity: Vec::new(),
+            limits_kept: true,
+            final_q: q.clone(),
+            status: Status::Completed,
+        };
+        let mut tip_j = Matrix6xX::<f64>::zeros(dof);
+        let mut base_j = Matrix6xX::<f64>::zeros(dof);
+        let mut views = Vec::with_capacity(cameras);
+        let mut current = Rows::default();
+        let mut stack = Stack::<K>::new();
+        let points = model.points().to_vec();
+        for k in 0..cfg.iterations {
+            let f_from_e = camera_views(chain, setup, &q, &mut views)?;
+            // Visibility (field of view, occlusion by the scene in the base frame).
+            let start = out.visible.len();
+            for (c, view) in views.iter().enumerate() {
+                match &cfg.occlusion {
+                    Some(occ) => {
+                        let f_from_o = match setup {
+                            Setup::EyeInHand { f_from_o, .. } => *f_from_o,
+                            Setup::EyeToHand { e_from_o, .. } => f_from_e * e_from_o,
+                        };
+                        let f_from_c = f_from_o * view.inverse();
+                        let pts = points.iter().map(|p| (f_from_o * Point3::from(*p)).coords);
+                        if let Some(point) = occ.check(&cfg.camera, &f_from_c, pts, &mut out.visible)? {
+                            out.visible.truncate(start);
+                            out.status = Status::PointOccluded { iteration: k, point: c * points.len() + point };
+                            break;
+                        }
+                    }
+                    None => {
+                        out.visible.extend(points.iter().map(|p| cfg.camera.sees(&(view * Point3::from(*p)).coords)))
+                    }
+                }
+            }
+            if out.status != Status::Completed {
+                break;
+            }
+            // The features of every camera.
+            current.clear();
+            let mut hidden = None;
+            for (c, view) in views.iter().enumerate() {
+                if let Observed::Behind(i) = model.observe(view, &mut self.sensor, true, &mut current)? {
+                    hidden = Some(c * points.len() + i);
+                    break;
+                }
+                if c > 0 {
+                    transform_rows(&mut current, c * per_camera..(c + 1) * per_camera, &to_first[c]);
+                }
+            }
+            if let Some(point) = hidden {
+                out.visible.truncate(start);
                 out.status = Status::PointBehindCamera { iteration: k, point };
                 break;
             }
-        };
-        let f_from_e = chain.jacobian_into(&q, JacobianFrame::Tip, &mut tip_j)?;
-        // J = ± L cVe eJe, camera by camera.
-        let mut j = DMatrix::<f64>::zeros(dim, n);
-        let mut e = DVector::<f64>::zeros(dim);
-        let npts = points_o.len();
-        for (c, view) in views.iter().enumerate() {
-            let (c_from_e, sign) = match setup {
-                Setup::EyeInHand { e_from_c, .. } => (e_from_c.inverse(), 1.0),
-                Setup::EyeToHand { f_from_c, .. } => (f_from_c[c].inverse() * f_from_e, -1.0),
+            chain.jacobian_into(&q, JacobianFrame::Tip, &mut tip_j)?;
+            stack.clear();
+            let step = stack_rows(&mut stack, &current, &self.desired, 0..self.desired.len())
+                .map_err(Error::from)
+                .and_then(|()| self.step(&mut law, &stack, &f_from_e, &tip_j, &mut base_j, &q, &limits))
+                .map_err(|e| e.to_string());
+            let (qdot, rank, lambda, v_c) = match step {
+                Ok(x) => x,
+                Err(message) => {
+                    out.visible.truncate(start);
+                    out.status = Status::Failed { iteration: k, message };
+                    break;
+                }
             };
-            let cj = velocity_twist(&c_from_e) * &tip_j;
-            for i in 0..npts {
-                let r = 2 * (c * npts + i);
-                let p = &current[c * npts + i];
-                let l = p.interaction();
-                j.view_mut((r, 0), (2, n)).copy_from(&(sign * l * &cj));
-                e[r] = p.x() - s_star[r];
-                e[r + 1] = p.y() - s_star[r + 1];
+            if let Some(v) = v_c {
+                out.camera_velocity.push(v);
             }
-            for p in points_o {
-                out.visible.push(cfg.camera.sees(&(view * Point3::from(*p)).coords));
+            let qdot = &qdot.as_slice()[..dof];
+            out.q.push(q.clone());
+            out.qdot.push(qdot.to_vec());
+            out.features.extend_from_slice(&current.s);
+            out.errors.extend(stack.error_full().iter().take(stack.len()));
+            out.c_from_o.extend_from_slice(&views);
+            out.rank.push(rank);
+            out.lambda.push(lambda);
+            let error_norm = stack.error_full().norm();
+            chain.integrate(&mut q, qdot, cfg.dt)?;
+            out.limits_kept &= chain.within_limits(&q)?;
+            if cfg.stop_error.is_some_and(|tol| error_norm < tol) {
+                out.status = Status::Converged { iteration: k };
+                break;
             }
         }
-        let error_norm = e.norm();
-        let lambda = cfg.gain.value(error_norm);
-        let (x, rank) = pinv_solve(&j, &e);
-        let mut qdot: Vec<f64> = (-lambda * x).iter().copied().collect();
-        chain.saturate_velocity(&mut qdot)?;
-        out.q.push(q.clone());
-        out.qdot.push(qdot.clone());
-        out.features.extend(current.iter().flat_map(|p| [p.x(), p.y()]));
-        out.errors.extend(e.iter());
-        out.c_from_o.extend(views);
-        out.rank.push(rank);
-        chain.integrate(&mut q, &qdot, cfg.dt)?;
-        out.limits_kept &= chain.within_limits(&q)?;
-        if cfg.stop_error.is_some_and(|tol| error_norm < tol) {
-            out.status = Status::Converged { iteration: k };
-            break;
+        out.final_q = q;
+        Ok(out)
+    }
+
+    /// One step of the law: `q̇` (padded to `N`), the rank of `J`, `λ` and the camera twist of
+    /// [`RobotConfiguration::CameraVelocity`].
+    #[allow(clippy::too_many_arguments)]
+    fn step<const K: usize, const N: usize>(
+        &self,
+        law: &mut RobotLaw<K, N>,
+        stack: &Stack<K>,
+        f_from_e: &Pose,
+        tip_j: &Matrix6xX<f64>,
+        base_j: &mut Matrix6xX<f64>,
+        q: &[f64],
+        limits: &SVector<f64, N>,
+    ) -> Result<(SVector<f64, N>, usize, f64, Option<Vec6>)> {
+        let e_j_e = padded::<N>(tip_j);
+        // cMe of camera 0.
+        let c_from_e = match self.setup {
+            Setup::EyeInHand { e_from_c, .. } => e_from_c.inverse(),
+            Setup::EyeToHand { f_from_c, .. } => f_from_c[0].inverse() * f_from_e,
+        };
+        let configuration = match self.configuration {
+            RobotConfiguration::CameraVelocity | RobotConfiguration::EyeInHand => {
+                Configuration::EyeInHand { c_v_e: velocity_twist(&c_from_e), e_j_e }
+            }
+            RobotConfiguration::EyeToHand => Configuration::EyeToHand { c_v_e: velocity_twist(&c_from_e), e_j_e },
+            RobotConfiguration::EyeToHandFixedFrame => {
+                let Setup::EyeToHand { f_from_c, .. } = self.setup else { unreachable!("checked at set-up") };
+                Configuration::EyeToHandFixedFrame {
+                    c_v_f: velocity_twist(&f_from_c[0].inverse()),
+                    f_v_e: velocity_twist(f_from_e),
+                    e_j_e,
+                }
+            }
+            RobotConfiguration::EyeToHandBaseJacobian => {
+                let Setup::EyeToHand { f_from_c, .. } = self.setup else { unreachable!("checked at set-up") };
+                self.chain.jacobian_into(q, JacobianFrame::Spatial, base_j)?;
+                Configuration::EyeToHandBaseJacobian {
+                    c_v_f: velocity_twist(&f_from_c[0].inverse()),
+                    f_j_e: padded::<N>(base_j),
+                }
+            }
+        };
+        match law {
+            RobotLaw::Joint(servo) => {
+                let qdot = servo.step(stack, &configuration)?;
+                Ok((qdot, servo.rank(), servo.lambda(), None))
+            }
+            RobotLaw::Camera(servo) => {
+                let v = servo.step(stack, &Configuration::CameraVelocity)?;
+                // q̇ = (cVe eJe)⁺ v_c.
+                let m = configuration.velocity_map()?;
+                let svd = svd_of(&m);
+                if svd.rank(VISP_RANK_TOLERANCE) < 6 {
+                    return Err(vs_core::Error::Degenerate {
+                        input: "camera Jacobian cVe eJe",
+                        why: "rank < 6: the camera twist cannot be followed",
+                    }
+                    .into());
+                }
+                let qdot = svd.solve(&v, VISP_RANK_TOLERANCE);
+                let (qdot, _) = scale_to_limits(&qdot, limits)?;
+                Ok((qdot, servo.rank(), servo.lambda(), Some(v)))
+            }
         }
     }
-    out.final_q = q;
-    Ok(out)
 }

@@ -1,22 +1,30 @@
-//! The closed loop for a free-flying camera servoing on the points of an object: image-based (current,
-//! desired or mean interaction), both position-based laws and both 2½-D laws, with camera-model errors,
-//! pixel noise and a moving target. Frames and integration follow the scenario: `cMo(k+1) =
-//! exp(v_c dt)⁻¹ · cMo(k) · exp(v_o dt)` (ViSP's `vpSimulatorCamera`, plus the target's own screw `v_o`).
+//! The closed loop of a free-flying camera, generic over what produces `s` and `L_s` (a
+//! [`FeatureModel`]: points, the lines of a polygon, a sphere's or a circle's ellipse, polygon moments,
+//! rows from a closure, or a mix) — image-based with the current, desired or mean interaction matrix,
+//! optionally with a secondary task through vs-core's [`HybridTask`] — and, on points, both position-based
+//! and both 2½-D laws; with camera-model errors, pixel noise, a moving target and occlusion by a scene.
+//! Frames and integration follow the scenario: `cMo(k+1) = exp(v_c dt)⁻¹ · cMo(k) · exp(v_o dt)` (ViSP's
+//! `vpSimulatorCamera`, plus the target's own screw `v_o`). The laws are vs-core's; this module only
+//! measures, stacks, records and integrates.
 
-use crate::camera::{Camera, PixelNoise, add_noise};
+use crate::camera::{Camera, PixelNoise};
+use crate::dynamic::row_capacity;
 use crate::error::{Error, Result};
+use crate::feature_model::{FeatureModel, Observed, Points, Rows, Sensor};
+use crate::scene::{Scene, Visibility};
 use nalgebra::Point3;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
+use std::sync::Arc;
 use vs_core::diagnostics::Diagnostics;
-use vs_core::features::Select;
 use vs_core::features::point::Point;
+use vs_core::features::{Feature, MAX_FEATURE_DIM, Select};
 use vs_core::gain::Gain;
+use vs_core::hybrid::{HybridTask, Projector, Secondary};
 use vs_core::intrinsics::Intrinsics;
 use vs_core::law::{InteractionSource, Servo};
-use vs_core::math::{Pose, Vec2, Vec3, Vec6};
+use vs_core::math::{Pose, Vec3, Vec6};
 use vs_core::pbvs::{PbvsKind, TwoHalfD, TwoHalfDSecond, pbvs_stack, theta_u_feature};
 use vs_core::se3::exp_se3;
+use vs_core::solve::Method;
 use vs_core::stack::Stack;
 use vs_core::theta_u::RotationKind;
 
@@ -81,6 +89,49 @@ impl Default for ControllerModel {
     }
 }
 
+/// A secondary task of the free flyer: a constant velocity carried out through the projector of the
+/// primary task [6.92]–[6.97] (vs-core's [`HybridTask`] with [`Secondary::Velocity`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SecondaryTask {
+    /// The velocity `v₂` (camera frame) moved along the free degrees of freedom.
+    pub velocity: Vec6,
+    /// The classic `I − W⁺W` or the large projector.
+    pub projector: Projector,
+}
+
+/// A scene whose bodies hide feature points: the scene is given in the object frame for the free flyer and
+/// in the robot's base frame for the robot loop. A point hidden by a body stops the run
+/// ([`Status::PointOccluded`]). Compared by identity.
+#[derive(Debug, Clone)]
+pub struct Occlusion(pub Arc<Scene>);
+
+impl PartialEq for Occlusion {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+impl Occlusion {
+    /// Whether each of `points_w` (scene frame) is seen by `camera` at `w_from_c`; the first occluded one.
+    pub(crate) fn check(
+        &self,
+        camera: &Camera,
+        w_from_c: &Pose,
+        points_w: impl Iterator<Item = Vec3>,
+        visible: &mut Vec<bool>,
+    ) -> Result<Option<usize>> {
+        let mut hidden = None;
+        for (i, p) in points_w.enumerate() {
+            let v = self.0.visibility(camera, w_from_c, &p)?;
+            if hidden.is_none() && matches!(v, Visibility::Occluded { .. }) {
+                hidden = Some(i);
+            }
+            visible.push(v.is_visible());
+        }
+        Ok(hidden)
+    }
+}
+
 /// The configuration of a run: law, gain, time step, camera, errors. `Default` is the scenario's
 /// (`λ = 0.5`, `dt = 0.04 s`, 400 iterations, the 640 × 480 camera with `px = py = 800`).
 #[derive(Debug, Clone, PartialEq)]
@@ -109,6 +160,10 @@ pub struct Config {
     pub target_twist: Option<Vec6>,
     /// How the camera moves between two control instants.
     pub integration: Integration,
+    /// A secondary task through the projector of the (image-based) primary task.
+    pub secondary: Option<SecondaryTask>,
+    /// Bodies that may hide the feature points (scene in the object frame).
+    pub occlusion: Option<Occlusion>,
 }
 
 /// How the camera moves between two control instants.
@@ -122,7 +177,7 @@ pub enum Integration {
     /// idealisation: its straight-line trajectories hold to integration accuracy, whereas a zero-order hold
     /// bends them by `O(dt)`.
     Continuous {
-        /// RKMK4 steps per control period.
+        /// RKMK4 steps per control period (≥ 1).
         substeps: usize,
     },
 }
@@ -142,7 +197,75 @@ impl Default for Config {
             stop_error: None,
             target_twist: None,
             integration: Integration::Exponential,
+            secondary: None,
+            occlusion: None,
         }
+    }
+}
+
+/// `value` finite and `> 0`, or an error naming `input`.
+pub(crate) fn check_positive(input: &'static str, value: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::Invalid { input, why: format!("must be finite and > 0, got {value}") })
+    }
+}
+
+/// `value` finite and `≥ 0`, or an error naming `input`.
+pub(crate) fn check_non_negative(input: &'static str, value: f64) -> Result<()> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::Invalid { input, why: format!("must be finite and ≥ 0, got {value}") })
+    }
+}
+
+/// Checks the settings every closed loop shares: time step, noise, stop error, calibration model.
+pub(crate) fn check_common(
+    dt: f64,
+    noise: &PixelNoise,
+    stop_error: Option<f64>,
+    model: &ControllerModel,
+    interaction: InteractionSource,
+) -> Result<()> {
+    check_positive("dt", dt)?;
+    check_non_negative("noise (pixel σ)", noise.sigma)?;
+    if let Some(tol) = stop_error {
+        check_non_negative("stop_error", tol)?;
+    }
+    check_positive("depth_scale", model.depth_scale)?;
+    if interaction == InteractionSource::UserDefined {
+        return Err(Error::Invalid {
+            input: "interaction",
+            why: "must be current, desired or mean in a simulation".into(),
+        });
+    }
+    Ok(())
+}
+
+impl Config {
+    /// Checks every setting: `dt > 0`, noise σ ≥ 0, `stop_error ≥ 0`, `depth_scale > 0`, `substeps ≥ 1`, a
+    /// finite target screw and secondary velocity, an interaction matrix the simulator can form, a
+    /// secondary task only with IBVS on the current `L_s`.
+    pub fn validate(&self) -> Result<()> {
+        check_common(self.dt, &self.noise, self.stop_error, &self.model, self.interaction)?;
+        if let Integration::Continuous { substeps: 0 } = self.integration {
+            return Err(Error::Invalid { input: "substeps", why: "must be ≥ 1".into() });
+        }
+        if let Some(t) = &self.target_twist {
+            vs_core::error::check_finite("target_twist", t.as_slice())?;
+        }
+        if let Some(sec) = &self.secondary {
+            vs_core::error::check_finite("secondary velocity", sec.velocity.as_slice())?;
+            if self.law != Law::Ibvs || self.interaction != InteractionSource::Current {
+                return Err(Error::Invalid {
+                    input: "secondary",
+                    why: "a secondary task needs the image-based law with the current interaction matrix".into(),
+                });
+            }
+        }
+        Ok(())
     }
 }
 
@@ -158,6 +281,13 @@ pub enum Status {
     },
     /// A point passed behind the camera; the run stopped before this iteration.
     PointBehindCamera {
+        /// The iteration that could not be computed.
+        iteration: usize,
+        /// Index of the point.
+        point: usize,
+    },
+    /// A point was hidden by a body of the scene ([`Occlusion`]); the run stopped before this iteration.
+    PointOccluded {
         /// The iteration that could not be computed.
         iteration: usize,
         /// Index of the point.
@@ -181,7 +311,19 @@ impl Status {
             Status::PointBehindCamera { iteration, point } => {
                 format!("point {point} behind the camera at iteration {iteration}")
             }
+            Status::PointOccluded { iteration, point } => format!("point {point} occluded at iteration {iteration}"),
             Status::Failed { iteration, message } => format!("failed at iteration {iteration}: {message}"),
+        }
+    }
+
+    /// The iteration where the run stopped (`None` when it completed).
+    pub fn iteration(&self) -> Option<usize> {
+        match self {
+            Status::Completed => None,
+            Status::Converged { iteration }
+            | Status::PointBehindCamera { iteration, .. }
+            | Status::PointOccluded { iteration, .. }
+            | Status::Failed { iteration, .. } => Some(*iteration),
         }
     }
 }
@@ -199,9 +341,11 @@ pub struct Run {
     pub errors: Vec<f64>,
     /// The camera twist sent, per row.
     pub velocities: Vec<Vec6>,
+    /// The primary task's part `v₁` of the twist, per row (with a secondary task; empty otherwise).
+    pub primary: Vec<Vec6>,
     /// `cMo` per row.
     pub poses: Vec<Pose>,
-    /// Whether each point is in the image, `N × n_points`.
+    /// Whether each point of the model is seen (in the image, not occluded), `N × n_points`.
     pub visible: Vec<bool>,
     /// The law's diagnostics per row.
     pub diagnostics: Vec<Diagnostics>,
@@ -230,65 +374,82 @@ impl Run {
     }
 }
 
-/// The measurements the controller gets of the object's points at pose `c_from_o`.
-struct Sensor<'a> {
-    cfg: &'a Config,
-    model: Intrinsics,
-    rng: ChaCha8Rng,
-}
-
-impl Sensor<'_> {
-    /// The image point of `p_o` as the controller sees it, with its (modelled) depth; `None` behind the camera.
-    fn point(&mut self, c_from_o: &Pose, p_o: &Vec3, noisy: bool) -> Result<Option<Point>> {
-        let p_c = (c_from_o * Point3::from(*p_o)).coords;
-        if !(p_c.z > 0.0) {
-            return Ok(None);
-        }
-        let mut uv = self.cfg.camera.pixel(p_c.x / p_c.z, p_c.y / p_c.z);
-        if noisy {
-            add_noise(&mut uv, &self.cfg.noise, &mut self.rng)?;
-        }
-        Ok(Some(modelled_point(self.cfg, self.model, &uv, p_c.z)?))
-    }
-}
-
-/// The point the controller builds from pixel `uv` of a point at true depth `z`: normalized with its
-/// intrinsics `model`, depth scaled as it models it.
-fn modelled_point(cfg: &Config, model: Intrinsics, uv: &Vec2, z: f64) -> vs_core::Result<Point> {
-    let cam = Camera { intrinsics: model, ..cfg.camera };
-    let n = cam.normalized(uv.x, uv.y);
-    Point::new(n.x, n.y, z * cfg.model.depth_scale)
-}
+/// Largest number of object points of an image-based run on points (64 rows).
+const MAX_POINTS: usize = 32;
 
 /// Runs one simulation of a free-flying camera servoing on `points_o` (object frame) from `c_from_o`
-/// towards `cd_from_o`. Points behind the camera at the start are an error; later, the run stops and says so.
+/// towards `cd_from_o` with any [`Law`]. Points behind the camera at the start are an error; later, the run
+/// stops and says so.
 pub fn simulate_points(points_o: &[Vec3], c_from_o: &Pose, cd_from_o: &Pose, cfg: &Config) -> Result<Run> {
-    validate(points_o, c_from_o, cd_from_o, cfg)?;
-    match (cfg.law, points_o.len()) {
-        (Law::Ibvs, n) if n <= 4 => run::<8>(points_o, c_from_o, cd_from_o, cfg),
-        (Law::Ibvs, n) if n <= 8 => run::<16>(points_o, c_from_o, cd_from_o, cfg),
-        (Law::Ibvs, n) if n <= 32 => run::<64>(points_o, c_from_o, cd_from_o, cfg),
-        (Law::Ibvs, n) => Err(Error::Invalid { input: "points", why: format!("at most 32 points, got {n}") }),
-        _ => run::<6>(points_o, c_from_o, cd_from_o, cfg),
+    let mut model = Points::new(points_o)?;
+    if cfg.law == Law::Ibvs {
+        if points_o.len() > MAX_POINTS {
+            return Err(Error::Invalid {
+                input: "points",
+                why: format!("at most {MAX_POINTS} points, got {}", points_o.len()),
+            });
+        }
+        return simulate(&mut model, c_from_o, cd_from_o, cfg);
+    }
+    cfg.validate()?;
+    check_start(points_o, c_from_o, cd_from_o)?;
+    let mut ctl = PositionControl::new(cd_from_o, cfg);
+    run(&mut ctl, &mut model, c_from_o, cfg)
+}
+
+/// Runs the image-based closed loop of a free-flying camera on the features of `model`, from `c_from_o`
+/// towards the features seen at `cd_from_o`: `v = −λ L̂⁺ (s − s*)` (vs-core's [`Servo`], `L̂` current,
+/// desired or mean) or, with [`Config::secondary`], the hybrid task's `v = v₁ + P v₂`. `cfg.law` must be
+/// [`Law::Ibvs`]; up to 64 rows.
+pub fn simulate<M: FeatureModel + ?Sized>(
+    model: &mut M,
+    c_from_o: &Pose,
+    cd_from_o: &Pose,
+    cfg: &Config,
+) -> Result<Run> {
+    cfg.validate()?;
+    if cfg.law != Law::Ibvs {
+        return Err(Error::Invalid {
+            input: "law",
+            why: format!("a feature model runs the image-based law; {} needs simulate_points", cfg.law.name()),
+        });
+    }
+    crate::projection::check_pose("cMo", c_from_o)?;
+    crate::projection::check_pose("cdMo", cd_from_o)?;
+    check_start(model.points(), c_from_o, cd_from_o)?;
+    let mut sensor = Sensor::new(&cfg.camera, &cfg.model, &cfg.noise, cfg.seed);
+    let mut desired = Rows::default();
+    if let Observed::Behind(i) = model.observe(cd_from_o, &mut sensor, false, &mut desired)? {
+        return Err(Error::Invalid { input: "cdMo", why: format!("point {i} is behind the camera") });
+    }
+    match row_capacity("features", desired.len())? {
+        8 => task_run::<8, M>(model, sensor, desired, c_from_o, cfg),
+        16 => task_run::<16, M>(model, sensor, desired, c_from_o, cfg),
+        32 => task_run::<32, M>(model, sensor, desired, c_from_o, cfg),
+        _ => task_run::<64, M>(model, sensor, desired, c_from_o, cfg),
     }
 }
 
-fn validate(points_o: &[Vec3], c_from_o: &Pose, cd_from_o: &Pose, cfg: &Config) -> Result<()> {
-    if points_o.is_empty() {
-        return Err(Error::Invalid { input: "points", why: "at least one point is needed".into() });
-    }
-    for p in points_o {
-        vs_core::error::check_finite("points", p.as_slice())?;
-    }
-    if !(cfg.dt.is_finite() && cfg.dt > 0.0) {
-        return Err(Error::Invalid { input: "dt", why: format!("must be finite and > 0, got {}", cfg.dt) });
-    }
-    if !(cfg.model.depth_scale.is_finite() && cfg.model.depth_scale > 0.0) {
-        return Err(Error::Invalid {
-            input: "depth_scale",
-            why: format!("must be > 0, got {}", cfg.model.depth_scale),
-        });
-    }
+fn task_run<const K: usize, M: FeatureModel + ?Sized>(
+    model: &mut M,
+    sensor: Sensor,
+    desired: Rows,
+    c_from_o: &Pose,
+    cfg: &Config,
+) -> Result<Run> {
+    let law = match &cfg.secondary {
+        None => TaskLaw::Servo(Servo::new(cfg.gain, cfg.interaction)),
+        Some(sec) => TaskLaw::Hybrid(
+            HybridTask::new(cfg.gain)?.with_projector(sec.projector)?,
+            Secondary::Velocity(sec.velocity),
+        ),
+    };
+    let mut ctl = TaskControl::<K> { sensor, law, stack: Stack::new(), desired, current: Rows::default() };
+    run(&mut ctl, model, c_from_o, cfg)
+}
+
+/// Every point of the model in front of the camera at both poses.
+fn check_start(points_o: &[Vec3], c_from_o: &Pose, cd_from_o: &Pose) -> Result<()> {
     for (name, pose) in [("cMo", c_from_o), ("cdMo", cd_from_o)] {
         for (i, p) in points_o.iter().enumerate() {
             let z = (pose * Point3::from(*p)).z;
@@ -311,96 +472,237 @@ enum Eval {
     Behind(usize),
 }
 
-/// The controller of a run: the sensor, the law and its stacks.
-struct Controller<'a, const K: usize> {
-    cfg: &'a Config,
-    sensor: Sensor<'a>,
-    servo: Servo<K>,
-    stack: Stack<K>,
-    servo6: Servo<6>,
-    stack6: Stack<6>,
-    points_o: &'a [Vec3],
-    cd_from_o: &'a Pose,
-    desired: Vec<Point>,
-    desired_origin: Option<Point>,
-    current: Vec<Point>,
+/// A law of the free flyer: measures through the model, stacks, steps vs-core's law.
+trait Control<M: FeatureModel + ?Sized> {
+    /// The law's twist at `pose` (measurements noisy or not).
+    fn eval(&mut self, model: &mut M, pose: &Pose, noisy: bool) -> Result<Eval>;
+    /// `s`, `s*` and `e` of the last evaluation.
+    fn rows(&self) -> (&[f64], &[f64], &[f64]);
+    /// The primary task's part of the last twist, when there is a secondary task.
+    fn primary(&self) -> Option<Vec6>;
 }
 
-impl<'a, const K: usize> Controller<'a, K> {
-    fn new(points_o: &'a [Vec3], cd_from_o: &'a Pose, cfg: &'a Config) -> Result<Self> {
-        let model = cfg.model.intrinsics.unwrap_or(cfg.camera.intrinsics);
-        let mut sensor = Sensor { cfg, model, rng: ChaCha8Rng::seed_from_u64(cfg.seed) };
-        let source = if cfg.law == Law::Ibvs { cfg.interaction } else { InteractionSource::Current };
-        // Desired image features: the points seen at the desired pose (no noise), with their desired depths.
-        let mut desired = Vec::with_capacity(points_o.len());
-        for p in points_o {
-            desired.push(sensor.point(cd_from_o, p, false)?.ok_or_else(|| behind("cdMo"))?);
+/// Rows `s`, `L_s` of one chunk (≤ 16 rows) of a [`Rows`], as a vs-core feature.
+struct Chunk<'a> {
+    s: &'a [f64],
+    l: &'a [[f64; 6]],
+    angles: &'a [bool],
+}
+
+impl Feature for Chunk<'_> {
+    fn name(&self) -> &'static str {
+        "rows"
+    }
+    fn dim(&self) -> usize {
+        self.s.len()
+    }
+    fn write(&self, s: &mut [f64], l: &mut [[f64; 6]]) {
+        s.copy_from_slice(self.s);
+        l.copy_from_slice(self.l);
+    }
+    fn is_angle(&self, i: usize) -> bool {
+        self.angles[i]
+    }
+}
+
+/// Stacks `current` against `desired` (same number of rows) in chunks of at most 16 rows, after the rows
+/// of `l_map` (`L ← L · l_map`, e.g. a twist transform between cameras) when given.
+pub(crate) fn stack_rows<const K: usize>(
+    stack: &mut Stack<K>,
+    current: &Rows,
+    desired: &Rows,
+    range: core::ops::Range<usize>,
+) -> vs_core::Result<()> {
+    if current.len() != desired.len() {
+        return Err(vs_core::Error::SizeMismatch {
+            input: "feature rows vs the desired features' rows",
+            expected: desired.len(),
+            got: current.len(),
+        });
+    }
+    let mut start = range.start;
+    while start < range.end {
+        let end = (start + MAX_FEATURE_DIM).min(range.end);
+        let c = Chunk { s: &current.s[start..end], l: &current.l[start..end], angles: &current.angles[start..end] };
+        let d = Chunk { s: &desired.s[start..end], l: &desired.l[start..end], angles: &desired.angles[start..end] };
+        stack.push(&c, &d, Select::ALL)?;
+        start = end;
+    }
+    Ok(())
+}
+
+/// The law of an image-based run (one per run, built once: the size difference does not matter).
+#[allow(clippy::large_enum_variant)]
+enum TaskLaw<const K: usize> {
+    Servo(Servo<K>),
+    Hybrid(HybridTask<K, 6>, Secondary<6>),
+}
+
+/// The image-based controller on a feature model.
+struct TaskControl<const K: usize> {
+    sensor: Sensor,
+    law: TaskLaw<K>,
+    stack: Stack<K>,
+    desired: Rows,
+    current: Rows,
+}
+
+impl<const K: usize, M: FeatureModel + ?Sized> Control<M> for TaskControl<K> {
+    fn eval(&mut self, model: &mut M, pose: &Pose, noisy: bool) -> Result<Eval> {
+        self.current.clear();
+        if let Observed::Behind(i) = model.observe(pose, &mut self.sensor, noisy, &mut self.current)? {
+            return Ok(Eval::Behind(i));
         }
-        let desired_origin = sensor.point(cd_from_o, &Vec3::zeros(), false)?;
-        Ok(Self {
+        self.stack.clear();
+        stack_rows(&mut self.stack, &self.current, &self.desired, 0..self.desired.len())?;
+        Ok(match &mut self.law {
+            TaskLaw::Servo(servo) => {
+                let v = servo.step(&self.stack)?;
+                Eval::Velocity(v, *servo.diagnostics())
+            }
+            TaskLaw::Hybrid(task, secondary) => {
+                let v = task.step(&self.stack, secondary)?;
+                Eval::Velocity(v, hybrid_diagnostics(task, self.stack.len()))
+            }
+        })
+    }
+
+    fn rows(&self) -> (&[f64], &[f64], &[f64]) {
+        used(&self.stack)
+    }
+
+    fn primary(&self) -> Option<Vec6> {
+        match &self.law {
+            TaskLaw::Servo(_) => None,
+            TaskLaw::Hybrid(task, _) => Some(*task.primary_velocity()),
+        }
+    }
+}
+
+/// The diagnostics of a hybrid step (rank, singular values and gain of its primary task).
+fn hybrid_diagnostics<const K: usize>(task: &HybridTask<K, 6>, rows: usize) -> Diagnostics {
+    let sv = *task.singular_values();
+    let n = rows.min(6);
+    let condition = if n > 0 && sv[n - 1] > 0.0 { sv[0] / sv[n - 1] } else { f64::INFINITY };
+    Diagnostics {
+        iteration: 0,
+        rows,
+        error_norm: task.error_norm(),
+        task_error_norm: task.task_error().norm(),
+        gain: task.lambda(),
+        method: Method::Svd,
+        rank: task.rank(),
+        condition,
+        condition_is_bound: false,
+        singular_values: Some(sv),
+        c_rank: task.rank(),
+        c_condition: condition,
+        range_fraction: 1.0,
+        near_kernel: false,
+        velocity_scale: 1.0,
+    }
+}
+
+/// `s`, `s*` and `e` of the used rows of a stack.
+fn used<const N: usize>(st: &Stack<N>) -> (&[f64], &[f64], &[f64]) {
+    let n = st.len();
+    (&st.s_full().as_slice()[..n], &st.s_star_full().as_slice()[..n], &st.error_full().as_slice()[..n])
+}
+
+/// The position-based and 2½-D laws on points: vs-core's stacks, one [`Servo`].
+struct PositionControl<'a> {
+    cfg: &'a Config,
+    sensor: Sensor,
+    servo: Servo<6>,
+    stack: Stack<6>,
+    cd_from_o: &'a Pose,
+    desired_origin: Option<Point>,
+    scratch: Rows,
+}
+
+impl<'a> PositionControl<'a> {
+    fn new(cd_from_o: &'a Pose, cfg: &'a Config) -> Self {
+        let sensor = Sensor::new(&cfg.camera, &cfg.model, &cfg.noise, cfg.seed);
+        let p = cd_from_o.translation.vector;
+        let desired_origin =
+            if p.z > 0.0 { sensor.modelled(&cfg.camera.pixel(p.x / p.z, p.y / p.z), p.z).ok() } else { None };
+        Self {
             cfg,
             sensor,
-            servo: Servo::new(cfg.gain, source),
+            servo: Servo::new(cfg.gain, InteractionSource::Current),
             stack: Stack::new(),
-            servo6: Servo::new(cfg.gain, InteractionSource::Current),
-            stack6: Stack::new(),
-            points_o,
             cd_from_o,
-            desired,
             desired_origin,
-            current: Vec::with_capacity(points_o.len()),
-        })
-    }
-
-    /// The law's twist at `pose` (measurements noisy or not).
-    fn eval(&mut self, pose: &Pose, noisy: bool) -> Result<vs_core::Result<Eval>> {
-        self.current.clear();
-        for (i, p) in self.points_o.iter().enumerate() {
-            match self.sensor.point(pose, p, noisy)? {
-                Some(pt) => self.current.push(pt),
-                None => return Ok(Ok(Eval::Behind(i))),
-            }
+            scratch: Rows::default(),
         }
-        Ok(if self.cfg.law == Law::Ibvs {
-            ibvs_stack(&self.current, &self.desired, &mut self.stack)
-                .and_then(|()| self.servo.step(&self.stack))
-                .map(|v| Eval::Velocity(v, *self.servo.diagnostics()))
-        } else {
-            let model = self.sensor.model;
-            position_stack(self.cfg, pose, self.cd_from_o, model, self.desired_origin.as_ref(), &mut self.stack6)
-                .and_then(|()| self.servo6.step(&self.stack6))
-                .map(|v| Eval::Velocity(v, *self.servo6.diagnostics()))
-        })
-    }
-
-    /// `s`, `s*` and `e` of the last evaluation.
-    fn rows(&self) -> (&[f64], &[f64], &[f64]) {
-        fn used<const N: usize>(st: &Stack<N>) -> (&[f64], &[f64], &[f64]) {
-            let n = st.len();
-            (&st.s_full().as_slice()[..n], &st.s_star_full().as_slice()[..n], &st.error_full().as_slice()[..n])
-        }
-        if self.cfg.law == Law::Ibvs { used(&self.stack) } else { used(&self.stack6) }
     }
 }
 
-fn run<const K: usize>(points_o: &[Vec3], c_from_o: &Pose, cd_from_o: &Pose, cfg: &Config) -> Result<Run> {
-    let mut ctl = Controller::<K>::new(points_o, cd_from_o, cfg)?;
+impl<M: FeatureModel + ?Sized> Control<M> for PositionControl<'_> {
+    fn eval(&mut self, model: &mut M, pose: &Pose, noisy: bool) -> Result<Eval> {
+        // The points are measured (noise draws, points behind the camera) as in the image-based runs.
+        self.scratch.clear();
+        if let Observed::Behind(i) = model.observe(pose, &mut self.sensor, noisy, &mut self.scratch)? {
+            return Ok(Eval::Behind(i));
+        }
+        position_stack(
+            self.cfg.law,
+            pose,
+            self.cd_from_o,
+            &self.sensor,
+            self.desired_origin.as_ref(),
+            &mut self.stack,
+        )?;
+        let v = self.servo.step(&self.stack)?;
+        Ok(Eval::Velocity(v, *self.servo.diagnostics()))
+    }
+
+    fn rows(&self) -> (&[f64], &[f64], &[f64]) {
+        used(&self.stack)
+    }
+
+    fn primary(&self) -> Option<Vec6> {
+        None
+    }
+}
+
+/// The closed loop: measure, step the law, record, integrate.
+fn run<M: FeatureModel + ?Sized>(
+    ctl: &mut dyn Control<M>,
+    model: &mut M,
+    c_from_o: &Pose,
+    cfg: &Config,
+) -> Result<Run> {
     let n = cfg.iterations;
+    let npts = model.points().len();
     let mut out = Run {
         dim: 0,
-        features: Vec::with_capacity(n * 2 * points_o.len()),
+        features: Vec::new(),
         desired: Vec::new(),
-        errors: Vec::with_capacity(n * 2 * points_o.len()),
+        errors: Vec::new(),
         velocities: Vec::with_capacity(n),
+        primary: Vec::new(),
         poses: Vec::with_capacity(n),
-        visible: Vec::with_capacity(n * points_o.len()),
+        visible: Vec::with_capacity(n * npts),
         diagnostics: Vec::with_capacity(n),
         final_pose: *c_from_o,
         status: Status::Completed,
     };
     let mut pose = *c_from_o;
+    let mut visible = Vec::with_capacity(npts);
     for k in 0..n {
-        let (v, diag) = match ctl.eval(&pose, true)? {
+        visible.clear();
+        match &cfg.occlusion {
+            Some(occ) => {
+                let o_from_c = pose.inverse();
+                if let Some(point) = occ.check(&cfg.camera, &o_from_c, model.points().iter().copied(), &mut visible)? {
+                    out.status = Status::PointOccluded { iteration: k, point };
+                    break;
+                }
+            }
+            None => visible.extend(model.points().iter().map(|p| cfg.camera.sees(&(pose * Point3::from(*p)).coords))),
+        }
+        let (v, diag) = match ctl.eval(model, &pose, true) {
             Ok(Eval::Velocity(v, d)) => (v, d),
             Ok(Eval::Behind(point)) => {
                 out.status = Status::PointBehindCamera { iteration: k, point };
@@ -415,14 +717,17 @@ fn run<const K: usize>(points_o: &[Vec3], c_from_o: &Pose, cd_from_o: &Pose, cfg
         if k == 0 {
             out.dim = s.len();
             out.desired = s_star.to_vec();
+            out.features.reserve(n * s.len());
+            out.errors.reserve(n * s.len());
         }
         out.features.extend_from_slice(s);
         out.errors.extend_from_slice(e);
         out.velocities.push(v);
-        out.poses.push(pose);
-        for p in points_o {
-            out.visible.push(cfg.camera.sees(&(pose * Point3::from(*p)).coords));
+        if let Some(v1) = ctl.primary() {
+            out.primary.push(v1);
         }
+        out.poses.push(pose);
+        out.visible.extend_from_slice(&visible);
         out.diagnostics.push(diag);
         let error_norm = out.error_norm(k);
         pose = match cfg.integration {
@@ -433,7 +738,7 @@ fn run<const K: usize>(points_o: &[Vec3], c_from_o: &Pose, cd_from_o: &Pose, cfg
                 }
                 next
             }
-            Integration::Continuous { substeps } => match continuous_step(&mut ctl, &pose, cfg, substeps)? {
+            Integration::Continuous { substeps } => match continuous_step(ctl, model, &pose, cfg, substeps) {
                 Ok(next) => next,
                 Err(status) => {
                     out.status = status.at(k + 1);
@@ -477,23 +782,24 @@ fn bracket(a: &Vec6, b: &Vec6) -> Vec6 {
 /// One control period of the closed loop as an ODE, `d(oMc)/dt = oMc · ξ(oMc)`, with the law evaluated
 /// continuously (noise-free): `substeps` steps of the Runge–Kutta–Munthe-Kaas method of order 4 on SE(3),
 /// `oMc ← oMc · exp(u)` with `u' = dexp⁻¹_{−u}(ξ)` truncated after the double bracket.
-fn continuous_step<const K: usize>(
-    ctl: &mut Controller<'_, K>,
+fn continuous_step<M: FeatureModel + ?Sized>(
+    ctl: &mut dyn Control<M>,
+    model: &mut M,
     c_from_o: &Pose,
     cfg: &Config,
     substeps: usize,
-) -> Result<core::result::Result<Pose, Stop>> {
-    let h = cfg.dt / substeps.max(1) as f64;
+) -> core::result::Result<Pose, Stop> {
+    let h = cfg.dt / substeps as f64;
     let mut o_from_c = c_from_o.inverse();
-    for _ in 0..substeps.max(1) {
+    for _ in 0..substeps {
         let mut k = [Vec6::zeros(); 4];
         let mut u = Vec6::zeros();
         for stage in 0..4 {
             let pose = (o_from_c * exp_se3(&u, 1.0)).inverse();
-            let v = match ctl.eval(&pose, false)? {
+            let v = match ctl.eval(model, &pose, false) {
                 Ok(Eval::Velocity(v, _)) => v,
-                Ok(Eval::Behind(p)) => return Ok(Err(Stop::Behind(p))),
-                Err(e) => return Ok(Err(Stop::Failed(e.to_string()))),
+                Ok(Eval::Behind(p)) => return Err(Stop::Behind(p)),
+                Err(e) => return Err(Stop::Failed(e.to_string())),
             };
             // Body twist of the camera relative to a target moving with screw w (object frame).
             let xi = match cfg.target_twist {
@@ -509,50 +815,33 @@ fn continuous_step<const K: usize>(
         }
         o_from_c *= exp_se3(&u, 1.0);
     }
-    Ok(Ok(o_from_c.inverse()))
-}
-
-fn ibvs_stack<const K: usize>(current: &[Point], desired: &[Point], stack: &mut Stack<K>) -> vs_core::Result<()> {
-    stack.clear();
-    for (c, d) in current.iter().zip(desired) {
-        stack.push(c, d, Select::ALL)?;
-    }
-    Ok(())
+    Ok(o_from_c.inverse())
 }
 
 /// The stack of the position-based and 2½-D laws (θu of `c*Rc`, as ViSP's runs).
 fn position_stack(
-    cfg: &Config,
+    law: Law,
     pose: &Pose,
     cd_from_o: &Pose,
-    model: Intrinsics,
+    sensor: &Sensor,
     desired_origin: Option<&Point>,
     stack: &mut Stack<6>,
 ) -> vs_core::Result<()> {
     let r = RotationKind::CdRc;
-    match cfg.law {
+    match law {
         Law::PbvsCdTc => pbvs_stack(PbvsKind::CdTc, pose, cd_from_o, r, stack),
         Law::PbvsCTo => pbvs_stack(PbvsKind::CTo, pose, cd_from_o, r, stack),
         _ => {
             let tu = theta_u_feature(pose, cd_from_o, r);
-            let o = sensor_origin(pose, cfg, model)?;
+            // The image of the object origin, true depth scaled as the controller models it.
+            let p_c = pose.translation.vector;
+            let o = sensor.modelled(&sensor.camera().pixel(p_c.x / p_c.z, p_c.y / p_c.z), p_c.z)?;
             let od = desired_origin.copied().unwrap_or(o);
-            if cfg.law == Law::TwoHalfD {
+            if law == Law::TwoHalfD {
                 TwoHalfD::stack(&o, &od, &tu, stack)
             } else {
                 TwoHalfDSecond::stack(&(cd_from_o * pose.inverse()), &o, &od, &tu, stack)
             }
         }
     }
-}
-
-/// The image of the object origin (2½-D laws), true depth scaled as the controller models it.
-fn sensor_origin(pose: &Pose, cfg: &Config, model: Intrinsics) -> vs_core::Result<Point> {
-    let p_c = pose.translation.vector;
-    let uv = cfg.camera.pixel(p_c.x / p_c.z, p_c.y / p_c.z);
-    modelled_point(cfg, model, &uv, p_c.z)
-}
-
-fn behind(input: &'static str) -> Error {
-    Error::Invalid { input, why: "a point is behind the camera".into() }
 }

@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 use vs_core::math::{Pose, Vec3};
 use vs_sim::Chain;
-use vs_sim::robot_loop::{RobotConfig, Setup, simulate_robot};
+use vs_sim::robot_loop::{Goal, RobotConfig, Setup, simulate_robot};
 use vs_sim::simulator::Status;
 
 fn square() -> Vec<Vec3> {
@@ -24,7 +24,7 @@ fn eye_in_hand_on_the_6_joint_arm_reaches_the_goal_within_its_limits() {
         &setup,
         &square(),
         &q0,
-        &q_star,
+        &Goal::Joints(q_star.to_vec()),
         &RobotConfig { iterations: 800, ..RobotConfig::default() },
     )
     .unwrap();
@@ -67,7 +67,7 @@ fn a_stereo_pair_watching_the_7_joint_arm_stacks_both_views() {
         &setup,
         &small,
         &q0,
-        &q_star,
+        &Goal::Joints(q_star.to_vec()),
         &RobotConfig { iterations: 800, ..RobotConfig::default() },
     )
     .unwrap();

@@ -18,11 +18,11 @@ pub fn row_capacity(input: &'static str, rows: usize) -> Result<usize, CoreError
     if rows == 0 {
         return Err(CoreError::EmptyStack);
     }
-    ROW_CAPACITIES
-        .iter()
-        .copied()
-        .find(|&c| rows <= c)
-        .ok_or(CoreError::CapacityExceeded { input, needed: rows, capacity: MAX_ROWS })
+    ROW_CAPACITIES.iter().copied().find(|&c| rows <= c).ok_or(CoreError::CapacityExceeded {
+        input,
+        needed: rows,
+        capacity: MAX_ROWS,
+    })
 }
 
 /// Checks a size against a capacity: `1 ≤ n ≤ capacity`.

@@ -1,0 +1,433 @@
+//! What a closed loop servoes on: a [`FeatureModel`] turns a pose `cMo` into the rows of `s` and `L_s`
+//! [6.2]–[6.4] (and, at the desired pose `c*Mo`, into `s*` and `L_{s*}`). The free-flying simulator
+//! ([`crate::simulator::simulate`]) and the robot loop ([`crate::robot_loop`]) stack these rows and hand them
+//! to vs-core's laws; no law is written here.
+//!
+//! Models: object [`Points`] (measured through the [`Sensor`]: pixel noise, the controller's intrinsics and
+//! depth errors), the image lines `(ρ, θ)` of a polygon's edges ([`PolygonLines`]), the ellipse of a
+//! [`SphereModel`] or a [`CircleModel`], the normalized moments of a polygon ([`PolygonMoments`]), rows
+//! computed by a closure ([`FnModel`]) and any list of these ([`Mixed`]). Only point measurements carry
+//! noise and calibration errors; the other models are exact projections.
+
+use crate::camera::{Camera, PixelNoise, add_noise};
+use crate::error::{Error, Result};
+use crate::projection::{Circle3, Polygon3, Sphere};
+use crate::simulator::ControllerModel;
+use nalgebra::Point3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use vs_core::features::Feature;
+use vs_core::features::line::Line;
+use vs_core::features::moments::{
+    AlphaReference, MomentAlpha, MomentAreaNormalized, MomentCentroidNormalized, Moments, Normalization,
+};
+use vs_core::features::point::Point;
+use vs_core::intrinsics::Intrinsics;
+use vs_core::math::{Pose, Vec2, Vec3};
+
+/// The measurement chain of the controller: the true camera (pixels), pixel noise from a seeded generator,
+/// and the intrinsics and depth scale the controller believes ([`ControllerModel`]).
+#[derive(Debug, Clone)]
+pub struct Sensor {
+    camera: Camera,
+    model: Intrinsics,
+    depth_scale: f64,
+    noise: PixelNoise,
+    rng: ChaCha8Rng,
+}
+
+impl Sensor {
+    /// The sensor of `camera` with the controller's `model`, pixel `noise` seeded by `seed`.
+    pub fn new(camera: &Camera, model: &ControllerModel, noise: &PixelNoise, seed: u64) -> Self {
+        Self {
+            camera: *camera,
+            model: model.intrinsics.unwrap_or(camera.intrinsics),
+            depth_scale: model.depth_scale,
+            noise: *noise,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+        }
+    }
+
+    /// The simulated camera.
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    /// The image point of `p_o` seen from `c_from_o` as the controller builds it (noisy or not), with its
+    /// modelled depth; `None` behind the camera.
+    pub fn point(&mut self, c_from_o: &Pose, p_o: &Vec3, noisy: bool) -> Result<Option<Point>> {
+        let p_c = (c_from_o * Point3::from(*p_o)).coords;
+        if !(p_c.z > 0.0) {
+            return Ok(None);
+        }
+        let mut uv = self.camera.pixel(p_c.x / p_c.z, p_c.y / p_c.z);
+        if noisy {
+            add_noise(&mut uv, &self.noise, &mut self.rng)?;
+        }
+        Ok(Some(self.modelled(&uv, p_c.z)?))
+    }
+
+    /// The point the controller builds from pixel `uv` of a point at true depth `z`: normalized with its
+    /// intrinsics, depth scaled as it models it.
+    pub fn modelled(&self, uv: &Vec2, z: f64) -> vs_core::Result<Point> {
+        let cam = Camera { intrinsics: self.model, ..self.camera };
+        let n = cam.normalized(uv.x, uv.y);
+        Point::new(n.x, n.y, z * self.depth_scale)
+    }
+}
+
+/// Rows of `s`, `L_s` and their angle flags, appended by the models (reused from one iteration to the next).
+#[derive(Debug, Clone, Default)]
+pub struct Rows {
+    /// `s`.
+    pub s: Vec<f64>,
+    /// The rows of `L_s`.
+    pub l: Vec<[f64; 6]>,
+    /// Whether each component is an angle (its error is wrapped to `(−π, π]`).
+    pub angles: Vec<bool>,
+}
+
+impl Rows {
+    /// Empties the rows.
+    pub fn clear(&mut self) {
+        self.s.clear();
+        self.l.clear();
+        self.angles.clear();
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.s.len()
+    }
+
+    /// Whether there is no row.
+    pub fn is_empty(&self) -> bool {
+        self.s.is_empty()
+    }
+
+    /// Appends every component of a vs-core feature.
+    pub fn push_feature<F: Feature + ?Sized>(&mut self, f: &F) {
+        let dim = f.dim();
+        let mut s = [0.0; vs_core::features::MAX_FEATURE_DIM];
+        let mut l = [[0.0; 6]; vs_core::features::MAX_FEATURE_DIM];
+        f.write(&mut s[..dim], &mut l[..dim]);
+        self.s.extend_from_slice(&s[..dim]);
+        self.l.extend_from_slice(&l[..dim]);
+        self.angles.extend((0..dim).map(|i| f.is_angle(i)));
+    }
+}
+
+/// What a model saw.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Observed {
+    /// Every row was written.
+    Seen,
+    /// Point `usize` of [`FeatureModel::points`] is behind the camera: no row is usable.
+    Behind(usize),
+}
+
+/// What produces `s` and `L_s` from a pose `cMo`.
+pub trait FeatureModel {
+    /// Appends the rows of `s` and `L_s` seen from `c_from_o` through `sensor` (with pixel noise when
+    /// `noisy`) to `rows`; [`Observed::Behind`] when a point of the model is behind the camera.
+    fn observe(&mut self, c_from_o: &Pose, sensor: &mut Sensor, noisy: bool, rows: &mut Rows) -> Result<Observed>;
+
+    /// The object points whose visibility the loops record (and test for occlusion), object frame.
+    fn points(&self) -> &[Vec3];
+}
+
+/// Object points, `s = (x_i, y_i)` measured through the [`Sensor`] [6.11]–[6.13].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Points {
+    points_o: Vec<Vec3>,
+}
+
+impl Points {
+    /// The points `points_o` (object frame; at least one, finite).
+    pub fn new(points_o: &[Vec3]) -> Result<Self> {
+        if points_o.is_empty() {
+            return Err(Error::Invalid { input: "points", why: "at least one point is needed".into() });
+        }
+        for p in points_o {
+            vs_core::error::check_finite("points", p.as_slice())?;
+        }
+        Ok(Self { points_o: points_o.to_vec() })
+    }
+}
+
+impl FeatureModel for Points {
+    fn observe(&mut self, c_from_o: &Pose, sensor: &mut Sensor, noisy: bool, rows: &mut Rows) -> Result<Observed> {
+        for (i, p) in self.points_o.iter().enumerate() {
+            match sensor.point(c_from_o, p, noisy)? {
+                Some(pt) => rows.push_feature(&pt),
+                None => return Ok(Observed::Behind(i)),
+            }
+        }
+        Ok(Observed::Seen)
+    }
+
+    fn points(&self) -> &[Vec3] {
+        &self.points_o
+    }
+}
+
+/// A plane `n·X + d = 0` moved from the object frame into the camera frame.
+fn plane_in_camera(plane: &[f64; 4], c_from_o: &Pose) -> [f64; 4] {
+    let n = c_from_o.rotation * Vec3::new(plane[0], plane[1], plane[2]);
+    [n.x, n.y, n.z, plane[3] - n.dot(&c_from_o.translation.vector)]
+}
+
+/// `(ρ, θ)` of the image lines of the edges of a planar polygon [6.17]–[6.18]: each edge is the intersection
+/// of the polygon's plane with the plane through the edge orthogonal to it, and the line's `1/Z` comes from
+/// the polygon's plane ([`Line::from_planes`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolygonLines {
+    vertices: Vec<Vec3>,
+    planes: Vec<[[f64; 4]; 2]>,
+}
+
+impl PolygonLines {
+    /// The closed polygon `vertices_o` (at least 3; its first three not collinear).
+    pub fn new(vertices_o: &[Vec3]) -> Result<Self> {
+        if vertices_o.len() < 3 {
+            return Err(Error::Invalid {
+                input: "polygon",
+                why: format!("a polygon of at least 3 points is needed, got {}", vertices_o.len()),
+            });
+        }
+        for p in vertices_o {
+            vs_core::error::check_finite("polygon", p.as_slice())?;
+        }
+        let normal = (vertices_o[1] - vertices_o[0]).cross(&(vertices_o[2] - vertices_o[0]));
+        if !(normal.norm() > 0.0) {
+            return Err(Error::Invalid { input: "polygon", why: "its first three points are collinear".into() });
+        }
+        let n1 = normal / normal.norm();
+        let n = vertices_o.len();
+        let planes = (0..n)
+            .map(|i| {
+                let (p, q) = (vertices_o[i], vertices_o[(i + 1) % n]);
+                let n2 = (q - p).cross(&n1);
+                let n2 = n2 / n2.norm();
+                [[n1.x, n1.y, n1.z, -n1.dot(&p)], [n2.x, n2.y, n2.z, -n2.dot(&p)]]
+            })
+            .collect();
+        Ok(Self { vertices: vertices_o.to_vec(), planes })
+    }
+}
+
+impl FeatureModel for PolygonLines {
+    fn observe(&mut self, c_from_o: &Pose, _: &mut Sensor, _: bool, rows: &mut Rows) -> Result<Observed> {
+        if let Some(i) = behind(&self.vertices, c_from_o) {
+            return Ok(Observed::Behind(i));
+        }
+        for [p1, p2] in &self.planes {
+            let line = Line::from_planes(&plane_in_camera(p1, c_from_o), &plane_in_camera(p2, c_from_o))?;
+            rows.push_feature(&line);
+        }
+        Ok(Observed::Seen)
+    }
+
+    fn points(&self) -> &[Vec3] {
+        &self.vertices
+    }
+}
+
+/// The first of `points_o` behind the camera at `c_from_o`.
+fn behind(points_o: &[Vec3], c_from_o: &Pose) -> Option<usize> {
+    points_o.iter().position(|p| !((c_from_o * Point3::from(*p)).z > 0.0))
+}
+
+/// The image ellipse `(xc, yc, n20, n11, n02)` of a sphere's limb [6.19].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SphereModel {
+    sphere: Sphere,
+    centre: [Vec3; 1],
+}
+
+impl SphereModel {
+    /// The sphere of centre `centre_o` (object frame) and radius `radius`.
+    pub fn new(centre_o: &Vec3, radius: f64) -> Result<Self> {
+        Ok(Self { sphere: Sphere::new(centre_o, radius)?, centre: [*centre_o] })
+    }
+}
+
+impl FeatureModel for SphereModel {
+    fn observe(&mut self, c_from_o: &Pose, _: &mut Sensor, _: bool, rows: &mut Rows) -> Result<Observed> {
+        if behind(&self.centre, c_from_o).is_some() {
+            return Ok(Observed::Behind(0));
+        }
+        rows.push_feature(&self.sphere.project(c_from_o)?);
+        Ok(Observed::Seen)
+    }
+
+    fn points(&self) -> &[Vec3] {
+        &self.centre
+    }
+}
+
+/// The image ellipse of a circle [6.19].
+#[derive(Debug, Clone, PartialEq)]
+pub struct CircleModel {
+    circle: Circle3,
+    centre: [Vec3; 1],
+}
+
+impl CircleModel {
+    /// The circle of centre `centre_o`, normal `normal_o` (object frame) and radius `radius`.
+    pub fn new(centre_o: &Vec3, normal_o: &Vec3, radius: f64) -> Result<Self> {
+        Ok(Self { circle: Circle3::new(centre_o, normal_o, radius)?, centre: [*centre_o] })
+    }
+}
+
+impl FeatureModel for CircleModel {
+    fn observe(&mut self, c_from_o: &Pose, _: &mut Sensor, _: bool, rows: &mut Rows) -> Result<Observed> {
+        if behind(&self.centre, c_from_o).is_some() {
+            return Ok(Observed::Behind(0));
+        }
+        rows.push_feature(&self.circle.project(c_from_o)?);
+        Ok(Observed::Seen)
+    }
+
+    fn points(&self) -> &[Vec3] {
+        &self.centre
+    }
+}
+
+/// The moments of a planar polygon's image of Tahri & Chaumette: `(x_n, y_n, a_n, α)` [6.40]–[6.41], the
+/// normalisation (`Z*`, `a*`) and the reference of `α` taken from the desired pose (set by the first
+/// [`FeatureModel::observe`] call, which the loops make at `c*Mo`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolygonMoments {
+    polygon: Polygon3,
+    reference: Option<(Normalization, AlphaReference)>,
+}
+
+impl PolygonMoments {
+    /// The polygon `vertices_o` (object frame, planar).
+    pub fn new(vertices_o: &[Vec3]) -> Result<Self> {
+        Ok(Self { polygon: Polygon3::new(vertices_o)?, reference: None })
+    }
+
+    /// The moments of the polygon's image at `c_from_o`.
+    fn moments(
+        &self,
+        camera: &Camera,
+        c_from_o: &Pose,
+    ) -> Result<(Moments, vs_core::features::moments::DepthPlane, f64)> {
+        let img = self.polygon.project(camera, c_from_o)?;
+        let depth = img.depths().iter().sum::<f64>() / img.depths().len() as f64;
+        Ok((*img.moments(), *img.plane(), depth))
+    }
+}
+
+impl FeatureModel for PolygonMoments {
+    fn observe(&mut self, c_from_o: &Pose, sensor: &mut Sensor, _: bool, rows: &mut Rows) -> Result<Observed> {
+        if let Some(i) = behind(self.polygon.vertices(), c_from_o) {
+            return Ok(Observed::Behind(i));
+        }
+        let (m, plane, depth) = self.moments(sensor.camera(), c_from_o)?;
+        let (norm, reference) = match self.reference {
+            Some(r) => r,
+            None => *self.reference.insert((Normalization::from_desired(&m, depth)?, AlphaReference::from_moments(&m))),
+        };
+        rows.push_feature(&MomentCentroidNormalized::new(&m, &plane, &norm)?);
+        rows.push_feature(&MomentAreaNormalized::new(&m, &plane, &norm)?);
+        rows.push_feature(&MomentAlpha::with_reference(&m, &plane, &reference)?);
+        Ok(Observed::Seen)
+    }
+
+    fn points(&self) -> &[Vec3] {
+        self.polygon.vertices()
+    }
+}
+
+/// Rows computed by a closure `f(cMo, rows)` that appends `s` and `L_s` (e.g. a Python callable
+/// `f(cMo) -> (s, L)`); `angles` lists the components whose error is wrapped.
+pub struct FnModel<F> {
+    f: F,
+    angles: Vec<usize>,
+}
+
+impl<F: FnMut(&Pose, &mut Rows) -> Result<()>> FnModel<F> {
+    /// The model of closure `f`, with the angle components `angles`.
+    pub fn new(f: F, angles: &[usize]) -> Self {
+        Self { f, angles: angles.to_vec() }
+    }
+}
+
+impl<F: FnMut(&Pose, &mut Rows) -> Result<()>> FeatureModel for FnModel<F> {
+    fn observe(&mut self, c_from_o: &Pose, _: &mut Sensor, _: bool, rows: &mut Rows) -> Result<Observed> {
+        let start = rows.len();
+        (self.f)(c_from_o, rows)?;
+        if rows.l.len() != rows.s.len() || rows.angles.len() > rows.s.len() {
+            return Err(Error::Invalid {
+                input: "feature closure",
+                why: format!("wrote {} values of s but {} rows of L", rows.s.len() - start, rows.l.len() - start),
+            });
+        }
+        let added = rows.len() - start;
+        rows.angles.resize(rows.len(), false);
+        for &a in &self.angles {
+            if a >= added {
+                return Err(Error::Invalid {
+                    input: "feature closure angles",
+                    why: format!("component {a} is out of range for {added} components"),
+                });
+            }
+            rows.angles[start + a] = true;
+        }
+        Ok(Observed::Seen)
+    }
+
+    fn points(&self) -> &[Vec3] {
+        &[]
+    }
+}
+
+/// Several models stacked in order; a point behind the camera is numbered over all their points.
+#[derive(Default)]
+pub struct Mixed<'a> {
+    parts: Vec<Box<dyn FeatureModel + 'a>>,
+    points: Vec<Vec3>,
+}
+
+impl<'a> Mixed<'a> {
+    /// An empty task.
+    pub fn new() -> Self {
+        Self { parts: Vec::new(), points: Vec::new() }
+    }
+
+    /// Appends a model.
+    pub fn push(&mut self, model: impl FeatureModel + 'a) {
+        self.points.extend_from_slice(model.points());
+        self.parts.push(Box::new(model));
+    }
+
+    /// Number of models.
+    pub fn len(&self) -> usize {
+        self.parts.len()
+    }
+
+    /// Whether there is no model.
+    pub fn is_empty(&self) -> bool {
+        self.parts.is_empty()
+    }
+}
+
+impl FeatureModel for Mixed<'_> {
+    fn observe(&mut self, c_from_o: &Pose, sensor: &mut Sensor, noisy: bool, rows: &mut Rows) -> Result<Observed> {
+        let mut offset = 0;
+        for part in &mut self.parts {
+            if let Observed::Behind(i) = part.observe(c_from_o, sensor, noisy, rows)? {
+                return Ok(Observed::Behind(offset + i));
+            }
+            offset += part.points().len();
+        }
+        Ok(Observed::Seen)
+    }
+
+    fn points(&self) -> &[Vec3] {
+        &self.points
+    }
+}
