@@ -14,7 +14,7 @@ core's message.
 - hybrid tasks: :class:`HybridTask` with a :class:`Secondary` task through the classic or large projector,
   :class:`JointLimits` avoidance, :class:`VirtualLink` (class, name and kernel of ``L_s``),
   :func:`simulate_sphere_hybrid` (the chapter's sphere example).
-- simulation: :class:`Camera`, :func:`simulate_points` (→ :class:`Result`), :func:`simulate_lines`,
+- simulation: :class:`Camera`, :func:`simulate_points` (→ :class:`Result`), :func:`simulate_task`, :func:`simulate_lines`,
   :func:`simulate_batch`, and the Rust batch studies :func:`convergence_map`,
   :func:`calibration_study`; robots: :class:`Robot` (URDF chains) and :func:`simulate_robot` (→ :class:`RobotResult`,
   joint-space IBVS eye-in-hand or eye-to-hand with several cameras).
@@ -93,6 +93,7 @@ from .simulation import (
     simulate_points,
     simulate_robot,
     simulate_sphere_hybrid,
+    simulate_task,
 )
 from .task import Task
 
@@ -153,6 +154,7 @@ __all__ = [
     "simulate_points",
     "simulate_robot",
     "simulate_sphere_hybrid",
+    "simulate_task",
     "skew",
     "theta_u",
     "twist_transform",

@@ -374,6 +374,30 @@ def simulate_points(
     target_twist: Optional[_ArrayLike] = None,
     integration: str = "exponential",
     substeps: int = 4,
+    scene: Optional[Scene] = None,
+) -> dict[str, Any]: ...
+def simulate_task(
+    features: Any,
+    cMo: _ArrayLike,
+    cdMo: _ArrayLike,
+    interaction: str = "current",
+    gain: Optional[_GainLike] = None,
+    dt: float = 0.04,
+    iterations: int = 400,
+    *,
+    camera: Optional[Camera] = None,
+    model_intrinsics: Optional[_Intrinsics] = None,
+    depth_scale: float = 1.0,
+    noise: float = 0.0,
+    quantize: bool = False,
+    seed: int = 0,
+    stop_error: Optional[float] = None,
+    target_twist: Optional[_ArrayLike] = None,
+    integration: str = "exponential",
+    substeps: int = 4,
+    secondary_velocity: Optional[_ArrayLike] = None,
+    projector: str = "classic",
+    scene: Optional[Scene] = None,
 ) -> dict[str, Any]: ...
 
 def convergence_map(
@@ -470,7 +494,7 @@ def simulate_robot(
     robot: Robot,
     points: _ArrayLike,
     q0: _ArrayLike,
-    q_star: _ArrayLike,
+    q_star: Optional[_ArrayLike] = None,
     *,
     eMc: Optional[_ArrayLike] = None,
     fMc: Optional[_ArrayLike] = None,
@@ -481,6 +505,17 @@ def simulate_robot(
     iterations: int = 400,
     camera: Optional[Camera] = None,
     stop_error: Optional[float] = None,
+    interaction: str = "current",
+    inversion: str = "pinv",
+    damping: Optional[float] = None,
+    configuration: Optional[str] = None,
+    cdMo: Optional[_ArrayLike] = None,
+    noise: float = 0.0,
+    quantize: bool = False,
+    seed: int = 0,
+    model_intrinsics: Optional[_Intrinsics] = None,
+    depth_scale: float = 1.0,
+    scene: Optional[Scene] = None,
 ) -> dict[str, Any]: ...
 
 # ---- hybrid tasks and virtual links

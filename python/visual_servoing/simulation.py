@@ -1,6 +1,8 @@
-"""Closed-loop simulations of a free-flying camera: :func:`simulate_points` (the Rust simulator),
-:func:`simulate_lines` (line IBVS written on the bindings) and :func:`simulate_batch` (many runs, in
-threads: the Rust loop releases the GIL).
+"""Closed-loop simulations, each one call into Rust's loops: a free-flying camera on points
+(:func:`simulate_points`), on the lines of a polygon (:func:`simulate_lines`), on any task of features and
+callables (:func:`simulate_task`), the sphere hybrid task (:func:`simulate_sphere_hybrid`), a robot
+(:func:`simulate_robot`), and many runs (:func:`simulate_batch` in threads — the Rust loop releases the
+GIL — :func:`convergence_map`, :func:`calibration_study`).
 
 Row ``i`` of every array of a :class:`Result` is the state **before** the ``i``-th velocity is applied;
 ``final_cMo`` is the pose after the last one.
@@ -16,7 +18,7 @@ from typing import Any, Callable, Dict, Iterable, List, Literal, Optional, Seque
 import numpy as np
 
 from . import _vs
-from ._vs import Camera, Gain, Servo, VisualServoingError
+from ._vs import Camera, Gain, VisualServoingError
 
 __all__ = [
     "Result",
@@ -32,6 +34,7 @@ __all__ = [
     "simulate_sphere_hybrid",
     "RobotResult",
     "simulate_robot",
+    "simulate_task",
 ]
 
 GainLike = Union[float, Gain, tuple]
@@ -185,6 +188,7 @@ def simulate_points(
     target_twist: Any = None,
     integration: str = "exponential",
     substeps: int = 4,
+    scene: Any = None,
 ) -> Result:
     """Simulates a free-flying camera servoing on object ``points`` (n, 3) from ``cMo`` to ``cdMo``.
 
@@ -196,7 +200,8 @@ def simulate_points(
     ``integration="continuous"`` integrates the continuous-time closed loop (RKMK4, ``substeps`` per ``dt``).
 
     Points behind the camera at the start raise ``ValueError``; a point passing behind it during the run
-    stops the run, and :attr:`Result.status` says so and when. The loop runs in Rust without the GIL.
+    stops the run, and :attr:`Result.status` says so and when; so does a point hidden by a body of ``scene``
+    (a :class:`Scene` in the object frame). The loop runs in Rust without the GIL.
     """
     cam = _camera(camera)
     pts = np.asarray(points, dtype=np.float64)
@@ -219,13 +224,19 @@ def simulate_points(
         target_twist=target_twist,
         integration=integration,
         substeps=substeps,
+        scene=scene,
     )
+    return _result(d, pts.reshape(-1, 3).copy(), cdMo, cam, dt, "points")
+
+
+def _result(d: Dict[str, Any], points: np.ndarray, cdMo: Any, camera: Camera, dt: float, feature_kind: str) -> Result:
+    """The :class:`Result` of a run's dict from the bindings."""
     return Result(
         law=d["law"],
         interaction=d["interaction"],
-        points=pts.reshape(-1, 3).copy(),
+        points=points,
         cdMo=np.asarray(cdMo, dtype=np.float64).copy(),
-        camera=cam,
+        camera=camera,
         dt=float(dt),
         velocity=d["velocity"],
         features=d["features"],
@@ -241,24 +252,8 @@ def simulate_points(
         rank=d["rank"],
         condition=d["condition"],
         gain=d["lambda"],
+        feature_kind=feature_kind,
     )
-
-
-def _planes_of_edge(p: np.ndarray, q: np.ndarray, normal: np.ndarray) -> tuple:
-    """Two planes (object frame) whose intersection is the line through p and q: the object plane (normal
-    ``normal``) and the plane through the edge orthogonal to it."""
-    n1 = normal / np.linalg.norm(normal)
-    d1 = -n1 @ p
-    n2 = np.cross(q - p, n1)
-    n2 /= np.linalg.norm(n2)
-    d2 = -n2 @ p
-    return np.append(n1, d1), np.append(n2, d2)
-
-
-def _to_camera(plane: np.ndarray, cMo: np.ndarray) -> np.ndarray:
-    """A plane ``(n, d)`` with ``nᵀX + d = 0`` from the object frame into the camera frame."""
-    n_c = cMo[:3, :3] @ plane[:3]
-    return np.append(n_c, plane[3] - n_c @ cMo[:3, 3])
 
 
 def simulate_lines(
@@ -272,90 +267,60 @@ def simulate_lines(
     *,
     camera: Optional[Camera] = None,
 ) -> Result:
-    """IBVS on the image lines ``(ρ, θ)`` of the edges of a planar polygon ``points`` (n, 3), closed.
+    """IBVS on the image lines ``(ρ, θ)`` of the edges of a planar polygon ``points`` (n, 3), closed: each
+    edge is the intersection of the polygon's plane with the plane through it orthogonal to the polygon.
 
-    Written in Python on the bindings (a :class:`~visual_servoing.Task` of line features from
-    :func:`visual_servoing.features.line_from_planes`, the servo's law, the SE(3) exponential), with the
-    same conventions and :class:`Result` as :func:`simulate_points`. The loop runs in Python (~40 µs an
-    iteration).
+    The same conventions and :class:`Result` as :func:`simulate_points`; the loop runs in Rust
+    (:func:`simulate_task` with ``[("lines", points)]``).
     """
-    from .task import Task
-
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-    if pts.shape[0] < 3:
-        raise VisualServoingError(f"simulate_lines needs a polygon of at least 3 points, got {pts.shape[0]}")
-    c = np.asarray(cMo, dtype=np.float64)
-    cd = np.asarray(cdMo, dtype=np.float64)
-    _vs.twist_transform(c)  # validates the poses with the core's messages
-    _vs.twist_transform(cd)
-    normal = np.cross(pts[1] - pts[0], pts[2] - pts[0])
-    if np.linalg.norm(normal) == 0:
-        raise VisualServoingError("simulate_lines: the polygon's first three points are collinear")
-    for name, M in (("cMo", c), ("cdMo", cd)):
-        z = pts @ M[2, :3] + M[2, 3]
-        if np.any(z <= 0):
-            i = int(np.flatnonzero(z <= 0)[0])
-            raise VisualServoingError(f"{name} is invalid: point {i} is behind the camera (Z = {z[i]}) at the start")
-    edges = [_planes_of_edge(pts[i], pts[(i + 1) % len(pts)], normal) for i in range(len(pts))]
-
-    def line(i: int, M: np.ndarray):
-        p1, p2 = edges[i]
-        return _vs.features.line_from_planes(_to_camera(p1, M), _to_camera(p2, M))
-
-    task = Task(Servo(gain, interaction))
-    for i in range(len(edges)):
-        task.add(lambda M, i=i: line(i, M), line(i, cd))
-
     cam = _camera(camera)
-    vel: List[np.ndarray] = []
-    feats: List[np.ndarray] = []
-    errs: List[np.ndarray] = []
-    poses: List[np.ndarray] = []
-    status, kind, stop, behind = "completed", "completed", None, None
-    desired = np.zeros(0)
-    for k in range(iterations):
-        z = pts @ c[2, :3] + c[2, 3]
-        if np.any(z <= 0):
-            behind = int(np.flatnonzero(z <= 0)[0])
-            status, kind, stop = f"point {behind} behind the camera at iteration {k}", "point_behind_camera", k
-            break
-        try:
-            v = task.step(c)
-        except ValueError as exc:
-            status, kind, stop = f"failed at iteration {k}: {exc}", "failed", k
-            break
-        if k == 0:
-            desired = task.s_star.copy()
-        vel.append(v)
-        feats.append(task.s.copy())
-        errs.append(task.error)
-        poses.append(c)
-        c = np.linalg.inv(_vs.exp_se3(v, dt)) @ c
-    n = len(vel)
-    dim = 2 * len(edges)
-    P = np.array(poses).reshape(n, 4, 4)
-    X = np.einsum("kij,nj->kni", P[:, :3, :3], pts) + P[:, None, :3, 3] if n else np.zeros((0, len(pts), 3))
-    visible = np.array([cam.sees(x) for x in X], dtype=bool).reshape(n, len(pts))
-    return Result(
-        law="ibvs",
-        interaction=interaction,
-        points=pts.copy(),
-        cdMo=cd.copy(),
-        camera=cam,
-        dt=float(dt),
-        velocity=np.array(vel).reshape(n, 6),
-        features=np.array(feats).reshape(n, dim),
-        error=np.array(errs).reshape(n, dim),
-        desired=desired,
-        cMo=P,
-        final_cMo=c,
-        visible=visible,
-        status=status,
-        status_kind=kind,
-        stop_iteration=stop,
-        behind_point=behind,
-        feature_kind="lines",
+    d = _vs.simulate_task([("lines", pts)], cMo, cdMo, interaction, gain, dt, iterations, camera=cam)
+    return _result(d, pts.copy(), cdMo, cam, dt, "lines")
+
+
+def simulate_task(
+    features: Sequence[Any],
+    cMo: Any,
+    cdMo: Any,
+    interaction: str = "current",
+    gain: GainLike = 0.5,
+    dt: float = 0.04,
+    iterations: int = 400,
+    *,
+    camera: Optional[Camera] = None,
+    model_intrinsics: Optional[Sequence[float]] = None,
+    depth_scale: float = 1.0,
+    noise: float = 0.0,
+    quantize: bool = False,
+    seed: int = 0,
+    stop_error: Optional[float] = None,
+    target_twist: Any = None,
+    integration: str = "exponential",
+    substeps: int = 4,
+    secondary_velocity: Any = None,
+    projector: str = "classic",
+    scene: Any = None,
+) -> Result:
+    """A free-flying camera servoing on a task of several features, from ``cMo`` towards the features seen
+    at ``cdMo``, the loop in Rust. Each entry of ``features`` is ``("points", P)``, ``("lines", P)`` (the
+    edges of polygon ``P``), ``("moments", P)`` (``x_n, y_n, a_n, α`` of polygon ``P``), ``("sphere",
+    centre, radius)``, ``("circle", centre, normal, radius)`` (object frame), or a callable ``f(cMo) -> (s,
+    L)`` (or a pair ``(f, angles)``) called from the loop with the current (and, once, the desired) pose.
+    Rows are stacked in order and regulated by vs-core's law with the ``interaction`` matrix; with
+    ``secondary_velocity`` (6,) the hybrid task moves along the free directions through the ``projector``
+    (``"classic"`` or ``"large"``). ``scene`` (a :class:`Scene` in the object frame) hides points: the run
+    stops when one is occluded. The other options are :func:`simulate_points`'s.
+    """
+    cam = _camera(camera)
+    d = _vs.simulate_task(
+        list(features), cMo, cdMo, interaction, gain, dt, iterations, camera=cam,
+        model_intrinsics=_intrinsics(model_intrinsics), depth_scale=depth_scale, noise=noise, quantize=quantize,
+        seed=seed, stop_error=stop_error, target_twist=target_twist, integration=integration, substeps=substeps,
+        secondary_velocity=None if secondary_velocity is None else np.asarray(secondary_velocity, dtype=np.float64),
+        projector=projector, scene=scene,
     )
+    return _result(d, d["points"], cdMo, cam, dt, "task")
 
 
 @overload
@@ -603,38 +568,28 @@ def simulate_sphere_hybrid(
     camera frame — which leaves 3 DOF free (a pivot-ball link); the secondary task is a constant velocity
     ``secondary_velocity`` carried out through the projector, which turns the camera round the sphere.
 
-    Each iteration is one :meth:`HybridTask.step` (the core's law) on the ellipse of
-    :func:`visual_servoing.features.sphere`, and the camera moves by ``cMo ← exp(v dt)⁻¹ cMo``. Defaults as
-    vs-core's ``tests/hybrid.rs``: from ``cMo = (0.15, −0.1, 1.3)``, 24 s at ``dt = 0.04``.
+    The loop runs in Rust (:func:`simulate_task` on ``("sphere", 0, radius)`` with a secondary velocity):
+    each iteration is one step of vs-core's ``HybridTask`` on the sphere's ellipse, and the camera moves by
+    ``cMo ← exp(v dt)⁻¹ cMo``. Defaults as vs-core's ``tests/hybrid.rs``: from ``cMo = (0.15, −0.1, 1.3)``,
+    24 s at ``dt = 0.04``.
     """
-    M = np.array(_vs.pose([0.15, -0.1, 1.3], [0, 0, 0]) if cMo is None else cMo, dtype=np.float64)
-    _vs.twist_transform(M)  # validates the pose
-    desired = _vs.features.sphere(np.asarray(centre_star, dtype=np.float64), radius)
-    task = _vs.HybridTask(gain, projector)
-    sec = _vs.Secondary.velocity(np.asarray(secondary_velocity, dtype=np.float64))
-    s, e, v, v1, poses, rank = [], [], [], [], [], []
-    for _ in range(iterations):
-        f = _vs.features.sphere(M[:3, 3], radius)
-        err = f.error(desired)
-        vel = task.step(err, f.L, sec)
-        s.append(f.s)
-        e.append(err)
-        v.append(vel)
-        v1.append(task.primary_velocity)
-        poses.append(M)
-        rank.append(task.rank)
-        M = np.linalg.inv(_vs.exp_se3(vel, dt)) @ M
+    M = _vs.pose([0.15, -0.1, 1.3], [0, 0, 0]) if cMo is None else cMo
+    cdMo = _vs.pose(np.asarray(centre_star, dtype=np.float64), [0.0, 0.0, 0.0])
+    sec = np.asarray(secondary_velocity, dtype=np.float64)
+    d = _vs.simulate_task([("sphere", np.zeros(3), radius)], M, cdMo, "current", gain, dt, iterations,
+                          secondary_velocity=sec, projector=projector)
     return HybridRun(
-        features=np.array(s).reshape(-1, 5),
-        desired=desired.s,
-        error=np.array(e).reshape(-1, 5),
-        velocity=np.array(v).reshape(-1, 6),
-        primary=np.array(v1).reshape(-1, 6),
-        cMo=np.array(poses).reshape(-1, 4, 4),
-        final_cMo=M,
-        rank=np.array(rank, dtype=int),
+        features=d["features"],
+        desired=d["desired"],
+        error=d["error"],
+        velocity=d["velocity"],
+        primary=d["primary"],
+        cMo=d["cMo"],
+        final_cMo=d["final_cMo"],
+        rank=d["rank"].astype(int),
         dt=dt,
-        secondary=np.asarray(secondary_velocity, dtype=np.float64),
+        secondary=sec,
+        status=d["status"],
     )
 
 
@@ -665,6 +620,9 @@ class RobotResult:
     setup: str
     cameras: int
     dt: float
+    gain: np.ndarray  #: λ per row
+    camera_velocity: np.ndarray  #: the camera twist per row of configuration "camera" (else (0, 6))
+    configuration: str  #: the task Jacobian used
 
     def __len__(self) -> int:
         return int(self.q.shape[0])
@@ -683,7 +641,7 @@ def simulate_robot(
     robot: Any,
     points: Any,
     q0: Any,
-    q_star: Any,
+    q_star: Any = None,
     *,
     eMc: Any = None,
     fMc: Any = None,
@@ -694,13 +652,34 @@ def simulate_robot(
     iterations: int = 400,
     camera: Optional[Camera] = None,
     stop_error: Optional[float] = None,
+    interaction: str = "current",
+    inversion: str = "pinv",
+    damping: Optional[float] = None,
+    configuration: Optional[str] = None,
+    cdMo: Any = None,
+    noise: float = 0.0,
+    quantize: bool = False,
+    seed: int = 0,
+    model_intrinsics: Optional[Sequence[float]] = None,
+    depth_scale: float = 1.0,
+    scene: Any = None,
 ) -> RobotResult:
-    """Joint-space IBVS on a :class:`~visual_servoing.Robot` (vs-sim's ``simulate_robot``, without the GIL):
-    ``q̇ = −λ J⁺(s − s*)``, ``J = L_s cVe eJe`` eye-in-hand (``eMc``, default the robot's camera mount; the
-    object ``points`` (n, 3) at ``fMo`` in the base frame) or ``J = −L_s cVe eJe`` eye-to-hand (``fMc``: one
-    (4, 4) camera or several (m, 4, 4), their features stacked; the object at ``eMo`` on the tool). The
-    desired features are those seen at ``q_star``; joint velocities are scaled to their limits and the joints
-    clamped to their position limits. ``gain`` is evaluated at ``‖e‖``."""
+    """Joint-space IBVS on a :class:`~visual_servoing.Robot`, the loop in Rust without the GIL: vs-core's
+    ``JointServo`` law ``q̇ = −λ (L̂ M)⁺ (s − s*)`` with ``M = cVe eJe`` eye-in-hand (``eMc``, default the
+    robot's camera mount; the object ``points`` (n, 3) at ``fMo`` in the base frame) or ``M = −cVe eJe``
+    eye-to-hand (``fMc``: one (4, 4) camera or several (m, 4, 4), their features stacked; the object at
+    ``eMo`` on the tool). ``configuration``: ``"camera"`` (the camera twist, then ``(cVe eJe)⁺``),
+    ``"eye_in_hand"``, ``"eye_to_hand"``, ``"eye_to_hand_cVf_fVe_eJe"`` or ``"eye_to_hand_cVf_fJe"``
+    (default: the setup's). ``interaction``: ``"current"``, ``"desired"`` or ``"mean"`` ``L̂``;
+    ``inversion="pinv"`` or ``"dls"`` with ``damping``. The goal is the features seen at ``q_star`` or from
+    the camera pose ``cdMo``. ``gain`` is evaluated at ``‖J⁺e‖∞`` (ViSP's and :class:`Servo`'s rule).
+    Pixel ``noise``/``quantize`` (``seed``), ``model_intrinsics``/``depth_scale`` (calibration errors) and a
+    ``scene`` (a :class:`Scene` in the base frame, whose bodies hide points) as in :func:`simulate_points`.
+    Joint velocities are scaled to their limits and the joints clamped to their position limits; a failing
+    solve ends the run with ``status_kind == "failed"``."""
     d = _vs.simulate_robot(robot, points, q0, q_star, eMc=eMc, fMc=fMc, eMo=eMo, fMo=fMo, gain=gain, dt=dt,
-                           iterations=iterations, camera=camera, stop_error=stop_error)
+                           iterations=iterations, camera=camera, stop_error=stop_error, interaction=interaction,
+                           inversion=inversion, damping=damping, configuration=configuration, cdMo=cdMo,
+                           noise=noise, quantize=quantize, seed=seed,
+                           model_intrinsics=_intrinsics(model_intrinsics), depth_scale=depth_scale, scene=scene)
     return RobotResult(**d)

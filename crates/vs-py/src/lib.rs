@@ -47,7 +47,7 @@ mod _vs {
     #[pymodule_export]
     use crate::robot_loop::simulate_robot;
     #[pymodule_export]
-    use crate::sim::{PyCamera, calibration_study, convergence_map, simulate_points};
+    use crate::sim::{PyCamera, calibration_study, convergence_map, simulate_points, simulate_task};
     #[pymodule_export]
     use crate::tracking::{PyIntegrator, PyKalmanFilter, PyRateEstimator, PyTracker};
 

@@ -162,7 +162,7 @@ fn pose_or_identity(p: Option<In2<'_>>, name: &'static str) -> PyResult<Pose> {
 /// does not occlude it.
 #[pyclass(module = "visual_servoing", name = "Scene")]
 pub struct PyScene {
-    inner: Scene,
+    pub(crate) inner: Scene,
 }
 
 impl PyScene {

@@ -1,17 +1,20 @@
 //! `simulate_robot`: vs_sim's closed loop on a URDF robot, eye-in-hand or eye-to-hand with one or several
 //! cameras. The loop runs without the GIL.
 
+use crate::control::parse_source;
 use crate::conv::{In1, In2, out_flat, out_poses, points3, pose as read_pose, poses_in, vec_any};
 use crate::errors::{IntoPyResult, to_py};
+use crate::projection::PyScene;
 use crate::robot::PyRobot;
-use crate::sim::{PyCamera, gain_or_default, non_negative, set_status};
+use crate::sim::{PyCamera, controller_model, gain_or_default, occlusion, set_status};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use vs_core::math::Pose;
 use vs_sim::CameraMount;
-use vs_sim::robot_loop::{RobotConfig, Setup, simulate_robot as sim_robot};
+use vs_sim::camera::PixelNoise;
+use vs_sim::robot_loop::{Goal, RobotConfig, RobotConfiguration, Setup, parse_inversion, simulate_robot as sim_robot};
 
 /// Reads one pose (4, 4) or several (n, 4, 4) / a list of 4×4.
 fn one_or_many(a: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Pose>> {
@@ -21,14 +24,17 @@ fn one_or_many(a: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Pose>> 
     poses_in(a, name)
 }
 
-/// The joint-space servo `q̇ = −λ J⁺(s − s*)` on `robot` from `q0` to the image of `points` (n, 3) at
-/// `q_star`: eye-in-hand with `eMc` (default: the robot's camera mount) and the object at `fMo` in the base
-/// frame, or eye-to-hand with `fMc` (one (4, 4) pose or several (m, 4, 4), their features stacked) and the
-/// object at `eMo` on the tool. Returns a dict of arrays (wrapped by `visual_servoing.simulate_robot`).
+/// The joint-space servo `q̇ = −λ J⁺(s − s*)` (vs-core's `JointServo`) on `robot` from `q0` to the image of
+/// `points` (n, 3) at `q_star` (or seen from `cdMo`): eye-in-hand with `eMc` (default: the robot's camera
+/// mount) and the object at `fMo` in the base frame, or eye-to-hand with `fMc` (one (4, 4) pose or several
+/// (m, 4, 4), their features stacked) and the object at `eMo` on the tool. Returns a dict of arrays
+/// (wrapped by `visual_servoing.simulate_robot`).
 #[pyfunction]
 #[pyo3(signature = (
-    robot, points, q0, q_star, *, eMc = None, fMc = None, eMo = None, fMo = None, gain = None, dt = 0.04,
-    iterations = 400, camera = None, stop_error = None
+    robot, points, q0, q_star = None, *, eMc = None, fMc = None, eMo = None, fMo = None, gain = None,
+    dt = 0.04, iterations = 400, camera = None, stop_error = None, interaction = "current",
+    inversion = "pinv", damping = None, configuration = None, cdMo = None, noise = 0.0, quantize = false,
+    seed = 0, model_intrinsics = None, depth_scale = 1.0, scene = None
 ))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
 pub fn simulate_robot<'py>(
@@ -36,7 +42,7 @@ pub fn simulate_robot<'py>(
     robot: PyRef<'py, PyRobot>,
     points: In2<'py>,
     q0: In1<'py>,
-    q_star: In1<'py>,
+    q_star: Option<In1<'py>>,
     eMc: Option<In2<'py>>,
     fMc: Option<Bound<'py, PyAny>>,
     eMo: Option<In2<'py>>,
@@ -46,13 +52,32 @@ pub fn simulate_robot<'py>(
     iterations: usize,
     camera: Option<Bound<'py, PyCamera>>,
     stop_error: Option<f64>,
+    interaction: &str,
+    inversion: &str,
+    damping: Option<f64>,
+    configuration: Option<&str>,
+    cdMo: Option<In2<'py>>,
+    noise: f64,
+    quantize: bool,
+    seed: u64,
+    model_intrinsics: Option<(f64, f64, f64, f64)>,
+    depth_scale: f64,
+    scene: Option<PyRef<'py, PyScene>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let pts = points3(&points, "points")?;
-    let (q0, q_star) = (vec_any(&q0), vec_any(&q_star));
+    let q0 = vec_any(&q0);
     let chain = &robot.chain;
     let dof = chain.dof();
-    for (name, q) in [("q0", &q0), ("q_star", &q_star)] {
-        if q.len() != dof {
+    let goal = match (q_star, cdMo) {
+        (Some(q), None) => Goal::Joints(vec_any(&q)),
+        (None, Some(m)) => Goal::CameraPose(read_pose(&m, "cdMo")?),
+        (Some(_), Some(_)) => return Err(to_py("give q_star or cdMo, not both")),
+        (None, None) => return Err(to_py("give the goal: q_star (joint positions) or cdMo (the desired camera pose)")),
+    };
+    for (name, q) in [("q0", Some(&q0)), ("q_star", if let Goal::Joints(q) = &goal { Some(q) } else { None })] {
+        if let Some(q) = q
+            && q.len() != dof
+        {
             return Err(to_py(format!(
                 "{name}: expected shape ({dof},) for a robot of {dof} joints, got ({},)",
                 q.len()
@@ -69,22 +94,22 @@ pub fn simulate_robot<'py>(
             None => return Err(to_py("give eMc (eye-in-hand) or fMc (eye-to-hand), or mount a camera on the robot")),
         },
     };
-    let gain = gain_or_default(gain)?;
-    if let Some(tol) = stop_error {
-        non_negative("stop_error", tol)?;
-    }
     let cfg = RobotConfig {
-        gain,
+        gain: gain_or_default(gain)?,
         dt,
         iterations,
         camera: camera.map_or_else(vs_sim::camera::Camera::scenario, |c| c.get().inner),
         stop_error,
+        interaction: parse_source(interaction)?,
+        inversion: parse_inversion(inversion, damping).py()?,
+        configuration: configuration.map(RobotConfiguration::parse).transpose().py()?,
+        model: controller_model(model_intrinsics, depth_scale)?,
+        noise: PixelNoise { sigma: noise, quantize },
+        seed,
+        occlusion: occlusion(scene),
     };
-    let (kind, cameras) = match &setup {
-        Setup::EyeInHand { .. } => ("eye_in_hand", 1),
-        Setup::EyeToHand { f_from_c, .. } => ("eye_to_hand", f_from_c.len()),
-    };
-    let run = py.detach(|| sim_robot(chain, &setup, &pts, &q0, &q_star, &cfg)).py()?;
+    let cameras = setup.cameras();
+    let run = py.detach(|| sim_robot(chain, &setup, &pts, &q0, &goal, &cfg)).py()?;
 
     let n = run.q.len();
     let d = PyDict::new(py);
@@ -99,10 +124,14 @@ pub fn simulate_robot<'py>(
     let visible = Array2::from_shape_fn((n, np), |(i, j)| run.visible[i * np + j]);
     d.set_item("visible", visible.into_pyarray(py).reshape([n, cameras, pts.len()])?)?;
     d.set_item("rank", PyArray1::from_vec(py, run.rank.iter().map(|&r| r as i64).collect()))?;
+    d.set_item("gain", PyArray1::from_slice(py, &run.lambda))?;
+    let v: Vec<f64> = run.camera_velocity.iter().flat_map(|v| v.as_slice().to_vec()).collect();
+    d.set_item("camera_velocity", out_flat(py, v, run.camera_velocity.len(), 6)?)?;
     d.set_item("limits_kept", run.limits_kept)?;
     d.set_item("final_q", PyArray1::from_slice(py, &run.final_q))?;
     set_status(&d, &run.status)?;
-    d.set_item("setup", kind)?;
+    d.set_item("setup", setup.name())?;
+    d.set_item("configuration", cfg.configuration.unwrap_or(RobotConfiguration::default_for(&setup)).name())?;
     d.set_item("cameras", cameras)?;
     d.set_item("dt", dt)?;
     Ok(d)

@@ -1,17 +1,29 @@
 //! The simulator side: `Camera` and `simulate_points` (a free-flying camera servoing on object points).
 
 use crate::control::{PyGain, parse_source};
-use crate::conv::{In1, In2, out_flat, out_pose, out_poses, points3, pose as read_pose, poses_in, rows, vector};
+use crate::conv::{
+    In1, In2, out_flat, out_pose, out_poses, points3, pose as read_pose, poses_in, rows, rows as rows_of, vec_any,
+    vector,
+};
 use crate::errors::{IntoPyResult, to_py};
+use crate::projection::PyScene;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
+use std::sync::Arc;
+use vs_core::hybrid::Projector;
 use vs_core::intrinsics::Intrinsics;
-use vs_core::math::Vec6;
+use vs_core::math::{Pose, Vec3, Vec6};
 use vs_sim::batch::{self, CalibrationStudy, Outcome, Progress};
 use vs_sim::camera::{Camera, PixelNoise};
-use vs_sim::simulator::{Config, ControllerModel, Integration, Law, Status, simulate_points as sim_points};
+use vs_sim::feature_model::{
+    CircleModel, FeatureModel, FnModel, Mixed, Points, PolygonLines, PolygonMoments, Rows, SphereModel,
+};
+use vs_sim::simulator::{
+    Config, ControllerModel, Integration, Law, Occlusion, Run, SecondaryTask, Status, simulate,
+    simulate_points as sim_points,
+};
 
 /// A pinhole camera with a `width × height` image and optional radial distortion (ViSP's model). The
 /// defaults are the scenario's: `px = py = 800`, `(u0, v0) = (320, 240)`, 640 × 480.
@@ -120,21 +132,17 @@ impl PyCamera {
 /// Sets `status` (the description), `status_kind`, `stop_iteration` and `behind_point` of a run's dict: the
 /// one place a `Status` is taken apart for Python.
 pub(crate) fn set_status(d: &Bound<'_, PyDict>, s: &Status) -> PyResult<()> {
-    let (kind, at, point) = match s {
-        Status::Completed => ("completed", None, None),
-        Status::Converged { iteration } => ("converged", Some(*iteration), None),
-        Status::PointBehindCamera { iteration, point } => ("point_behind_camera", Some(*iteration), Some(*point)),
-        Status::Failed { iteration, .. } => ("failed", Some(*iteration), None),
+    let (kind, point) = match s {
+        Status::Completed => ("completed", None),
+        Status::Converged { .. } => ("converged", None),
+        Status::PointBehindCamera { point, .. } => ("point_behind_camera", Some(*point)),
+        Status::PointOccluded { point, .. } => ("point_occluded", Some(*point)),
+        Status::Failed { .. } => ("failed", None),
     };
     d.set_item("status", s.describe())?;
     d.set_item("status_kind", kind)?;
-    d.set_item("stop_iteration", at)?;
+    d.set_item("stop_iteration", s.iteration())?;
     d.set_item("behind_point", point)
-}
-
-/// A `ValueError` unless `v` is finite and ≥ 0.
-pub(crate) fn non_negative(name: &str, v: f64) -> PyResult<()> {
-    if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(to_py(format!("{name} must be finite and ≥ 0, got {v}"))) }
 }
 
 /// The gain argument of a run (whatever `PyGain::from_arg` reads; `None` for the default constant 0.5).
@@ -143,6 +151,22 @@ pub(crate) fn gain_or_default(gain: Option<&Bound<'_, PyAny>>) -> PyResult<vs_co
         Some(g) if !g.is_none() => Ok(PyGain::from_arg(g)?.inner),
         _ => vs_core::gain::Gain::constant(0.5).py(),
     }
+}
+
+/// The scene argument of a run (`None`: no occlusion).
+pub(crate) fn occlusion(scene: Option<PyRef<'_, PyScene>>) -> Option<Occlusion> {
+    scene.map(|s| Occlusion(Arc::new(s.inner.clone())))
+}
+
+/// The controller's camera model from `model_intrinsics=(px, py, u0, v0)` and `depth_scale`.
+pub(crate) fn controller_model(
+    intrinsics: Option<(f64, f64, f64, f64)>,
+    depth_scale: f64,
+) -> PyResult<ControllerModel> {
+    Ok(ControllerModel {
+        intrinsics: intrinsics.map(|(a, b, c, d)| Intrinsics::new(a, b, c, d)).transpose().py()?,
+        depth_scale,
+    })
 }
 
 /// The options of a run besides the law, gain and time step.
@@ -157,6 +181,8 @@ pub struct Options<'py> {
     target_twist: Option<In1<'py>>,
     integration: &'py str,
     substeps: usize,
+    secondary: Option<SecondaryTask>,
+    occlusion: Option<Occlusion>,
 }
 
 impl<'py> Options<'py> {
@@ -181,11 +207,13 @@ impl<'py> Options<'py> {
             target_twist: None,
             integration: "exponential",
             substeps: 1,
+            secondary: None,
+            occlusion: None,
         }
     }
 }
 
-/// Checks the settings of a run and builds its configuration.
+/// Builds the configuration of a run (vs-sim validates it).
 fn config(
     law: &str,
     interaction: &str,
@@ -194,46 +222,60 @@ fn config(
     iterations: usize,
     o: Options<'_>,
 ) -> PyResult<Config> {
-    let law = Law::parse(law).py()?;
-    let source = parse_source(interaction)?;
-    if source == vs_core::law::InteractionSource::UserDefined {
-        return Err(to_py("interaction must be \"current\", \"desired\" or \"mean\" for a simulation"));
-    }
-    let gain = gain_or_default(gain)?;
-    let model = ControllerModel {
-        intrinsics: o.model_intrinsics.map(|(a, b, c, d)| Intrinsics::new(a, b, c, d)).transpose().py()?,
-        depth_scale: o.depth_scale,
-    };
     let target_twist: Option<Vec6> = o.target_twist.map(|t| vector(&t, "target_twist")).transpose()?;
-    if let Some(t) = &target_twist {
-        vs_core::error::check_finite("target_twist", t.as_slice()).py()?;
-    }
-    if let Some(tol) = o.stop_error {
-        non_negative("stop_error", tol)?;
-    }
-    non_negative("noise (pixel σ)", o.noise)?;
-    let integration = match o.integration {
-        "exponential" => Integration::Exponential,
-        "continuous" if o.substeps >= 1 => Integration::Continuous { substeps: o.substeps },
-        "continuous" => return Err(to_py("substeps must be ≥ 1")),
-        other => {
-            return Err(to_py(format!("integration must be \"exponential\" or \"continuous\", got {other:?}")));
-        }
-    };
-    Ok(Config {
-        law,
-        interaction: source,
-        gain,
+    let cfg = Config {
+        law: Law::parse(law).py()?,
+        interaction: parse_source(interaction)?,
+        gain: gain_or_default(gain)?,
         dt,
         iterations,
         camera: o.camera.map_or_else(Camera::scenario, |c| c.get().inner),
-        model,
+        model: controller_model(o.model_intrinsics, o.depth_scale)?,
         noise: PixelNoise { sigma: o.noise, quantize: o.quantize },
         seed: o.seed,
         stop_error: o.stop_error,
         target_twist,
-        integration,
-    })
+        integration: Integration::parse(o.integration, o.substeps).py()?,
+        secondary: o.secondary,
+        occlusion: o.occlusion,
+    };
+    cfg.validate().py()?;
+    Ok(cfg)
+}
+
+/// A run's record as a dict of arrays (wrapped by the Python `Result`).
+fn run_dict<'py>(
+    py: Python<'py>,
+    run: &Run,
+    points: usize,
+    interaction: &str,
+    dt: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let n = run.len();
+    let d = PyDict::new(py);
+    let six = |v: &[Vec6]| -> PyResult<Bound<'py, PyArray2<f64>>> {
+        out_flat(py, v.iter().flat_map(|x| x.as_slice().to_vec()).collect(), v.len(), 6)
+    };
+    d.set_item("velocity", six(&run.velocities)?)?;
+    d.set_item("primary", six(&run.primary)?)?;
+    d.set_item("features", out_flat(py, run.features.clone(), n, run.dim)?)?;
+    d.set_item("error", out_flat(py, run.errors.clone(), n, run.dim)?)?;
+    d.set_item("desired", PyArray1::from_slice(py, &run.desired))?;
+    d.set_item("cMo", out_poses(py, &run.poses))?;
+    d.set_item("final_cMo", out_pose(py, &run.final_pose))?;
+    let visible = Array2::from_shape_fn((n, points), |(i, j)| run.visible[i * points + j]);
+    d.set_item("visible", visible.into_pyarray(py))?;
+    set_status(&d, &run.status)?;
+    let diag = |f: &dyn Fn(&vs_core::diagnostics::Diagnostics) -> f64| -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, run.diagnostics.iter().map(f).collect())
+    };
+    d.set_item("rank", diag(&|x| x.rank as f64))?;
+    d.set_item("condition", diag(&|x| x.condition))?;
+    d.set_item("lambda", diag(&|x| x.gain))?;
+    d.set_item("near_kernel", diag(&|x| f64::from(u8::from(x.near_kernel))))?;
+    d.set_item("interaction", interaction)?;
+    d.set_item("dt", dt)?;
+    Ok(d)
 }
 
 /// Runs one closed-loop simulation of a free-flying camera and returns its record as a dict of arrays
@@ -242,7 +284,7 @@ fn config(
 #[pyo3(signature = (
     points, cMo, cdMo, law, interaction = "current", gain = None, dt = 0.04, iterations = 400, *,
     camera = None, model_intrinsics = None, depth_scale = 1.0, noise = 0.0, quantize = false, seed = 0,
-    stop_error = None, target_twist = None, integration = "exponential", substeps = 4
+    stop_error = None, target_twist = None, integration = "exponential", substeps = 4, scene = None
 ))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
 pub fn simulate_points<'py>(
@@ -265,6 +307,7 @@ pub fn simulate_points<'py>(
     target_twist: Option<In1<'py>>,
     integration: &'py str,
     substeps: usize,
+    scene: Option<PyRef<'py, PyScene>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let pts = points3(&points, "points")?;
     let c_from_o = read_pose(&cMo, "cMo")?;
@@ -280,35 +323,202 @@ pub fn simulate_points<'py>(
         target_twist,
         integration,
         substeps,
+        secondary: None,
+        occlusion: occlusion(scene),
     };
     let cfg = config(law, interaction, gain, dt, iterations, opts)?;
-    let law = cfg.law;
     let run = py.detach(|| sim_points(&pts, &c_from_o, &cd_from_o, &cfg)).py()?;
-
-    let n = run.len();
-    let d = PyDict::new(py);
-    let vel: Vec<f64> = run.velocities.iter().flat_map(|v| v.as_slice().to_vec()).collect();
-    d.set_item("velocity", out_flat(py, vel, n, 6)?)?;
-    d.set_item("features", out_flat(py, run.features.clone(), n, run.dim)?)?;
-    d.set_item("error", out_flat(py, run.errors.clone(), n, run.dim)?)?;
-    d.set_item("desired", PyArray1::from_slice(py, &run.desired))?;
-    d.set_item("cMo", out_poses(py, &run.poses))?;
-    d.set_item("final_cMo", out_pose(py, &run.final_pose))?;
-    let np = pts.len();
-    let visible = Array2::from_shape_fn((n, np), |(i, j)| run.visible[i * np + j]);
-    d.set_item("visible", visible.into_pyarray(py))?;
-    set_status(&d, &run.status)?;
-    let diag = |f: &dyn Fn(&vs_core::diagnostics::Diagnostics) -> f64| -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, run.diagnostics.iter().map(f).collect())
-    };
-    d.set_item("rank", diag(&|x| x.rank as f64))?;
-    d.set_item("condition", diag(&|x| x.condition))?;
-    d.set_item("lambda", diag(&|x| x.gain))?;
-    d.set_item("near_kernel", diag(&|x| f64::from(u8::from(x.near_kernel))))?;
-    d.set_item("law", law.name())?;
-    d.set_item("interaction", if law == Law::Ibvs { interaction } else { "current" })?;
-    d.set_item("dt", dt)?;
+    let d = run_dict(py, &run, pts.len(), if cfg.law == Law::Ibvs { interaction } else { "current" }, dt)?;
+    d.set_item("law", cfg.law.name())?;
     Ok(d)
+}
+
+/// One feature of `simulate_task`, read from its Python description (no Python object: it can cross
+/// threads).
+enum Spec {
+    Points(Vec<Vec3>),
+    Lines(Vec<Vec3>),
+    Moments(Vec<Vec3>),
+    Sphere(Vec3, f64),
+    Circle(Vec3, Vec3, f64),
+    /// Index into the callables.
+    Callable(usize),
+}
+
+/// Reads the feature list of `simulate_task`: `("points", P)`, `("lines", P)` (the edges of polygon
+/// `P`), `("moments", P)`, `("sphere", centre, radius)`, `("circle", centre, normal, radius)`, a callable
+/// `f(cMo) -> (s, L)` or a pair `(f, angles)`.
+fn specs<'py>(features: &Bound<'py, PyAny>) -> PyResult<(Vec<Spec>, Vec<(Bound<'py, PyAny>, Vec<usize>)>)> {
+    let mut out = Vec::new();
+    let mut callables = Vec::new();
+    for (i, item) in features.try_iter()?.enumerate() {
+        let item = item?;
+        if item.is_callable() {
+            out.push(Spec::Callable(callables.len()));
+            callables.push((item, Vec::new()));
+            continue;
+        }
+        let t: Bound<'py, PyTuple> = item.cast_into().map_err(|_| {
+            to_py(format!("features[{i}]: expected a tuple (kind, ...) or a callable f(cMo) -> (s, L)"))
+        })?;
+        let first = t.get_item(0)?;
+        if first.is_callable() {
+            let angles: Vec<usize> = if t.len() > 1 { t.get_item(1)?.extract()? } else { Vec::new() };
+            out.push(Spec::Callable(callables.len()));
+            callables.push((first, angles));
+            continue;
+        }
+        let kind: String = first.extract()?;
+        let arg = |k: usize| t.get_item(k);
+        let pts = |k: usize| -> PyResult<Vec<Vec3>> { points3(&arg(k)?.extract::<In2<'_>>()?, "features points") };
+        let v3 = |k: usize| -> PyResult<Vec3> { vector(&arg(k)?.extract::<In1<'_>>()?, "features vector") };
+        out.push(match kind.as_str() {
+            "points" => Spec::Points(pts(1)?),
+            "lines" => Spec::Lines(pts(1)?),
+            "moments" => Spec::Moments(pts(1)?),
+            "sphere" => Spec::Sphere(v3(1)?, arg(2)?.extract()?),
+            "circle" => Spec::Circle(v3(1)?, v3(2)?, arg(3)?.extract()?),
+            other => {
+                return Err(to_py(format!(
+                    "features[{i}]: kind must be points, lines, moments, sphere or circle, got {other:?}"
+                )));
+            }
+        });
+    }
+    Ok((out, callables))
+}
+
+/// The models of `specs`; `callable(i)` builds the model of callable `i`.
+fn mixed<'a>(specs: &[Spec], mut callable: impl FnMut(usize, &mut Mixed<'a>)) -> vs_sim::Result<Mixed<'a>> {
+    let mut m = Mixed::new();
+    for s in specs {
+        match s {
+            Spec::Points(p) => m.push(Points::new(p)?),
+            Spec::Lines(p) => m.push(PolygonLines::new(p)?),
+            Spec::Moments(p) => m.push(PolygonMoments::new(p)?),
+            Spec::Sphere(c, r) => m.push(SphereModel::new(c, *r)?),
+            Spec::Circle(c, n, r) => m.push(CircleModel::new(c, n, *r)?),
+            Spec::Callable(i) => callable(*i, &mut m),
+        }
+    }
+    Ok(m)
+}
+
+/// Appends what a Python callable `f(cMo) -> (s, L)` returned to `rows`.
+fn call_feature(f: &Bound<'_, PyAny>, c_from_o: &Pose, rows: &mut Rows) -> PyResult<()> {
+    let out = f.call1((out_pose(f.py(), c_from_o),))?;
+    let (s, l): (In1<'_>, In2<'_>) = out.extract().map_err(|_| to_py("a feature callable must return (s, L)"))?;
+    let s = vec_any(&s);
+    let l = rows_of(&l, "L")?;
+    if l.len() != s.len() {
+        return Err(to_py(format!(
+            "L must have shape ({}, 6) for s of shape ({},), got ({}, 6)",
+            s.len(),
+            s.len(),
+            l.len()
+        )));
+    }
+    rows.s.extend_from_slice(&s);
+    rows.l.extend_from_slice(&l);
+    Ok(())
+}
+
+/// The generic free flyer: IBVS (or the hybrid task with `secondary_velocity`) on a list of features (see
+/// `specs`), from `cMo` towards the features seen at `cdMo`. Without callables the loop runs without the
+/// GIL; with them, they are called from the loop (in Rust) with `cMo` (4, 4).
+#[pyfunction]
+#[pyo3(signature = (
+    features, cMo, cdMo, interaction = "current", gain = None, dt = 0.04, iterations = 400, *,
+    camera = None, model_intrinsics = None, depth_scale = 1.0, noise = 0.0, quantize = false, seed = 0,
+    stop_error = None, target_twist = None, integration = "exponential", substeps = 4,
+    secondary_velocity = None, projector = "classic", scene = None
+))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub fn simulate_task<'py>(
+    py: Python<'py>,
+    features: Bound<'py, PyAny>,
+    cMo: In2<'py>,
+    cdMo: In2<'py>,
+    interaction: &str,
+    gain: Option<&Bound<'py, PyAny>>,
+    dt: f64,
+    iterations: usize,
+    camera: Option<Bound<'py, PyCamera>>,
+    model_intrinsics: Option<(f64, f64, f64, f64)>,
+    depth_scale: f64,
+    noise: f64,
+    quantize: bool,
+    seed: u64,
+    stop_error: Option<f64>,
+    target_twist: Option<In1<'py>>,
+    integration: &'py str,
+    substeps: usize,
+    secondary_velocity: Option<In1<'py>>,
+    projector: &str,
+    scene: Option<PyRef<'py, PyScene>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let c_from_o = read_pose(&cMo, "cMo")?;
+    let cd_from_o = read_pose(&cdMo, "cdMo")?;
+    let secondary = match secondary_velocity {
+        None => None,
+        Some(v) => {
+            Some(SecondaryTask { velocity: vector(&v, "secondary_velocity")?, projector: parse_projector(projector)? })
+        }
+    };
+    let opts = Options {
+        camera,
+        model_intrinsics,
+        depth_scale,
+        noise,
+        quantize,
+        seed,
+        stop_error,
+        target_twist,
+        integration,
+        substeps,
+        secondary,
+        occlusion: occlusion(scene),
+    };
+    let cfg = config("ibvs", interaction, gain, dt, iterations, opts)?;
+    let (specs, callables) = specs(&features)?;
+    let (run, points) = if callables.is_empty() {
+        py.detach(|| {
+            let mut m = mixed(&specs, |_, _| {})?;
+            let run = simulate(&mut m, &c_from_o, &cd_from_o, &cfg)?;
+            Ok::<_, vs_sim::Error>((run, m.points().to_vec()))
+        })
+        .py()?
+    } else {
+        let mut m = mixed(&specs, |i, m| {
+            let (f, angles) = &callables[i];
+            let f = f.clone();
+            m.push(FnModel::new(
+                move |pose: &Pose, rows: &mut Rows| {
+                    call_feature(&f, pose, rows)
+                        .map_err(|e| vs_sim::Error::Invalid { input: "feature callable", why: e.to_string() })
+                },
+                angles,
+            ));
+        })
+        .py()?;
+        let run = simulate(&mut m, &c_from_o, &cd_from_o, &cfg).py()?;
+        let points = m.points().to_vec();
+        (run, points)
+    };
+    let d = run_dict(py, &run, points.len(), interaction, dt)?;
+    let flat: Vec<f64> = points.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+    d.set_item("points", out_flat(py, flat, points.len(), 3)?)?;
+    d.set_item("law", if cfg.secondary.is_some() { "hybrid" } else { "ibvs" })?;
+    Ok(d)
+}
+
+/// `"classic"` (`I − W⁺W`) or `"large"` (ViSP's large projector, `e0 = 0.1`, `e1 = 0.7`).
+fn parse_projector(name: &str) -> PyResult<Projector> {
+    match name {
+        "classic" => Ok(Projector::Classic),
+        "large" => Ok(Projector::VISP_LARGE),
+        other => Err(to_py(format!("projector must be \"classic\" or \"large\", got {other:?}"))),
+    }
 }
 
 /// Runs a batch on a worker thread while this one (holding the GIL only briefly) reports progress to
@@ -396,12 +606,12 @@ pub fn convergence_map<'py>(
     let pts = points3(&points, "points")?;
     let cd_from_o = read_pose(&cdMo, "cdMo")?;
     let poses = poses_in(&initial, "initial")?;
-    non_negative("tol", tol)?;
     let opts = Options::batch(camera, model_intrinsics, depth_scale, noise, quantize, seed);
     let cfg = config(law, interaction, gain, dt, iterations, opts)?;
     let out = run_batch(py, poses.len(), progress.as_ref(), |p| {
         batch::convergence_map(&pts, &poses, &cd_from_o, &cfg, tol, p)
-    })?;
+    })?
+    .py()?;
     outcomes(py, &out)
 }
 
@@ -439,9 +649,6 @@ pub fn calibration_study<'py>(
     let pts = points3(&points, "points")?;
     let c_from_o = read_pose(&cMo, "cMo")?;
     let cd_from_o = read_pose(&cdMo, "cdMo")?;
-    for (name, v) in [("focal", focal), ("principal_point", principal_point), ("depth", depth), ("tol", tol)] {
-        non_negative(name, v)?;
-    }
     let opts = Options::batch(camera, None, 1.0, noise, quantize, seed);
     let cfg = config(law, interaction, gain, dt, iterations, opts)?;
     let study = CalibrationStudy { runs, tol, focal, principal_point, depth };

@@ -3,7 +3,7 @@
 //! the same whatever the number of threads: run `i` draws from its own RNG seeded by `(seed, i)`.
 
 use crate::error::Result;
-use crate::simulator::{Config, ControllerModel, Run, Status, simulate_points};
+use crate::simulator::{Config, ControllerModel, Run, Status, check_non_negative, simulate_points};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -115,12 +115,14 @@ pub fn convergence_map(
     cfg: &Config,
     tol: f64,
     progress: &Progress,
-) -> Vec<Option<Outcome>> {
+) -> Result<Vec<Option<Outcome>>> {
+    check_non_negative("tol", tol)?;
     let cfg = Config { stop_error: Some(tol), ..cfg.clone() };
-    run(initial.len(), progress, |i| {
+    cfg.validate()?;
+    Ok(run(initial.len(), progress, |i| {
         let cfg = Config { seed: run_seed(cfg.seed, i), ..cfg.clone() };
         outcome(simulate_points(points_o, &initial[i], cd_from_o, &cfg), cd_from_o, tol)
-    })
+    }))
 }
 
 /// A Monte-Carlo study of calibration errors: how many runs, the standard deviations of the errors, and
@@ -150,6 +152,11 @@ pub fn calibration_study(
     progress: &Progress,
 ) -> Result<Vec<Option<Outcome>>> {
     let (errors, n, tol) = (study, study.runs, study.tol);
+    for (name, v) in
+        [("focal", study.focal), ("principal_point", study.principal_point), ("depth", study.depth), ("tol", tol)]
+    {
+        check_non_negative(name, v)?;
+    }
     let cfg = Config { stop_error: Some(tol), ..cfg.clone() };
     let gauss = |sigma: f64| {
         Normal::new(0.0, sigma).map_err(|e| crate::Error::Invalid { input: "calibration error", why: e.to_string() })

@@ -129,6 +129,25 @@ impl RobotConfiguration {
     }
 }
 
+/// Parses a joint-space inversion: `"pinv"` (`"pseudo_inverse"`) or `"dls"` (`"damped_least_squares"`,
+/// with a damping `μ`).
+pub fn parse_inversion(name: &str, damping: Option<f64>) -> Result<JointInversion> {
+    match (name, damping) {
+        ("pinv" | "pseudo_inverse", None) => Ok(JointInversion::PseudoInverse),
+        ("dls" | "damped_least_squares", Some(damping)) => Ok(JointInversion::DampedLeastSquares { damping }),
+        ("dls" | "damped_least_squares", None) => {
+            Err(Error::Invalid { input: "damping", why: "inversion \"dls\" needs damping=μ > 0".into() })
+        }
+        ("pinv" | "pseudo_inverse", Some(_)) => {
+            Err(Error::Invalid { input: "damping", why: "damping only applies to inversion=\"dls\"".into() })
+        }
+        (other, _) => Err(Error::Invalid {
+            input: "inversion",
+            why: format!("must be \"pinv\" or \"dls\" for a robot run, got {other:?}"),
+        }),
+    }
+}
+
 /// What the features should look like at the end.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Goal {

@@ -182,6 +182,20 @@ pub enum Integration {
     },
 }
 
+impl Integration {
+    /// `"exponential"` or `"continuous"` (with `substeps` RKMK4 steps per `dt`).
+    pub fn parse(name: &str, substeps: usize) -> Result<Self> {
+        match name {
+            "exponential" => Ok(Integration::Exponential),
+            "continuous" => Ok(Integration::Continuous { substeps }),
+            other => Err(Error::Invalid {
+                input: "integration",
+                why: format!("must be \"exponential\" or \"continuous\", got {other:?}"),
+            }),
+        }
+    }
+}
+
 impl Default for Config {
     fn default() -> Self {
         Self {
@@ -213,7 +227,7 @@ pub(crate) fn check_positive(input: &'static str, value: f64) -> Result<()> {
 }
 
 /// `value` finite and `≥ 0`, or an error naming `input`.
-pub(crate) fn check_non_negative(input: &'static str, value: f64) -> Result<()> {
+pub fn check_non_negative(input: &'static str, value: f64) -> Result<()> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {

@@ -25,7 +25,7 @@ fn results_do_not_depend_on_the_number_of_threads() {
     let cfg =
         Config { noise: PixelNoise { sigma: 0.3, quantize: false }, seed: 42, iterations: 400, ..Config::default() };
     let map = |threads: usize| {
-        pool(threads).install(|| convergence_map(&square(), &initial, &cd, &cfg, 1e-2, &Progress::new()))
+        pool(threads).install(|| convergence_map(&square(), &initial, &cd, &cfg, 1e-2, &Progress::new()).unwrap())
     };
     let (one, two) = (map(1), map(2));
     assert_eq!(one, two);
