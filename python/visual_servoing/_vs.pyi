@@ -54,6 +54,7 @@ __all__ = [
     "refine_pose",
     "rotation",
     "simulate_points",
+    "simulate_task",
     "simulate_robot",
     "skew",
     "theta_u",

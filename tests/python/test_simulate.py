@@ -141,16 +141,16 @@ def test_batch_progress_bar_counts_every_run(scenario, capsys):
 
 def test_invalid_settings_are_rejected_with_their_name(scenario):
     P, cMo, cdMo = scenario
-    for kw, msg in ((dict(noise=-1.0), r"noise \(pixel σ\) must be finite and ≥ 0"),
-                    (dict(noise=np.nan), r"noise \(pixel σ\) must be finite"),
-                    (dict(stop_error=np.nan), "stop_error must be finite and ≥ 0"),
-                    (dict(integration="rk45"), "integration must be"),
-                    (dict(integration="continuous", substeps=0), "substeps must be ≥ 1")):
+    for kw, msg in ((dict(noise=-1.0), r"noise \(pixel σ\) is invalid: must be finite and ≥ 0"),
+                    (dict(noise=np.nan), r"noise \(pixel σ\) is invalid: must be finite"),
+                    (dict(stop_error=np.nan), "stop_error is invalid: must be finite and ≥ 0"),
+                    (dict(integration="rk45"), "integration is invalid: must be"),
+                    (dict(integration="continuous", substeps=0), "substeps is invalid: must be ≥ 1")):
         with pytest.raises(ValueError, match=msg):
             vs.simulate_points(P, cMo, cdMo, "ibvs", **kw)
-    with pytest.raises(ValueError, match="tol must be finite and ≥ 0, got -1"):
+    with pytest.raises(ValueError, match="tol is invalid: must be finite and ≥ 0, got -1"):
         vs.convergence_map(P, cMo[None], cdMo, "ibvs", tol=-1.0)
-    with pytest.raises(ValueError, match="noise \\(pixel σ\\) must be finite"):
+    with pytest.raises(ValueError, match="noise \\(pixel σ\\) is invalid: must be finite"):
         vs.calibration_study(P, cMo, cdMo, "ibvs", runs=2, noise=-1.0)
 
 
@@ -190,7 +190,7 @@ def test_rust_batch_studies(scenario):
     assert len(a) == 20 and 0 <= a.converged_fraction <= 1
     with pytest.raises(ValueError, match=r"initial: expected shape \(N, 4, 4\)"):
         vs.convergence_map(P, np.zeros((2, 3, 4)), cdMo, "ibvs")
-    with pytest.raises(ValueError, match="focal must be finite"):
+    with pytest.raises(ValueError, match="focal is invalid: must be finite"):
         vs.calibration_study(P, cMo, cdMo, "ibvs", focal=-1.0)
     with pytest.raises(ZeroDivisionError):  # an error in the progress callback stops the batch
         vs.convergence_map(P, np.repeat(initial, 200, axis=0), cdMo, "ibvs", progress=lambda d, n: 1 / 0)

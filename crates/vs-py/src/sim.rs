@@ -2,8 +2,7 @@
 
 use crate::control::{PyGain, parse_source};
 use crate::conv::{
-    In1, In2, out_flat, out_pose, out_poses, points3, pose as read_pose, poses_in, rows, rows as rows_of, vec_any,
-    vector,
+    In1, In2, out_flat, out_pose, out_poses, points3, pose as read_pose, poses_in, rows, vec_any, vector,
 };
 use crate::errors::{IntoPyResult, to_py};
 use crate::projection::PyScene;
@@ -409,7 +408,7 @@ fn call_feature(f: &Bound<'_, PyAny>, c_from_o: &Pose, rows: &mut Rows) -> PyRes
     let out = f.call1((out_pose(f.py(), c_from_o),))?;
     let (s, l): (In1<'_>, In2<'_>) = out.extract().map_err(|_| to_py("a feature callable must return (s, L)"))?;
     let s = vec_any(&s);
-    let l = rows_of(&l, "L")?;
+    let l = rows::<6>(&l, "L")?;
     if l.len() != s.len() {
         return Err(to_py(format!(
             "L must have shape ({}, 6) for s of shape ({},), got ({}, 6)",

@@ -18,10 +18,15 @@
 //!   from `cMo` into vs-core's line, ellipse, cylinder-limb and moment features.
 //! - [`scene`]: targets and obstacles (on parry3d): visibility of feature points (field of view and
 //!   occlusion) and range sensors for the proximity tasks.
-//! - [`simulator`]: a free-flying camera servoing on points (IBVS current/desired/mean, both PBVS and both
-//!   2½-D laws) with ViSP's exponential integration or the continuous closed loop (RKMK4), camera-model
-//!   errors, noise and moving targets; [`robot_loop`]: the same on a URDF robot, eye-in-hand or with one or
-//!   several fixed cameras; [`batch`]: many runs in parallel, deterministic for a seed.
+//! - [`feature_model`]: what a loop servoes on — a [`feature_model::FeatureModel`] turns `cMo` into rows of
+//!   `s`, `L_s`: points through the noisy, miscalibrated sensor, a polygon's edge lines, a sphere's or a
+//!   circle's ellipse, polygon moments, closures, mixes.
+//! - [`simulator`]: the one free-flying loop, generic over the feature model (IBVS current/desired/mean, a
+//!   secondary task through the hybrid task; on points also both PBVS and both 2½-D laws) with ViSP's
+//!   exponential integration or the continuous closed loop (RKMK4), camera-model errors, noise, moving
+//!   targets and occlusion; [`robot_loop`]: the joint-space loop on a URDF robot through vs-core's
+//!   `JointServo` (five configurations), eye-in-hand or with one or several fixed cameras; [`batch`]: many
+//!   runs in parallel, deterministic for a seed.
 //! - [`hand_eye`]: hand-eye calibration of `eMc` (or `fMc`) from robot and camera poses (Park–Martin, least
 //!   squares, then a joint Gauss–Newton refinement).
 //!

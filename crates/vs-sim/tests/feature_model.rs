@@ -1,0 +1,114 @@
+//! The free flyer generic over a FeatureModel: a closure reproduces the points model, the sphere's hybrid
+//! task keeps its 3 constraints, a scene hides points, and Config::validate names the bad input.
+
+use std::sync::Arc;
+use vs_core::features::point::Point;
+use vs_core::hybrid::Projector;
+use vs_core::law::InteractionSource;
+use vs_core::math::{Pose, Vec3, Vec6};
+use vs_sim::camera::PixelNoise;
+use vs_sim::feature_model::{FnModel, Mixed, Points, PolygonLines, PolygonMoments, Rows, SphereModel};
+use vs_sim::scene::{Scene, Shape};
+use vs_sim::simulator::{Config, Integration, Occlusion, SecondaryTask, Status, simulate, simulate_points};
+
+fn square() -> Vec<Vec3> {
+    vec![Vec3::new(-0.1, -0.1, 0.0), Vec3::new(0.1, -0.1, 0.0), Vec3::new(0.1, 0.1, 0.0), Vec3::new(-0.1, 0.1, 0.0)]
+}
+
+fn scenario_a() -> (Pose, Pose) {
+    let tu = nalgebra::Vector3::new(40.0f64, 10.0, 60.0).map(f64::to_radians);
+    (Pose::new(nalgebra::Vector3::new(-0.1, -0.1, 1.0), tu), Pose::translation(0.0, 0.0, 0.5))
+}
+
+#[test]
+fn a_closure_writing_the_points_rows_is_the_points_model() {
+    let (c, cd) = scenario_a();
+    let cfg = Config { interaction: InteractionSource::Mean, iterations: 200, ..Config::default() };
+    let points = simulate_points(&square(), &c, &cd, &cfg).unwrap();
+    let pts = square();
+    let mut closure = FnModel::new(
+        |pose: &Pose, rows: &mut Rows| {
+            for p in &pts {
+                rows.push_feature(&Point::from_camera_point(&(pose * nalgebra::Point3::from(*p)).coords)?);
+            }
+            Ok(())
+        },
+        &[],
+    );
+    let run = simulate(&mut closure, &c, &cd, &cfg).unwrap();
+    // Equal up to the pixel round trip of the points model (x → u → x).
+    let dv = run.velocities.iter().zip(&points.velocities).map(|(a, b)| (a - b).amax()).fold(0.0, f64::max);
+    assert!(dv < 1e-12, "{dv:e}");
+    assert_eq!(run.len(), points.len());
+    assert_eq!(run.status, Status::Completed);
+}
+
+#[test]
+fn a_mixed_task_of_lines_and_moments_converges() {
+    let (c, cd) = scenario_a();
+    let trapezoid =
+        [Vec3::new(-0.1, -0.1, 0.0), Vec3::new(0.12, -0.08, 0.0), Vec3::new(0.1, 0.1, 0.0), Vec3::new(-0.06, 0.1, 0.0)];
+    let mut task = Mixed::new();
+    task.push(PolygonLines::new(&square()).unwrap());
+    task.push(PolygonMoments::new(&trapezoid).unwrap());
+    let cfg = Config { interaction: InteractionSource::Desired, ..Config::default() };
+    let run = simulate(&mut task, &c, &cd, &cfg).unwrap();
+    assert_eq!(run.dim, 8 + 4);
+    assert_eq!(run.visible.len(), run.len() * 8);
+    assert!(run.error_norm(run.len() - 1) < 1e-3, "{}", run.error_norm(run.len() - 1));
+}
+
+#[test]
+fn the_sphere_hybrid_task_keeps_three_constraints_while_the_secondary_velocity_turns_the_camera() {
+    let c = Pose::translation(0.15, -0.1, 1.3);
+    let cd = Pose::translation(0.0, 0.0, 1.0);
+    let mut sphere = SphereModel::new(&Vec3::zeros(), 0.1).unwrap();
+    let velocity = Vec6::new(0.2, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let cfg = Config {
+        iterations: 600,
+        secondary: Some(SecondaryTask { velocity, projector: Projector::Classic }),
+        ..Config::default()
+    };
+    let run = simulate(&mut sphere, &c, &cd, &cfg).unwrap();
+    assert!(run.diagnostics.iter().all(|d| d.rank == 3));
+    assert_eq!(run.primary.len(), run.len());
+    assert!(run.error_norm(run.len() - 1) < 5e-6);
+    // The camera turned round the sphere (which stays centred at its distance).
+    assert!(run.final_pose.rotation.angle() > 0.3, "{}", run.final_pose.rotation.angle());
+    // A secondary task needs the current L_s.
+    let bad = Config { interaction: InteractionSource::Desired, ..cfg };
+    let err = simulate(&mut sphere, &c, &cd, &bad).unwrap_err();
+    assert!(err.to_string().contains("secondary"), "{err}");
+}
+
+#[test]
+fn a_body_between_the_camera_and_a_point_stops_the_free_flyer() {
+    let (c, cd) = scenario_a();
+    let mut scene = Scene::new();
+    // A small ball just in front of point 2 (object frame), on its line of sight from the start.
+    let p = square()[2];
+    let camera_centre = c.inverse().translation.vector;
+    let at = p + (camera_centre - p).normalize() * 0.05;
+    scene.add_obstacle("ball", Shape::Ball { radius: 0.01 }, &Pose::translation(at.x, at.y, at.z)).unwrap();
+    let cfg = Config { occlusion: Some(Occlusion(Arc::new(scene))), ..Config::default() };
+    let run = simulate_points(&square(), &c, &cd, &cfg).unwrap();
+    assert_eq!(run.status, Status::PointOccluded { iteration: 0, point: 2 });
+}
+
+#[test]
+fn validation_names_the_input() {
+    let (c, cd) = scenario_a();
+    let bad = [
+        (Config { dt: 0.0, ..Config::default() }, "dt"),
+        (Config { noise: PixelNoise { sigma: -1.0, quantize: false }, ..Config::default() }, "noise"),
+        (Config { stop_error: Some(f64::NAN), ..Config::default() }, "stop_error"),
+        (Config { integration: Integration::Continuous { substeps: 0 }, ..Config::default() }, "substeps"),
+        (Config { interaction: InteractionSource::UserDefined, ..Config::default() }, "interaction"),
+        (Config { target_twist: Some(Vec6::repeat(f64::INFINITY)), ..Config::default() }, "target_twist"),
+    ];
+    for (cfg, input) in bad {
+        let err = simulate_points(&square(), &c, &cd, &cfg).unwrap_err();
+        assert!(err.to_string().contains(input), "{input}: {err}");
+    }
+    assert!(Points::new(&[]).unwrap_err().to_string().contains("points"));
+}
