@@ -344,10 +344,13 @@ enum Spec {
     Callable(usize),
 }
 
+/// A Python feature callable and the components of its `s` that are angles.
+type Callable<'py> = (Bound<'py, PyAny>, Vec<usize>);
+
 /// Reads the feature list of `simulate_task`: `("points", P)`, `("lines", P)` (the edges of polygon
 /// `P`), `("moments", P)`, `("sphere", centre, radius)`, `("circle", centre, normal, radius)`, a callable
 /// `f(cMo) -> (s, L)` or a pair `(f, angles)`.
-fn specs<'py>(features: &Bound<'py, PyAny>) -> PyResult<(Vec<Spec>, Vec<(Bound<'py, PyAny>, Vec<usize>)>)> {
+fn specs<'py>(features: &Bound<'py, PyAny>) -> PyResult<(Vec<Spec>, Vec<Callable<'py>>)> {
     let mut out = Vec::new();
     let mut callables = Vec::new();
     for (i, item) in features.try_iter()?.enumerate() {
@@ -403,10 +406,10 @@ fn mixed<'a>(specs: &[Spec], mut callable: impl FnMut(usize, &mut Mixed<'a>)) ->
     Ok(m)
 }
 
-/// Appends what a Python callable `f(cMo) -> (s, L)` returned to `rows`.
-fn call_feature(f: &Bound<'_, PyAny>, c_from_o: &Pose, rows: &mut Rows) -> PyResult<()> {
-    let out = f.call1((out_pose(f.py(), c_from_o),))?;
-    let (s, l): (In1<'_>, In2<'_>) = out.extract().map_err(|_| to_py("a feature callable must return (s, L)"))?;
+/// Appends what a Python callable `f(cMo) -> (s, L)` returned to `out`.
+fn call_feature(f: &Bound<'_, PyAny>, c_from_o: &Pose, out: &mut Rows) -> PyResult<()> {
+    let ret = f.call1((out_pose(f.py(), c_from_o),))?;
+    let (s, l): (In1<'_>, In2<'_>) = ret.extract().map_err(|_| to_py("a feature callable must return (s, L)"))?;
     let s = vec_any(&s);
     let l = rows::<6>(&l, "L")?;
     if l.len() != s.len() {
@@ -417,8 +420,8 @@ fn call_feature(f: &Bound<'_, PyAny>, c_from_o: &Pose, rows: &mut Rows) -> PyRes
             l.len()
         )));
     }
-    rows.s.extend_from_slice(&s);
-    rows.l.extend_from_slice(&l);
+    out.s.extend_from_slice(&s);
+    out.l.extend_from_slice(&l);
     Ok(())
 }
 
