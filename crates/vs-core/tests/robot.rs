@@ -8,7 +8,9 @@ use vs_core::gain::Gain;
 use vs_core::law::{InteractionSource, Servo};
 use vs_core::limits::scale_to_limits;
 use vs_core::math::{Mat6, Pose, Vec3, Vec6, pose_from_parts};
-use vs_core::robot::{Configuration, JointServo};
+#[cfg(feature = "serde")]
+use vs_core::robot::JointServoState;
+use vs_core::robot::{Configuration, JointInversion, JointServo};
 use vs_core::stack::Stack;
 use vs_core::theta_u::rotation;
 use vs_core::twist::velocity_twist;
@@ -142,4 +144,69 @@ fn velocity_limits_keep_the_direction() {
     let q = joint.step(&s, &Configuration::EyeInHand { c_v_e: Mat6::identity(), e_j_e: j4 }).unwrap();
     assert!(joint.scale() < 1.0 && q.amax() <= 0.05 + 1e-15);
     assert!((q + 5.0 * joint.scale() * joint.e1()).amax() < 1e-15);
+}
+
+/// The adaptive gain is evaluated as `Servo` evaluates it (at `‖J⁺e‖∞`): with `CameraVelocity` the joint
+/// law is the camera law for an adaptive gain too.
+#[test]
+fn the_adaptive_gain_is_evaluated_like_the_servo() {
+    let s = stack();
+    let g = Gain::adaptive(4.0, 0.4, 30.0).unwrap();
+    let mut servo = Servo::<8>::new(g, InteractionSource::Current);
+    let mut joint = JointServo::<8, 6>::new(g, InteractionSource::Current).unwrap();
+    let v = servo.step(&s).unwrap();
+    let q = joint.step(&s, &Configuration::CameraVelocity).unwrap();
+    assert!((v - q).amax() < 1e-12 * v.amax(), "{:e}", (v - q).amax());
+    assert!((joint.lambda() - g.value(joint.e1().amax())).abs() < 1e-15);
+}
+
+#[test]
+fn damped_least_squares_is_the_damped_normal_equations() {
+    let s = stack();
+    let (j6, _) = jacobians();
+    let cfg = Configuration::EyeInHand { c_v_e: Mat6::identity(), e_j_e: j6 };
+    let mu = 0.3;
+    let mut joint = JointServo::<8, 6>::new(Gain::constant(0.5).unwrap(), InteractionSource::Current)
+        .unwrap()
+        .with_inversion(JointInversion::DampedLeastSquares { damping: mu })
+        .unwrap();
+    let q = joint.step(&s, &cfg).unwrap();
+    let j = DMatrix::from_fn(8, 6, |r, c| (s.interaction_full() * j6)[(r, c)]);
+    let e = DVector::from_fn(8, |r, _| s.error_full()[r]);
+    let jtj = j.transpose() * &j + DMatrix::identity(6, 6) * (mu * mu);
+    let expected = -0.5 * jtj.lu().solve(&(j.transpose() * e)).unwrap();
+    assert!((DVector::from_column_slice(q.as_slice()) - &expected).amax() < 1e-13 * expected.amax());
+    for bad in [0.0, -1.0, f64::NAN] {
+        assert!(joint.clone().with_inversion(JointInversion::DampedLeastSquares { damping: bad }).is_err());
+    }
+}
+
+/// A servo rebuilt from its configuration and state steps exactly as the original; `from_parts` validates.
+#[test]
+fn config_and_state_rebuild_the_servo() {
+    let s = stack();
+    let (j6, _) = jacobians();
+    let cfg = Configuration::EyeInHand { c_v_e: Mat6::identity(), e_j_e: j6 };
+    let mut a = JointServo::<8, 6>::new(Gain::adaptive(2.0, 0.5, 5.0).unwrap(), InteractionSource::Desired).unwrap();
+    a.step(&s, &cfg).unwrap();
+    let mut b = JointServo::from_parts(a.config().clone(), a.state().clone()).unwrap();
+    assert_eq!(a.step(&s, &cfg).unwrap(), b.step(&s, &cfg).unwrap());
+    let mut bad = a.config().clone();
+    bad.tolerance = 2.0;
+    assert!(JointServo::from_parts(bad, a.state().clone()).is_err());
+    let mut bad = a.state().clone();
+    bad.e1[0] = f64::NAN;
+    assert!(JointServo::from_parts(a.config().clone(), bad).is_err());
+    #[cfg(feature = "serde")]
+    {
+        let json = serde_json::to_string(a.state()).unwrap();
+        let back: JointServoState<8, 6> = serde_json::from_str(&json).unwrap();
+        // serde_json's float parsing may differ from the shortest round trip by one ulp.
+        assert_eq!(back.rank, a.state().rank);
+        assert!((back.e1 - a.state().e1).amax() < 1e-15);
+        assert!((back.singular_values - a.state().singular_values).amax() < 1e-14);
+        let (l, rows) = back.desired_interaction.unwrap();
+        assert_eq!(rows, 8);
+        assert!((l - a.state().desired_interaction.unwrap().0).amax() < 1e-15);
+    }
 }
