@@ -133,9 +133,9 @@ def test_simulate_task_runs_features_and_callables():
         r = vs.simulate_task(features, cMo, cdMo, iterations=100)
         np.testing.assert_allclose(r.velocity, points.velocity, rtol=0, atol=1e-12)
     trapezoid = np.array([[-0.1, -0.1, 0], [0.12, -0.08, 0], [0.1, 0.1, 0], [-0.06, 0.1, 0]])
-    mixed = vs.simulate_task([("lines", SQUARE), ("sphere", [0, 0, 0], 0.05), ("moments", trapezoid)], cMo, cdMo,
-                             "desired")
-    assert mixed.features.shape[1] == 8 + 5 + 4 and mixed.error_norm[-1] < 1e-2 * mixed.error_norm[0]
+    mixed = vs.simulate_task([("lines", SQUARE), ("sphere", [0, 0, 0], 0.05), ("circle", [0, 0, 0], [0, 0, 1], 0.05),
+                              ("moments", trapezoid)], cMo, cdMo, "desired")
+    assert mixed.features.shape[1] == 8 + 5 + 5 + 4 and mixed.error_norm[-1] < 1e-2 * mixed.error_norm[0]
     with pytest.raises(vs.VisualServoingError, match="kind"):
         vs.simulate_task([("cubes", SQUARE)], cMo, cdMo)
     with pytest.raises(vs.VisualServoingError, match="shape"):

@@ -16,9 +16,7 @@ use vs_core::intrinsics::Intrinsics;
 use vs_core::math::{Pose, Vec3, Vec6};
 use vs_sim::batch::{self, CalibrationStudy, Outcome, Progress};
 use vs_sim::camera::{Camera, PixelNoise};
-use vs_sim::feature_model::{
-    CircleModel, FeatureModel, FnModel, Mixed, Points, PolygonLines, PolygonMoments, Rows, SphereModel,
-};
+use vs_sim::feature_model::{EllipseModel, FeatureModel, FnModel, Mixed, Points, PolygonLines, PolygonMoments, Rows};
 use vs_sim::simulator::{
     Config, ControllerModel, Integration, Law, Occlusion, Run, SecondaryTask, Status, simulate,
     simulate_points as sim_points,
@@ -398,8 +396,8 @@ fn mixed<'a>(specs: &[Spec], mut callable: impl FnMut(usize, &mut Mixed<'a>)) ->
             Spec::Points(p) => m.push(Points::new(p)?),
             Spec::Lines(p) => m.push(PolygonLines::new(p)?),
             Spec::Moments(p) => m.push(PolygonMoments::new(p)?),
-            Spec::Sphere(c, r) => m.push(SphereModel::new(c, *r)?),
-            Spec::Circle(c, n, r) => m.push(CircleModel::new(c, n, *r)?),
+            Spec::Sphere(c, r) => m.push(EllipseModel::sphere(c, *r)?),
+            Spec::Circle(c, n, r) => m.push(EllipseModel::circle(c, n, *r)?),
             Spec::Callable(i) => callable(*i, &mut m),
         }
     }

@@ -5,7 +5,7 @@
 //!
 //! Models: object [`Points`] (measured through the [`Sensor`]: pixel noise, the controller's intrinsics and
 //! depth errors), the image lines `(ρ, θ)` of a polygon's edges ([`PolygonLines`]), the ellipse of a
-//! [`SphereModel`] or a [`CircleModel`], the normalized moments of a polygon ([`PolygonMoments`]), rows
+//! sphere or a circle ([`EllipseModel`]), the normalized moments of a polygon ([`PolygonMoments`]), rows
 //! computed by a closure ([`FnModel`]) and any list of these ([`Mixed`]). Only point measurements carry
 //! noise and calibration errors; the other models are exact projections.
 
@@ -238,54 +238,41 @@ fn behind(points_o: &[Vec3], c_from_o: &Pose) -> Option<usize> {
     points_o.iter().position(|p| !((c_from_o * Point3::from(*p)).z > 0.0))
 }
 
-/// The image ellipse `(xc, yc, n20, n11, n02)` of a sphere's limb [6.19].
+/// The image ellipse `(xc, yc, n20, n11, n02)` of a sphere's limb or of a circle [6.19].
 #[derive(Debug, Clone, PartialEq)]
-pub struct SphereModel {
-    sphere: Sphere,
+pub struct EllipseModel {
+    shape: Round,
     centre: [Vec3; 1],
 }
 
-impl SphereModel {
+/// What projects to an ellipse.
+#[derive(Debug, Clone, PartialEq)]
+enum Round {
+    Sphere(Sphere),
+    Circle(Circle3),
+}
+
+impl EllipseModel {
     /// The sphere of centre `centre_o` (object frame) and radius `radius`.
-    pub fn new(centre_o: &Vec3, radius: f64) -> Result<Self> {
-        Ok(Self { sphere: Sphere::new(centre_o, radius)?, centre: [*centre_o] })
-    }
-}
-
-impl FeatureModel for SphereModel {
-    fn observe(&mut self, c_from_o: &Pose, _: &mut Sensor, _: bool, rows: &mut Rows) -> Result<Observed> {
-        if behind(&self.centre, c_from_o).is_some() {
-            return Ok(Observed::Behind(0));
-        }
-        rows.push_feature(&self.sphere.project(c_from_o)?);
-        Ok(Observed::Seen)
+    pub fn sphere(centre_o: &Vec3, radius: f64) -> Result<Self> {
+        Ok(Self { shape: Round::Sphere(Sphere::new(centre_o, radius)?), centre: [*centre_o] })
     }
 
-    fn points(&self) -> &[Vec3] {
-        &self.centre
-    }
-}
-
-/// The image ellipse of a circle [6.19].
-#[derive(Debug, Clone, PartialEq)]
-pub struct CircleModel {
-    circle: Circle3,
-    centre: [Vec3; 1],
-}
-
-impl CircleModel {
     /// The circle of centre `centre_o`, normal `normal_o` (object frame) and radius `radius`.
-    pub fn new(centre_o: &Vec3, normal_o: &Vec3, radius: f64) -> Result<Self> {
-        Ok(Self { circle: Circle3::new(centre_o, normal_o, radius)?, centre: [*centre_o] })
+    pub fn circle(centre_o: &Vec3, normal_o: &Vec3, radius: f64) -> Result<Self> {
+        Ok(Self { shape: Round::Circle(Circle3::new(centre_o, normal_o, radius)?), centre: [*centre_o] })
     }
 }
 
-impl FeatureModel for CircleModel {
+impl FeatureModel for EllipseModel {
     fn observe(&mut self, c_from_o: &Pose, _: &mut Sensor, _: bool, rows: &mut Rows) -> Result<Observed> {
         if behind(&self.centre, c_from_o).is_some() {
             return Ok(Observed::Behind(0));
         }
-        rows.push_feature(&self.circle.project(c_from_o)?);
+        match &self.shape {
+            Round::Sphere(sphere) => rows.push_feature(&sphere.project(c_from_o)?),
+            Round::Circle(circle) => rows.push_feature(&circle.project(c_from_o)?),
+        }
         Ok(Observed::Seen)
     }
 

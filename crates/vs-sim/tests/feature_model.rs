@@ -7,7 +7,7 @@ use vs_core::hybrid::Projector;
 use vs_core::law::InteractionSource;
 use vs_core::math::{Pose, Vec3, Vec6};
 use vs_sim::camera::PixelNoise;
-use vs_sim::feature_model::{FnModel, Mixed, Points, PolygonLines, PolygonMoments, Rows, SphereModel};
+use vs_sim::feature_model::{EllipseModel, FnModel, Mixed, Points, PolygonLines, PolygonMoments, Rows};
 use vs_sim::scene::{Scene, Shape};
 use vs_sim::simulator::{Config, Integration, Occlusion, SecondaryTask, Status, simulate, simulate_points};
 
@@ -62,7 +62,7 @@ fn a_mixed_task_of_lines_and_moments_converges() {
 fn the_sphere_hybrid_task_keeps_three_constraints_while_the_secondary_velocity_turns_the_camera() {
     let c = Pose::translation(0.15, -0.1, 1.3);
     let cd = Pose::translation(0.0, 0.0, 1.0);
-    let mut sphere = SphereModel::new(&Vec3::zeros(), 0.1).unwrap();
+    let mut sphere = EllipseModel::sphere(&Vec3::zeros(), 0.1).unwrap();
     let velocity = Vec6::new(0.2, 0.0, 0.0, 0.0, 0.0, 0.0);
     let cfg = Config {
         iterations: 600,
