@@ -17,7 +17,7 @@ core's message, as the subclass of its family where one applies: :class:`ShapeEr
 - hybrid tasks: :class:`HybridTask` with a :class:`Secondary` task through the classic or large projector,
   :class:`JointLimits` avoidance, :class:`VirtualLink` (class, name and kernel of ``L_s``),
   :func:`simulate_sphere_hybrid` (the chapter's sphere example).
-- simulation: :class:`Camera`, :func:`simulate_points` (→ :class:`Result`), :func:`simulate_lines`,
+- simulation: :class:`Camera`, :func:`simulate_points` (→ :class:`Result`), :func:`simulate_task`, :func:`simulate_lines`,
   :func:`simulate_batch`, and the Rust batch studies :func:`convergence_map`,
   :func:`calibration_study`; robots: :class:`Robot` (URDF chains) and :func:`simulate_robot` (→ :class:`RobotResult`,
   joint-space IBVS eye-in-hand or eye-to-hand with several cameras).
@@ -106,6 +106,7 @@ from .simulation import (
     simulate_points,
     simulate_robot,
     simulate_sphere_hybrid,
+    simulate_task,
 )
 from . import interaction
 from .task import Task
@@ -176,6 +177,7 @@ __all__ = [
     "simulate_points",
     "simulate_robot",
     "simulate_sphere_hybrid",
+    "simulate_task",
     "skew",
     "theta_u",
     "twist_transform",

@@ -53,7 +53,7 @@ mod _vs {
     #[pymodule_export]
     use crate::scenario::scenario;
     #[pymodule_export]
-    use crate::sim::{PyCamera, calibration_study, convergence_map, simulate_points};
+    use crate::sim::{PyCamera, calibration_study, convergence_map, simulate_points, simulate_task};
     #[pymodule_export]
     use crate::tracking::{PyIntegrator, PyKalmanFilter, PyRateEstimator, PyTracker};
 
