@@ -4,10 +4,10 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::SMatrix;
 use std::hint::black_box;
-use visual_servoing::vs_sim::{Chain, JacobianFrame};
+use visual_servoing::vs_sim::{JacobianFrame, Robot};
 
 fn bench_panda(c: &mut Criterion) {
-    let panda = Chain::panda_like().expect("shipped panda_like.urdf");
+    let panda = Robot::panda_like().expect("shipped panda_like.urdf");
     let q = [0.1, -0.3, 0.2, -2.0, 0.1, 1.8, 0.7];
     c.bench_function("panda_like/fkine", |b| b.iter(|| black_box(panda.fkine(black_box(&q)).unwrap())));
     for (name, frame) in [("tip", JacobianFrame::Tip), ("base", JacobianFrame::Base)] {
@@ -22,7 +22,7 @@ fn bench_panda(c: &mut Criterion) {
 }
 
 fn bench_ur5e(c: &mut Criterion) {
-    let ur = Chain::ur5e_like().expect("shipped ur5e_like.urdf");
+    let ur = Robot::ur5e_like().expect("shipped ur5e_like.urdf");
     let q = [0.2, -1.0, 1.3, -0.7, 1.2, 0.4];
     let mut j = SMatrix::<f64, 6, 6>::zeros();
     c.bench_function("ur5e_like/fkine + jacobian (tip frame)", |b| {

@@ -1,4 +1,4 @@
-//! `visual_servoing.Robot`: a serial chain of a URDF (vs_sim::Chain) — forward kinematics, Jacobians, limits
+//! `visual_servoing.Robot`: a serial chain of a URDF (vs_sim::Robot) — forward kinematics, Jacobians, limits
 //! and a camera mount.
 
 use crate::conv::{In1, In2, out_flat, out_pose, pose as read_pose, vec_any};
@@ -8,15 +8,15 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use vs_core::math::Pose;
-use vs_sim::chain::{PANDA_LIKE_URDF, UR5E_LIKE_URDF};
-use vs_sim::{CameraMount, Chain, JacobianFrame, JointType};
+use vs_sim::robot::{PANDA_LIKE_URDF, UR5E_LIKE_URDF};
+use vs_sim::{CameraMount, JacobianFrame, JointType, Robot};
 
 /// A serial chain from `base_link` to `tip_link` of a URDF robot. Poses are `base_from_tip` (4, 4);
 /// Jacobians (6, dof) have the linear rows first.
 #[pyclass(module = "visual_servoing", name = "Robot")]
 #[derive(Debug, Clone)]
 pub struct PyRobot {
-    pub(crate) chain: Chain,
+    pub(crate) chain: Robot,
     urdf: String,
 }
 
@@ -31,7 +31,7 @@ fn joints(q: &In1<'_>) -> Vec<f64> {
 
 impl PyRobot {
     fn build(urdf: String, base_link: &str, tip_link: &str) -> PyResult<Self> {
-        let chain = Chain::from_urdf_str(&urdf, base_link, tip_link).py()?;
+        let chain = Robot::from_urdf_str(&urdf, base_link, tip_link).py()?;
         Ok(Self { chain, urdf })
     }
 
@@ -61,7 +61,7 @@ impl PyRobot {
     #[staticmethod]
     fn from_urdf(path: std::path::PathBuf, base_link: &str, tip_link: &str) -> PyResult<Self> {
         // The file reader's errors name the path; the text is kept for pickling.
-        let chain = Chain::from_urdf_file(&path, base_link, tip_link).py()?;
+        let chain = Robot::from_urdf_file(&path, base_link, tip_link).py()?;
         let urdf = std::fs::read_to_string(&path).map_err(|e| to_py(format!("{}: {e}", path.display())))?;
         Ok(Self { chain, urdf })
     }

@@ -42,7 +42,7 @@ impl PositionLimits {
     }
 }
 
-/// A movable joint of a [`Chain`](crate::chain::Chain).
+/// A movable joint of a [`Robot`](crate::robot::Robot).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Joint {
     pub(crate) name: String,

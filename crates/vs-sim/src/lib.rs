@@ -6,14 +6,14 @@
 //!
 //! - [`camera`]: pinhole intrinsics, image size, ViSP's radial distortion, the field of view, seeded pixel
 //!   noise and quantisation.
-//! - [`chain`]: a serial [`Chain`] from a base link to a tip link of a URDF — forward kinematics, `6 × n`
+//! - [`robot`]: a serial [`Robot`] from a base link to a tip link of a URDF — forward kinematics, `6 × n`
 //!   Jacobians (linear rows first) in the base, tip or spatial frame, joint-limit helpers, and a camera on
 //!   the tip (`eMc`) or fixed in the base frame (`fMc`). Built once; the hot path allocates nothing.
 //! - [`dynamic`]: the one capacity ladder: runtime-sized front-ends of vs-core's fixed-size servos, tasks
 //!   and filters, for callers (Python) that learn their sizes at run time.
 //! - [`error`]: the crate's [`Error`], which names the offending URDF element or input.
 //! - [`joint`]: a chain's movable [`Joint`] — type, placement, axis, position and velocity limits — shared by
-//!   the URDF parser and [`Chain`].
+//!   the URDF parser and [`Robot`].
 //! - [`pose_estimation`]: `cMo` from `n ≥ 4` point correspondences (DLT, P3P/POSIT or the planar homography,
 //!   refined by virtual visual servoing), both poses of the planar ambiguity, and RANSAC.
 //! - [`projection`]: 3-D lines, circles, spheres, cylinders and planar polygons of the object frame, projected
@@ -35,8 +35,8 @@
 //!   squares, then a joint Gauss–Newton refinement).
 //!
 //! ```
-//! use vs_sim::{Chain, JacobianFrame};
-//! let ur = Chain::ur5e_like()?;
+//! use vs_sim::{Robot, JacobianFrame};
+//! let ur = Robot::ur5e_like()?;
 //! let q = [0.0, -1.2, 1.4, -1.7, -1.57, 0.3];
 //! let (base_from_tool, j) = ur.jacobian(&q, JacobianFrame::Base)?;
 //! assert_eq!((j.nrows(), j.ncols()), (6, 6));
@@ -48,7 +48,6 @@
 
 pub mod batch;
 pub mod camera;
-pub mod chain;
 pub mod dynamic;
 pub mod error;
 pub mod feature_model;
@@ -56,12 +55,13 @@ pub mod hand_eye;
 pub mod joint;
 pub mod pose_estimation;
 pub mod projection;
+pub mod robot;
 pub mod robot_loop;
 pub mod scenario;
 pub mod scene;
 pub mod simulator;
 mod urdf;
 
-pub use chain::{CameraMount, Chain, JacobianFrame};
 pub use error::{Error, Result};
 pub use joint::{Joint, JointType, PositionLimits};
+pub use robot::{CameraMount, JacobianFrame, Robot};

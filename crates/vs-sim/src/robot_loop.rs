@@ -7,7 +7,7 @@
 //! `−cVf fVe eJe` or `−cVf fJe` eye-to-hand — with the current, desired or mean `L̂`, the pseudo-inverse or
 //! damped least squares, and `λ` evaluated as every law of vs-core evaluates it ([`Gain::evaluate`]). A
 //! failing solve ends the run with [`Status::Failed`], never a zero velocity. Joint velocities are scaled as
-//! a whole to the velocity limits and the joints clamped to their position limits by [`Chain::integrate`].
+//! a whole to the velocity limits and the joints clamped to their position limits by [`Robot::integrate`].
 //!
 //! **Run-time number of joints.** vs-core's law is fixed-size (`N` joints); the chain's dof is known at run
 //! time. Chains of up to 6 joints run with `N = 6`, longer ones (≤ [`MAX_JOINTS`]) are padded to
@@ -17,10 +17,10 @@
 //! accuracy.
 
 use crate::camera::{Camera, PixelNoise};
-use crate::chain::{Chain, JacobianFrame};
 use crate::dynamic::{MAX_JOINTS, check_size, row_capacity};
 use crate::error::{Error, Result};
 use crate::feature_model::{FeatureModel, Observed, Points, Rows, Sensor};
+use crate::robot::{JacobianFrame, Robot};
 use crate::simulator::{ControllerModel, Occlusion, Status, check_common, stack_rows};
 use nalgebra::{Matrix6xX, Point3, SMatrix, SVector};
 use vs_core::gain::Gain;
@@ -257,7 +257,7 @@ impl RobotRun {
 }
 
 /// The poses `cMo` of the cameras at `q` (and `fMe`).
-fn camera_views(chain: &Chain, setup: &Setup, q: &[f64], out: &mut Vec<Pose>) -> Result<Pose> {
+fn camera_views(chain: &Robot, setup: &Setup, q: &[f64], out: &mut Vec<Pose>) -> Result<Pose> {
     let f_from_e = chain.fkine(q)?;
     out.clear();
     match setup {
@@ -271,7 +271,7 @@ fn camera_views(chain: &Chain, setup: &Setup, q: &[f64], out: &mut Vec<Pose>) ->
 
 /// Runs the joint-space servo on `chain` from `q0` to the image of `points_o` at `goal`.
 pub fn simulate_robot(
-    chain: &Chain,
+    chain: &Robot,
     setup: &Setup,
     points_o: &[Vec3],
     q0: &[f64],
@@ -350,7 +350,7 @@ enum RobotLaw<const K: usize, const N: usize> {
 
 /// A robot run being set up.
 struct Loop<'a> {
-    chain: &'a Chain,
+    chain: &'a Robot,
     setup: &'a Setup,
     cfg: &'a RobotConfig,
     configuration: RobotConfiguration,

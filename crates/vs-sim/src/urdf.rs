@@ -4,7 +4,7 @@
 //! whole file is checked for being a tree (declared links, one parent per link, no cycle), then the joints
 //! on the base→tip chain are extracted in chain order and validated: joint type, finite `<origin>`,
 //! `<axis>` and `<limit>`, a non-zero axis. The result is a [`ChainSpec`] in vs-core/nalgebra types, from
-//! which [`crate::chain::Chain`] builds its model.
+//! which [`crate::robot::Robot`] builds its model.
 //!
 //! Semantics follow the URDF joint spec (<http://wiki.ros.org/urdf/XML/joint>): `<origin>` is the
 //! parent-link → joint-frame transform, `rpy` fixed-axis roll-pitch-yaw `R = Rz(yaw)·Ry(pitch)·Rx(roll)`,

@@ -1,6 +1,6 @@
 //! Bad URDF never panics: each defect yields its own error variant and a message naming the element.
 
-use vs_sim::{Chain, Error};
+use vs_sim::{Error, Robot};
 
 /// A valid chain `base → l1 → tip` (joints `j1` revolute, `j2` continuous) plus `extra` elements, with `j1`'s
 /// `<origin>`, `<axis>` and `<limit>` replaceable.
@@ -34,8 +34,8 @@ fn robot(extra: &str) -> String {
     robot_with(J1, extra)
 }
 
-fn build(urdf: &str) -> Result<Chain, Error> {
-    Chain::from_urdf_str(urdf, "base", "tip")
+fn build(urdf: &str) -> Result<Robot, Error> {
+    Robot::from_urdf_str(urdf, "base", "tip")
 }
 
 fn message(err: &Error) -> String {
@@ -187,10 +187,10 @@ fn duplicate_names() {
 #[test]
 fn base_or_tip_not_found() {
     let urdf = robot("");
-    let err = Chain::from_urdf_str(&urdf, "nope", "tip").unwrap_err();
+    let err = Robot::from_urdf_str(&urdf, "nope", "tip").unwrap_err();
     assert!(matches!(&err, Error::LinkNotFound { role: "base", link, .. } if link == "nope"));
     assert!(message(&err).contains("base link `nope`"), "{err}");
-    let err = Chain::from_urdf_str(&urdf, "base", "nope").unwrap_err();
+    let err = Robot::from_urdf_str(&urdf, "base", "nope").unwrap_err();
     assert!(matches!(&err, Error::LinkNotFound { role: "tip", .. }), "{err}");
     assert!(message(&err).contains("tip link `nope`"), "{err}");
 }
@@ -200,16 +200,16 @@ fn tip_not_below_base() {
     let urdf =
         robot(r#"<link name="side"/><joint name="s" type="fixed"><parent link="base"/><child link="side"/></joint>"#);
     // Reversed.
-    let err = Chain::from_urdf_str(&urdf, "tip", "base").unwrap_err();
+    let err = Robot::from_urdf_str(&urdf, "tip", "base").unwrap_err();
     assert!(
         matches!(&err, Error::TipNotBelowBase { base, tip, root } if base == "tip" && tip == "base" && root == "base")
     );
     assert!(message(&err).contains("`base` is not below base link `tip`"), "{err}");
     // A sibling branch.
-    let err = Chain::from_urdf_str(&urdf, "side", "tip").unwrap_err();
+    let err = Robot::from_urdf_str(&urdf, "side", "tip").unwrap_err();
     assert!(matches!(&err, Error::TipNotBelowBase { .. }), "{err}");
     // But a base below the root is fine.
-    assert_eq!(Chain::from_urdf_str(&urdf, "l1", "tip").unwrap().dof(), 1);
+    assert_eq!(Robot::from_urdf_str(&urdf, "l1", "tip").unwrap().dof(), 1);
 }
 
 #[test]
@@ -240,7 +240,7 @@ fn non_finite_numbers_on_the_chain() {
     let urdf = robot(
         r#"<link name="t2"/><joint name="fx" type="fixed"><parent link="tip"/><child link="t2"/><origin xyz="nan 0 0"/></joint>"#,
     );
-    let err = Chain::from_urdf_str(&urdf, "base", "t2").unwrap_err();
+    let err = Robot::from_urdf_str(&urdf, "base", "t2").unwrap_err();
     assert!(matches!(&err, Error::NonFiniteValue { element, .. } if element == "joint `fx` <origin xyz>"), "{err}");
     // Off the chain it does not matter.
     assert!(build(&urdf).is_ok());
@@ -255,7 +255,7 @@ fn zero_axis_on_a_movable_joint() {
     let urdf = robot(
         r#"<link name="t2"/><joint name="fx" type="fixed"><parent link="tip"/><child link="t2"/><axis xyz="0 0 0"/></joint>"#,
     );
-    assert!(Chain::from_urdf_str(&urdf, "base", "t2").is_ok());
+    assert!(Robot::from_urdf_str(&urdf, "base", "t2").is_ok());
 }
 
 #[test]
@@ -287,7 +287,7 @@ fn urdf_1_2_omitted_limits_are_infinite() {
 
 #[test]
 fn missing_file() {
-    let err = Chain::from_urdf_file("/definitely/not/here.urdf", "base", "tip").unwrap_err();
+    let err = Robot::from_urdf_file("/definitely/not/here.urdf", "base", "tip").unwrap_err();
     assert!(matches!(&err, Error::Io { .. }), "{err:?}");
     assert!(message(&err).contains("/definitely/not/here.urdf"), "{err}");
 }
@@ -298,13 +298,13 @@ fn package_meshes_are_ignored() {
         r#"<link name="meshy"><visual><geometry><mesh filename="package://no-such-package/m.stl"/></geometry></visual></link>
         <joint name="m" type="fixed"><parent link="tip"/><child link="meshy"/></joint>"#,
     );
-    assert_eq!(Chain::from_urdf_str(&urdf, "base", "meshy").unwrap().dof(), 2);
+    assert_eq!(Robot::from_urdf_str(&urdf, "base", "meshy").unwrap().dof(), 2);
 }
 
 #[test]
 fn mutated_documents_never_panic() {
     // Truncations and byte edits of a valid file: any outcome but a panic.
-    let text = vs_sim::chain::PANDA_LIKE_URDF;
+    let text = vs_sim::robot::PANDA_LIKE_URDF;
     let chars: Vec<char> = text.chars().collect();
     let mut seed = 0x2545_F491_4F6C_DD1D_u64;
     let mut next = move || {
@@ -331,6 +331,6 @@ fn mutated_documents_never_panic() {
             }
         }
         let s: String = s.into_iter().collect();
-        let _ = Chain::from_urdf_str(&s, "panda_link0", "panda_hand");
+        let _ = Robot::from_urdf_str(&s, "panda_link0", "panda_hand");
     }
 }

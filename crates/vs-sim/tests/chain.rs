@@ -8,7 +8,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use vs_core::math::{Mat3, Pose, Vec3};
 use vs_core::twist::velocity_twist;
-use vs_sim::{CameraMount, Chain, Error, JacobianFrame, JointType};
+use vs_sim::{CameraMount, Error, JacobianFrame, JointType, Robot};
 
 // ------------------------------------------------------------------ allocation counter (this thread only)
 
@@ -76,22 +76,22 @@ const MIXED: &str = r#"<robot name="mixed">
   <joint name="side_joint" type="floating"><parent link="l2"/><child link="side"/></joint>
 </robot>"#;
 
-fn mixed() -> Chain {
-    Chain::from_urdf_str(MIXED, "base", "tip").expect("mixed chain")
+fn mixed() -> Robot {
+    Robot::from_urdf_str(MIXED, "base", "tip").expect("mixed chain")
 }
 
 /// The shipped arms, the mixed chain, and the mixed chain with j2 about −x and about −z (the aligned-axis
 /// fast path with a negative sign).
-fn arms() -> Vec<Chain> {
+fn arms() -> Vec<Robot> {
     let variant = |axis: &str| {
         let urdf = MIXED.replace(r#"<axis xyz="0 1 0"/>"#, &format!(r#"<axis xyz="{axis}"/>"#));
-        let chain = Chain::from_urdf_str(&urdf, "base", "tip").expect("mixed variant");
+        let chain = Robot::from_urdf_str(&urdf, "base", "tip").expect("mixed variant");
         assert_ne!(chain.joints()[1].axis().into_inner(), Vec3::y());
         chain
     };
     vec![
-        Chain::ur5e_like().expect("ur5e"),
-        Chain::panda_like().expect("panda"),
+        Robot::ur5e_like().expect("ur5e"),
+        Robot::panda_like().expect("panda"),
         mixed(),
         variant("-1 0 0"),
         variant("0 0 -3"),
@@ -129,7 +129,7 @@ fn fd_jacobian(n: usize, q: &[f64], frame: JacobianFrame, pose_of: impl Fn(&[f64
 }
 
 /// A configuration inside the joint limits from uniform numbers in [0, 1).
-fn config(chain: &Chain, u: &[f64]) -> Vec<f64> {
+fn config(chain: &Robot, u: &[f64]) -> Vec<f64> {
     chain
         .joints()
         .iter()
@@ -141,7 +141,7 @@ fn config(chain: &Chain, u: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-fn max_fd_error(chain: &Chain, q: &[f64]) -> f64 {
+fn max_fd_error(chain: &Robot, q: &[f64]) -> f64 {
     let mut worst = 0.0_f64;
     for frame in [JacobianFrame::Base, JacobianFrame::Tip, JacobianFrame::Spatial] {
         let (_, j) = chain.jacobian(q, frame).unwrap();
@@ -171,7 +171,7 @@ proptest! {
     #[test]
     fn camera_jacobian_matches_finite_differences(u in proptest::collection::vec(0.0..1.0_f64, 7)) {
         let e_from_c = Pose::new(Vec3::new(0.03, -0.05, 0.08), Vec3::new(0.1, -0.2, 1.4));
-        let chain = Chain::panda_like().unwrap().with_camera(CameraMount::OnTip { e_from_c }).unwrap();
+        let chain = Robot::panda_like().unwrap().with_camera(CameraMount::OnTip { e_from_c }).unwrap();
         let q = config(&chain, &u);
         let mut j = SMatrix::<f64, 6, 7>::zeros();
         let base_from_c = chain.camera_jacobian_into(&q, &mut j).unwrap();
@@ -227,7 +227,7 @@ fn ur5e_like_matches_its_standard_dh_parameters() {
     let a = [0.0, -0.425, -0.3922, 0.0, 0.0, 0.0];
     let d = [0.1625, 0.0, 0.0, 0.1333, 0.0997, 0.0996];
     let alpha = [FRAC_PI_2, 0.0, 0.0, FRAC_PI_2, -FRAC_PI_2, 0.0];
-    let chain = Chain::ur5e_like().unwrap();
+    let chain = Robot::ur5e_like().unwrap();
     assert_eq!(chain.dof(), 6);
     for q in [[0.0; 6], [0.3, -1.2, 1.9, -0.4, 2.2, -2.9], [-3.0, 0.5, -2.0, 1.0, -0.1, 6.0]] {
         let mut t = Pose::identity();
@@ -248,7 +248,7 @@ fn panda_like_matches_its_modified_dh_parameters() {
     let a = [0.0, 0.0, 0.0, 0.0825, -0.0825, 0.0, 0.088, 0.0];
     let d = [0.333, 0.0, 0.316, 0.0, 0.384, 0.0, 0.0, 0.107];
     let alpha = [0.0, -FRAC_PI_2, FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, FRAC_PI_2, 0.0];
-    let chain = Chain::panda_like().unwrap();
+    let chain = Robot::panda_like().unwrap();
     assert_eq!(chain.dof(), 7);
     assert_eq!(chain.tip_link(), "panda_hand");
     for q in [[0.0; 7], [0.1, -0.3, 0.2, -2.0, 0.1, 1.8, 0.7], [2.0, 1.5, -2.5, -0.5, 2.5, 0.2, -2.8]] {
@@ -266,7 +266,7 @@ fn panda_like_matches_its_modified_dh_parameters() {
         assert!((chain.fkine(&q).unwrap().to_homogeneous() - hand.to_homogeneous()).amax() < 1e-14);
         let tcp = hand * Pose::translation(0.0, 0.0, 0.1034);
         assert!(chain.link_pose(&q, "panda_hand_tcp").is_err());
-        let to_tcp = Chain::from_urdf_str(vs_sim::chain::PANDA_LIKE_URDF, "panda_link0", "panda_hand_tcp").unwrap();
+        let to_tcp = Robot::from_urdf_str(vs_sim::robot::PANDA_LIKE_URDF, "panda_link0", "panda_hand_tcp").unwrap();
         assert!((to_tcp.fkine(&q).unwrap().to_homogeneous() - tcp.to_homogeneous()).amax() < 1e-14);
     }
 }
@@ -312,13 +312,13 @@ fn mixed_chain_model() {
 
 #[test]
 fn base_equal_to_tip_is_an_empty_chain() {
-    let chain = Chain::from_urdf_str(MIXED, "l2", "l2").unwrap();
+    let chain = Robot::from_urdf_str(MIXED, "l2", "l2").unwrap();
     assert_eq!(chain.dof(), 0);
     let (pose, j) = chain.jacobian(&[], JacobianFrame::Base).unwrap();
     assert_eq!(pose, Pose::identity());
     assert_eq!(j.ncols(), 0);
     // Only fixed joints: a constant pose.
-    let chain = Chain::from_urdf_str(MIXED, "l1", "l1b").unwrap();
+    let chain = Robot::from_urdf_str(MIXED, "l1", "l1b").unwrap();
     assert_eq!(chain.dof(), 0);
     assert!((chain.fkine(&[]).unwrap().translation.vector - Vec3::new(0.05, -0.02, 0.1)).norm() < 1e-16);
 }
@@ -327,7 +327,7 @@ fn base_equal_to_tip_is_an_empty_chain() {
 
 #[test]
 fn wrong_joint_vectors_are_typed_errors() {
-    let chain = Chain::panda_like().unwrap();
+    let chain = Robot::panda_like().unwrap();
     let err = chain.fkine(&[0.0; 6]).unwrap_err();
     assert!(matches!(err, Error::JointCountMismatch { input: "q", expected: 7, got: 6 }), "{err}");
     assert_eq!(err.to_string(), "q: the chain has 7 movable joints, got 6");
@@ -393,7 +393,7 @@ fn integration_respects_velocity_and_position_limits() {
 
 #[test]
 fn camera_mounts() {
-    let mut chain = Chain::ur5e_like().unwrap();
+    let mut chain = Robot::ur5e_like().unwrap();
     let q = [0.2, -1.0, 1.3, -0.7, 1.2, 0.4];
     assert!(matches!(chain.camera_pose(&q), Err(Error::NoCamera)));
 
@@ -430,7 +430,7 @@ fn camera_mounts() {
 
 #[test]
 fn hot_path_allocates_nothing() {
-    let panda = Chain::panda_like().unwrap().with_camera(CameraMount::OnTip { e_from_c: Pose::identity() }).unwrap();
+    let panda = Robot::panda_like().unwrap().with_camera(CameraMount::OnTip { e_from_c: Pose::identity() }).unwrap();
     let q = [0.1, -0.3, 0.2, -2.0, 0.1, 1.8, 0.7];
     let mut j = SMatrix::<f64, 6, 7>::zeros();
     let mut j_dyn = Matrix6xX::zeros(7);

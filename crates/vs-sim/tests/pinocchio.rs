@@ -7,7 +7,7 @@ use nalgebra::Matrix6xX;
 use serde_json::Value;
 use std::path::PathBuf;
 use vs_core::math::{Mat4, Pose};
-use vs_sim::{Chain, JacobianFrame, JointType};
+use vs_sim::{JacobianFrame, JointType, Robot};
 
 const TOL: f64 = 1e-10;
 
@@ -64,7 +64,7 @@ fn matches_pinocchio_on_every_public_case() {
         let urdf = dir.join("urdf").join(case["urdf"].as_str().expect("urdf"));
         let base = case["base_link"].as_str().expect("base");
         let tip = case["tip_link"].as_str().expect("tip");
-        let chain = Chain::from_urdf_file(&urdf, base, tip).unwrap_or_else(|e| panic!("{id}: {e}"));
+        let chain = Robot::from_urdf_file(&urdf, base, tip).unwrap_or_else(|e| panic!("{id}: {e}"));
 
         // The model: joint order, types, limits, links.
         let n = case["n_joints"].as_u64().expect("n") as usize;

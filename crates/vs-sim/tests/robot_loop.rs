@@ -2,14 +2,14 @@
 
 use nalgebra::Vector3;
 use vs_core::math::{Pose, Vec3};
-use vs_sim::Chain;
+use vs_sim::Robot;
 use vs_sim::robot_loop::{Goal, RobotConfig, Setup, simulate_robot};
 use vs_sim::scenario::square;
 use vs_sim::simulator::Status;
 
 #[test]
 fn eye_in_hand_on_the_6_joint_arm_reaches_the_goal_within_its_limits() {
-    let ur = Chain::ur5e_like().unwrap();
+    let ur = Robot::ur5e_like().unwrap();
     let q_star = [0.3, -1.4, 1.6, -1.8, -1.57, 0.2];
     let e_from_c = Pose::identity();
     // The object 0.5 m in front of the camera at the goal.
@@ -37,7 +37,7 @@ fn eye_in_hand_on_the_6_joint_arm_reaches_the_goal_within_its_limits() {
 
 #[test]
 fn a_stereo_pair_watching_the_7_joint_arm_stacks_both_views() {
-    let panda = Chain::panda_like().unwrap();
+    let panda = Robot::panda_like().unwrap();
     let q_star = [0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8];
     let f_from_tool = panda.fkine(&q_star).unwrap();
     let e_from_o = Pose::translation(0.0, 0.0, 0.05);
@@ -95,11 +95,11 @@ mod law {
     use vs_sim::robot_loop::{Goal, RobotConfig, RobotConfiguration, Setup, simulate_robot};
     use vs_sim::scene::{Scene, Shape};
     use vs_sim::simulator::{Occlusion, Status};
-    use vs_sim::{Chain, JacobianFrame};
+    use vs_sim::{JacobianFrame, Robot};
 
     const Q_STAR: [f64; 6] = [0.0, -1.2, 1.4, -1.77, -1.57, 0.3];
 
-    fn eye_in_hand(ur: &Chain) -> Setup {
+    fn eye_in_hand(ur: &Robot) -> Setup {
         let f_from_o = ur.fkine(&Q_STAR).unwrap() * Pose::translation(0.0, 0.0, 0.4);
         Setup::EyeInHand { e_from_c: Pose::identity(), f_from_o }
     }
@@ -111,7 +111,7 @@ mod law {
     /// Zero columns of `M` give zero rows of `J⁺`: the 6-joint law padded to 16 joints is the unpadded one.
     #[test]
     fn padding_the_joints_to_16_leaves_the_law_unchanged() {
-        let ur = Chain::ur5e_like().unwrap();
+        let ur = Robot::ur5e_like().unwrap();
         let q = q0();
         let (_, j) = ur.jacobian(&q, JacobianFrame::Tip).unwrap();
         let c_v_e = velocity_twist(&Pose::translation(0.01, -0.02, 0.05));
@@ -144,7 +144,7 @@ mod law {
 
     #[test]
     fn the_goal_as_a_camera_pose_is_the_goal_in_joints() {
-        let ur = Chain::ur5e_like().unwrap();
+        let ur = Robot::ur5e_like().unwrap();
         let setup = eye_in_hand(&ur);
         let cfg = RobotConfig { iterations: 50, ..RobotConfig::default() };
         let a = simulate_robot(&ur, &setup, &square(), &q0(), &Goal::Joints(Q_STAR.to_vec()), &cfg).unwrap();
@@ -156,7 +156,7 @@ mod law {
 
     #[test]
     fn every_interaction_matrix_and_inversion_converges() {
-        let ur = Chain::ur5e_like().unwrap();
+        let ur = Robot::ur5e_like().unwrap();
         let setup = eye_in_hand(&ur);
         for interaction in [InteractionSource::Current, InteractionSource::Desired, InteractionSource::Mean] {
             for inversion in [JointInversion::PseudoInverse, JointInversion::DampedLeastSquares { damping: 1e-3 }] {
@@ -181,7 +181,7 @@ mod law {
 
     #[test]
     fn the_four_eye_to_hand_configurations_agree() {
-        let ur = Chain::ur5e_like().unwrap();
+        let ur = Robot::ur5e_like().unwrap();
         let e_from_o =
             Pose::new(nalgebra::Vector3::new(0.0, 0.0, 0.05), nalgebra::Vector3::new(std::f64::consts::PI, 0.0, 0.0));
         let target = ur.fkine(&Q_STAR).unwrap() * e_from_o;
@@ -223,7 +223,7 @@ mod law {
     /// followed, and the run says so instead of commanding a zero velocity.
     #[test]
     fn a_failing_solve_ends_the_run_with_a_failed_status() {
-        let ur = Chain::ur5e_like().unwrap();
+        let ur = Robot::ur5e_like().unwrap();
         let q0 = [0.0, -1.2, 1.4, -1.7, 0.0, 0.3];
         let f_from_o = ur.fkine(&q0).unwrap() * Pose::translation(0.02, 0.0, 0.5);
         let setup = Setup::EyeInHand { e_from_c: Pose::identity(), f_from_o };
@@ -240,7 +240,7 @@ mod law {
 
     #[test]
     fn an_obstacle_between_the_camera_and_the_target_stops_the_run() {
-        let ur = Chain::ur5e_like().unwrap();
+        let ur = Robot::ur5e_like().unwrap();
         let setup = eye_in_hand(&ur);
         let mut scene = Scene::new();
         // A ball halfway between the goal camera and the object's centre: it hides the points from the start.

@@ -1,22 +1,22 @@
 //! A serial kinematic chain built from a URDF: forward kinematics, Jacobians, joint limits and a camera.
 //!
-//! Like pinocchio's model/data split, a [`Chain`] is the constant description of the robot from a base link
-//! to a tip link, built once ([`Chain::from_urdf_str`], [`Chain::from_urdf_file`]); each call of the hot path
-//! ([`Chain::fkine`], [`Chain::jacobian_into`]) keeps its intermediate transforms on the stack and writes into
+//! Like pinocchio's model/data split, a [`Robot`] is the constant description of the robot from a base link
+//! to a tip link, built once ([`Robot::from_urdf_str`], [`Robot::from_urdf_file`]); each call of the hot path
+//! ([`Robot::fkine`], [`Robot::jacobian_into`]) keeps its intermediate transforms on the stack and writes into
 //! caller-owned output, so it allocates nothing.
 //!
 //! Conventions:
 //! - `q` holds one value per movable joint (revolute, continuous: radians; prismatic: metres), base to tip.
-//!   Kinematics never enforces limits; [`Chain::integrate`] and [`Chain::clamp_to_limits`] are the helpers
+//!   Kinematics never enforces limits; [`Robot::integrate`] and [`Robot::clamp_to_limits`] are the helpers
 //!   that do.
-//! - Poses are `a_from_b` (ViSP's `aMb`); [`Chain::fkine`] returns `base_from_tip`.
+//! - Poses are `a_from_b` (ViSP's `aMb`); [`Robot::fkine`] returns `base_from_tip`.
 //! - Jacobians are `6 × n`, **linear rows first** (`v`, then `ω`, pinocchio's and ViSP's order), in one of
 //!   the frames of [`JacobianFrame`].
-//! - Fixed joints are folded into the placement of the next movable joint (or into [`Chain::tip_offset`]).
+//! - Fixed joints are folded into the placement of the next movable joint (or into [`Robot::tip_offset`]).
 //!
 //! ```
-//! use vs_sim::chain::{Chain, JacobianFrame};
-//! let panda = Chain::panda_like()?;
+//! use vs_sim::robot::{Robot, JacobianFrame};
+//! let panda = Robot::panda_like()?;
 //! let q = [0.1, -0.3, 0.2, -2.0, 0.1, 1.8, 0.7];
 //! let mut e_j_e = nalgebra::SMatrix::<f64, 6, 7>::zeros(); // caller-owned, on the stack
 //! let base_from_tip = panda.jacobian_into(&q, JacobianFrame::Tip, &mut e_j_e)?;
@@ -39,7 +39,7 @@ pub const UR5E_LIKE_URDF: &str = include_str!("../data/ur5e_like.urdf");
 /// authored from Franka's published modified-DH parameters (see the header of `data/panda_like.urdf`).
 pub const PANDA_LIKE_URDF: &str = include_str!("../data/panda_like.urdf");
 
-/// The frame of a [`Chain`] Jacobian. The columns map `q̇` to the tip's twist `(v, ω)`, linear first.
+/// The frame of a [`Robot`] Jacobian. The columns map `q̇` to the tip's twist `(v, ω)`, linear first.
 ///
 /// With `R, p` the rotation and translation of `base_from_tip`: `J_base = diag(R, R) · J_tip` and
 /// `J_spatial = [[R, [p]×R], [0, R]] · J_tip` (pinocchio's `ReferenceFrame`).
@@ -154,7 +154,7 @@ struct ChainLink {
 ///
 /// The hot path ([`fkine`](Self::fkine), [`jacobian_into`](Self::jacobian_into)) allocates nothing.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Chain {
+pub struct Robot {
     robot_name: String,
     base_link: String,
     tip_link: String,
@@ -165,7 +165,7 @@ pub struct Chain {
     camera: Option<CameraMount>,
 }
 
-impl Chain {
+impl Robot {
     /// Builds the chain `base_link → tip_link` from URDF text.
     ///
     /// The chain is found by walking parent links up from the tip, so the file order does not matter and the
@@ -177,10 +177,10 @@ impl Chain {
     /// resolved); a `<mimic>` joint on the chain is an independent joint (pinocchio's default).
     ///
     /// ```
-    /// # use vs_sim::chain::Chain;
-    /// let ur = Chain::from_urdf_str(vs_sim::chain::UR5E_LIKE_URDF, "base_link", "tool0")?;
+    /// # use vs_sim::robot::Robot;
+    /// let ur = Robot::from_urdf_str(vs_sim::robot::UR5E_LIKE_URDF, "base_link", "tool0")?;
     /// assert_eq!(ur.dof(), 6);
-    /// assert!(Chain::from_urdf_str(vs_sim::chain::UR5E_LIKE_URDF, "tool0", "base_link").is_err());
+    /// assert!(Robot::from_urdf_str(vs_sim::robot::UR5E_LIKE_URDF, "tool0", "base_link").is_err());
     /// # Ok::<(), vs_sim::Error>(())
     /// ```
     pub fn from_urdf_str(urdf: &str, base_link: &str, tip_link: &str) -> Result<Self> {
