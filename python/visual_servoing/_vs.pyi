@@ -411,12 +411,12 @@ class Camera:
 
     def __new__(
         cls,
-        px: float = 800.0,
-        py: float = 800.0,
-        u0: float = 320.0,
-        v0: float = 240.0,
-        width: int = 640,
-        height: int = 480,
+        px: float = ...,
+        py: float = ...,
+        u0: float = ...,
+        v0: float = ...,
+        width: int = ...,
+        height: int = ...,
         k_ud: float = 0.0,
         k_du: float = 0.0,
     ) -> "Camera": ...

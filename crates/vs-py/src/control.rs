@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use vs_core::diagnostics::Diagnostics;
 use vs_core::gain::{Gain, GainInput};
-use vs_core::law::{DEFAULT_KERNEL_THRESHOLD, InteractionSource, Inversion, ServoConfig, VISP_MU};
+use vs_core::law::{DEFAULT_KERNEL_THRESHOLD, Inversion, ServoConfig, VISP_MU};
 use vs_core::math::Vec6;
 use vs_core::solve::VISP_RANK_TOLERANCE;
 use vs_sim::dynamic::servo::{DynServo, DynServoState, Rows, StepMode};
@@ -494,9 +494,4 @@ impl PyServo {
             c.inversion.name()
         ))
     }
-}
-
-/// Parses an interaction-matrix choice (`vs_core`'s names).
-pub fn parse_source(name: &str) -> PyResult<InteractionSource> {
-    name.parse().py()
 }

@@ -1,12 +1,11 @@
 //! `simulate_robot`: vs_sim's closed loop on a URDF robot, eye-in-hand or eye-to-hand with one or several
 //! cameras. The loop runs without the GIL.
 
-use crate::control::parse_source;
 use crate::conv::{In1, In2, out_flat, out_poses, points3, pose as read_pose, poses_in, vec_any};
 use crate::errors::{IntoPyResult, to_py};
 use crate::projection::PyScene;
 use crate::robot::PyRobot;
-use crate::sim::{PyCamera, controller_model, gain_or_default, occlusion, set_status};
+use crate::sim::{PyCamera, controller_model, occlusion, set_status};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
@@ -95,12 +94,12 @@ pub fn simulate_robot<'py>(
         },
     };
     let cfg = RobotConfig {
-        gain: gain_or_default(gain)?,
+        gain: crate::control::PyGain::from_option(gain)?,
         dt,
         iterations,
         camera: camera.map_or_else(vs_sim::camera::Camera::scenario, |c| c.get().inner),
         stop_error,
-        interaction: parse_source(interaction)?,
+        interaction: interaction.parse().py()?,
         inversion: parse_inversion(inversion, damping).py()?,
         configuration: configuration.map(RobotConfiguration::parse).transpose().py()?,
         model: controller_model(model_intrinsics, depth_scale)?,

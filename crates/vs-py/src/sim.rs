@@ -1,6 +1,6 @@
 //! The simulator side: `Camera` and `simulate_points` (a free-flying camera servoing on object points).
 
-use crate::control::{PyGain, parse_source};
+use crate::control::PyGain;
 use crate::conv::{
     In1, In2, out_flat, out_pose, out_poses, points3, pose as read_pose, poses_in, rows, vec_any, vector,
 };
@@ -11,7 +11,6 @@ use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use std::sync::Arc;
-use vs_core::hybrid::Projector;
 use vs_core::intrinsics::Intrinsics;
 use vs_core::math::{Pose, Vec3, Vec6};
 use vs_sim::batch::{self, CalibrationStudy, Outcome, Progress};
@@ -33,7 +32,11 @@ pub struct PyCamera {
 #[pymethods]
 impl PyCamera {
     #[new]
-    #[pyo3(signature = (px = 800.0, py = 800.0, u0 = 320.0, v0 = 240.0, width = 640, height = 480, k_ud = 0.0, k_du = 0.0))]
+    #[pyo3(signature = (
+        px = Camera::SCENARIO.intrinsics.px, py = Camera::SCENARIO.intrinsics.py, u0 = Camera::SCENARIO.intrinsics.u0,
+        v0 = Camera::SCENARIO.intrinsics.v0, width = Camera::SCENARIO.width, height = Camera::SCENARIO.height,
+        k_ud = 0.0, k_du = 0.0
+    ))]
     #[allow(clippy::too_many_arguments)]
     fn new(px: f64, py: f64, u0: f64, v0: f64, width: u32, height: u32, k_ud: f64, k_du: f64) -> PyResult<Self> {
         let mut cam = Camera::new(px, py, u0, v0, width, height).py()?;
@@ -142,14 +145,6 @@ pub(crate) fn set_status(d: &Bound<'_, PyDict>, s: &Status) -> PyResult<()> {
     d.set_item("behind_point", point)
 }
 
-/// The gain argument of a run (whatever `PyGain::from_arg` reads; `None` for the default constant 0.5).
-pub(crate) fn gain_or_default(gain: Option<&Bound<'_, PyAny>>) -> PyResult<vs_core::gain::Gain> {
-    match gain {
-        Some(g) if !g.is_none() => Ok(PyGain::from_arg(g)?.inner),
-        _ => vs_core::gain::Gain::constant(0.5).py(),
-    }
-}
-
 /// The scene argument of a run (`None`: no occlusion).
 pub(crate) fn occlusion(scene: Option<PyRef<'_, PyScene>>) -> Option<Occlusion> {
     scene.map(|s| Occlusion(Arc::new(s.inner.clone())))
@@ -222,8 +217,8 @@ fn config(
     let target_twist: Option<Vec6> = o.target_twist.map(|t| vector(&t, "target_twist")).transpose()?;
     let cfg = Config {
         law: Law::parse(law).py()?,
-        interaction: parse_source(interaction)?,
-        gain: gain_or_default(gain)?,
+        interaction: interaction.parse().py()?,
+        gain: PyGain::from_option(gain)?,
         dt,
         iterations,
         camera: o.camera.map_or_else(Camera::scenario, |c| c.get().inner),
@@ -462,7 +457,7 @@ pub fn simulate_task<'py>(
     let secondary = match secondary_velocity {
         None => None,
         Some(v) => {
-            Some(SecondaryTask { velocity: vector(&v, "secondary_velocity")?, projector: parse_projector(projector)? })
+            Some(SecondaryTask { velocity: vector(&v, "secondary_velocity")?, projector: projector.parse().py()? })
         }
     };
     let opts = Options {
@@ -510,15 +505,6 @@ pub fn simulate_task<'py>(
     d.set_item("points", out_flat(py, flat, points.len(), 3)?)?;
     d.set_item("law", if cfg.secondary.is_some() { "hybrid" } else { "ibvs" })?;
     Ok(d)
-}
-
-/// `"classic"` (`I − W⁺W`) or `"large"` (ViSP's large projector, `e0 = 0.1`, `e1 = 0.7`).
-fn parse_projector(name: &str) -> PyResult<Projector> {
-    match name {
-        "classic" => Ok(Projector::Classic),
-        "large" => Ok(Projector::VISP_LARGE),
-        other => Err(to_py(format!("projector must be \"classic\" or \"large\", got {other:?}"))),
-    }
 }
 
 /// Runs a batch on a worker thread while this one (holding the GIL only briefly) reports progress to

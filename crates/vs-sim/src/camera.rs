@@ -68,13 +68,16 @@ impl Camera {
 
     /// The scenario's camera: `px = py = 800`, `(u0, v0) = (320, 240)`, 640 × 480.
     pub fn scenario() -> Self {
-        Self {
-            intrinsics: Intrinsics { px: 800.0, py: 800.0, u0: 320.0, v0: 240.0 },
-            width: 640,
-            height: 480,
-            distortion: None,
-        }
+        Self::SCENARIO
     }
+
+    /// The scenario's camera as a constant (the defaults of the Python `Camera`).
+    pub const SCENARIO: Self = Self {
+        intrinsics: Intrinsics { px: 800.0, py: 800.0, u0: 320.0, v0: 240.0 },
+        width: 640,
+        height: 480,
+        distortion: None,
+    };
 
     /// The same camera with radial distortion.
     pub fn with_distortion(mut self, k_ud: f64, k_du: f64) -> Result<Self> {

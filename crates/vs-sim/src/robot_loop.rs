@@ -189,9 +189,9 @@ pub struct RobotConfig {
 impl Default for RobotConfig {
     fn default() -> Self {
         Self {
-            gain: Gain::constant(0.5).expect("0.5 is a valid gain"),
-            dt: 0.04,
-            iterations: 400,
+            gain: Gain::default(),
+            dt: crate::scenario::DT,
+            iterations: crate::scenario::ITERATIONS,
             camera: Camera::scenario(),
             stop_error: None,
             interaction: InteractionSource::Current,

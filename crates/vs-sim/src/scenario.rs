@@ -31,8 +31,8 @@ pub const A_START: ([f64; 3], [f64; 3]) = ([-0.1, -0.1, 1.0], [40.0, 10.0, 60.0]
 /// The desired pose `cdMo` as `(t (m), θu (degrees))`: the square 0.5 m in front, parallel to the image.
 pub const DESIRED: ([f64; 3], [f64; 3]) = ([0.0, 0.0, 0.5], [0.0, 0.0, 0.0]);
 
-/// The constant gain `λ` of `v = −λ L̂⁺ e` [6.67].
-pub const GAIN: f64 = 0.5;
+/// The constant gain `λ` of `v = −λ L̂⁺ e` [6.67]: vs-core's default gain.
+pub const GAIN: f64 = vs_core::gain::DEFAULT_GAIN;
 
 /// The sampling period (s).
 pub const DT: f64 = 0.04;

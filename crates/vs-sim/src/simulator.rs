@@ -201,9 +201,9 @@ impl Default for Config {
         Self {
             law: Law::Ibvs,
             interaction: InteractionSource::Current,
-            gain: Gain::constant(0.5).expect("0.5 is a valid gain"),
-            dt: 0.04,
-            iterations: 400,
+            gain: Gain::default(),
+            dt: crate::scenario::DT,
+            iterations: crate::scenario::ITERATIONS,
             camera: Camera::scenario(),
             model: ControllerModel::default(),
             noise: PixelNoise::default(),
