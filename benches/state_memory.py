@@ -1,4 +1,4 @@
-"""Memory of the stateful tracking and estimation objects: for each of the six classes, N updates (default
+"""Memory of the stateful objects (laws, tracking and estimation): for each class, N updates (default
 300 000), then the size of ``pickle.dumps(obj)`` and the growth of the process's resident set (``VmRSS`` of
 /proc/self/status, or the peak of ``resource.getrusage`` elsewhere) over the updates. Since the objects are
 their (configuration, state) parts, both must stay a few kB whatever N.
@@ -37,7 +37,27 @@ def cases(rng: np.random.Generator) -> list[Tuple[str, Callable[[], object], Cal
     x0 = 0.2 * rng.standard_normal((64, 4, 2))
     L0 = rng.standard_normal((8, 6))
     dt = 0.04
+    square = vs.scenario.square()
+    cMo, cdMo = vs.scenario.poses_a()
+    # 64 slightly different poses around scenario A's start, and the square seen from them (x, y, Z rows)
+    poses = [cMo @ vs.exp_se3(0.05 * rng.standard_normal(6)) for _ in range(64)]
+
+    def seen(M):
+        X = square @ M[:3, :3].T + M[:3, 3]
+        return np.column_stack([X[:, :2] / X[:, 2:], X[:, 2]])
+
+    current = [seen(M) for M in poses]
+    desired = seen(cdMo)
+    s5 = 0.01 * rng.standard_normal((64, 5))
+    J5 = rng.standard_normal((5, 6))
+    sec = vs.Secondary.velocity([0.2, 0, 0, 0, 0, 0])
     return [
+        ("Servo (desired)", lambda: vs.Servo(0.5, "desired"), lambda o, k: o.step_points(current[k % 64], desired)),
+        ("Servo (sequenced)", lambda: vs.Servo(0.5, "mean", mu=4.0),
+         lambda o, k: o.step_points(current[k % 64], desired, t=dt * (k % 100))),
+        ("HybridTask", lambda: vs.HybridTask(0.5), lambda o, k: o.step(s5[k % 64], J5, sec)),
+        ("PBVS", lambda: vs.PBVS("cdtc", 0.5), lambda o, k: o.step(poses[k % 64], cdMo)),
+        ("TwoHalfD", lambda: vs.TwoHalfD(0.5), lambda o, k: o.step(poses[k % 64], cdMo)),
         ("Integrator", lambda: vs.Integrator(0.01), lambda o, k: o.update(e[k % 64])),
         ("RateEstimator", vs.RateEstimator, lambda o, k: o.update(e[k % 64], v[k % 64], dt)),
         ("KalmanFilter", lambda: vs.KalmanFilter("acceleration"), lambda o, k: o.update(e[k % 64], dt)),
