@@ -656,6 +656,17 @@ pub enum JointZone {
     Critical,
 }
 
+impl JointZone {
+    /// `"safe"`, `"activation"` or `"critical"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            JointZone::Safe => "safe",
+            JointZone::Activation => "activation",
+            JointZone::Critical => "critical",
+        }
+    }
+}
+
 /// What joint-limit avoidance did at one call.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointLimitStatus<const N: usize> {

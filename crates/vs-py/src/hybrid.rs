@@ -10,8 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use vs_core::gain::Gain;
 use vs_core::hybrid::{
-    DEFAULT_RETURN_GAIN, HybridConfig, JointZone, Projector, VISP_LAMBDA_TUNE, VISP_LARGE_E0, VISP_LARGE_E1, VISP_RHO,
-    VISP_RHO1,
+    DEFAULT_RETURN_GAIN, HybridConfig, Projector, VISP_LAMBDA_TUNE, VISP_LARGE_E0, VISP_LARGE_E1, VISP_RHO, VISP_RHO1,
 };
 use vs_core::math::Interaction;
 use vs_core::solve::VISP_RANK_TOLERANCE;
@@ -172,21 +171,13 @@ fn secondary_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<PySecondary> {
 // ---------------------------------------------------------------------------------------------------------
 // JointLimits
 
-fn zone_name(z: JointZone) -> &'static str {
-    match z {
-        JointZone::Safe => "safe",
-        JointZone::Activation => "activation",
-        JointZone::Critical => "critical",
-    }
-}
-
 /// `(q̇₂, zones, blocked)` as returned to Python.
 type LimitPy<'py> = (Bound<'py, PyArray1<f64>>, Vec<&'static str>, Vec<bool>);
 /// `(point, direction, pitch)` of a screw axis.
 type ScrewPy<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, f64);
 
 fn limit_out<'py>(py: Python<'py>, (v, s): (JointVector, DynJointLimitStatus)) -> LimitPy<'py> {
-    (PyArray1::from_slice(py, &v), s.zones().iter().map(|z| zone_name(*z)).collect(), s.blocked().to_vec())
+    (PyArray1::from_slice(py, &v), s.zones().iter().map(|z| z.name()).collect(), s.blocked().to_vec())
 }
 
 /// Joint limits `q_min < q_max` and the parameters of their avoidance (Marey & Chaumette 2010, ViSP's
