@@ -79,7 +79,7 @@ def test_pickles_stay_small_whatever_the_history():
 
 
 class Tampered:
-    """Pickles as the `_from_parts` call of `obj`, with the state edited by `edit(state_dict)`."""
+    """Pickles as the `from_parts` call of `obj`, with the state edited by `edit(state_dict)`."""
 
     def __init__(self, obj, edit):
         rebuild, (config, state) = obj.__reduce__()

@@ -4,6 +4,7 @@
 use crate::conv::{In1, In2, out1, rows, vec_any, vector};
 use crate::errors::{IntoPyResult, to_py};
 use crate::features::{angle_flags, l_rows};
+use crate::parts::{part, reduce, to_parts};
 use numpy::{Complex64, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -309,17 +310,13 @@ impl PyServo {
     /// The servo that continues from `Servo.to_parts()` (JSON of its configuration and state).
     #[staticmethod]
     fn from_parts(config: &str, state: &str) -> PyResult<Self> {
-        let config: ServoConfig = serde_json::from_str(config).map_err(to_py)?;
-        let state: DynServoState = serde_json::from_str(state).map_err(to_py)?;
+        let (config, state): (ServoConfig, DynServoState) = (part(config)?, part(state)?);
         Ok(Self { inner: DynServo::from_parts(&config, &state).py()? })
     }
 
     /// `(config_json, state_json)`: everything `Servo.from_parts` needs to continue exactly as this servo.
     fn to_parts(&self) -> PyResult<(String, String)> {
-        Ok((
-            serde_json::to_string(&self.inner.config()).map_err(to_py)?,
-            serde_json::to_string(&self.inner.state()).map_err(to_py)?,
-        ))
+        to_parts(&self.inner.config(), &self.inner.state())
     }
 
     /// One iteration from `s` (k,), `s*` (k,), `L_s` (k, 6) and `L_{s*}` (k, 6; needed for
@@ -479,9 +476,8 @@ impl PyServo {
         self.inner.capacity()
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
-        let parts = slf.borrow().to_parts()?;
-        Ok((slf.get_type().getattr("from_parts")?, parts))
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        reduce(slf.as_any(), slf.borrow().to_parts()?)
     }
 
     fn __repr__(&self) -> PyResult<String> {

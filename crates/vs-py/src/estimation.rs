@@ -8,11 +8,11 @@
 use crate::conv::{In1, In2, out_flat, out_rows6, rows, vec_any, vector};
 use crate::errors::{IntoPyResult, to_py};
 use crate::features::PyFeature;
-use crate::parts::{part, reduce};
+use crate::parts::{part, reduce, to_parts};
 use nalgebra::{SMatrix, SVector};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::{PyTuple, PyType};
+use pyo3::types::PyTuple;
 use vs_core::estimation::{
     Difference, UpdateRule, interaction_from_samples as core_from_samples, learn_interaction as core_learn,
 };
@@ -195,14 +195,18 @@ impl PyOnlineInteraction {
         self.inner.reset();
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let me = slf.borrow();
-        reduce(slf.as_any(), me.inner.config(), me.inner.state())
+    /// `(config_json, state_json)`: what `from_parts` needs to continue exactly as this object.
+    fn to_parts(&self) -> PyResult<(String, String)> {
+        to_parts(&self.inner.config(), &self.inner.state())
     }
 
-    /// Rebuilds an estimator from the JSON parts of `__reduce__` (checked).
-    #[classmethod]
-    fn _from_parts(_cls: &Bound<'_, PyType>, config: &str, state: &str) -> PyResult<Self> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        reduce(slf.as_any(), slf.borrow().to_parts()?)
+    }
+
+    /// Rebuilds an estimator from `to_parts()` (checked).
+    #[staticmethod]
+    fn from_parts(config: &str, state: &str) -> PyResult<Self> {
         Ok(Self { inner: DynOnlineInteraction::from_parts(part(config)?, part(state)?).py()? })
     }
 
@@ -294,14 +298,18 @@ impl PyDepthEstimator {
         self.inner.reset();
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let me = slf.borrow();
-        reduce(slf.as_any(), &me.inner.config(), me.inner.state())
+    /// `(config_json, state_json)`: what `from_parts` needs to continue exactly as this object.
+    fn to_parts(&self) -> PyResult<(String, String)> {
+        to_parts(&self.inner.config(), &self.inner.state())
     }
 
-    /// Rebuilds an estimator from the JSON parts of `__reduce__` (checked).
-    #[classmethod]
-    fn _from_parts(_cls: &Bound<'_, PyType>, config: &str, state: &str) -> PyResult<Self> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        reduce(slf.as_any(), slf.borrow().to_parts()?)
+    }
+
+    /// Rebuilds an estimator from `to_parts()` (checked).
+    #[staticmethod]
+    fn from_parts(config: &str, state: &str) -> PyResult<Self> {
         Ok(Self { inner: DynDepthEstimator::from_parts(part(config)?, part(state)?).py()? })
     }
 

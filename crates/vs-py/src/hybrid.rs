@@ -5,6 +5,7 @@
 use crate::control::PyGain;
 use crate::conv::{In1, In2, out_flat, vec_any};
 use crate::errors::{IntoPyResult, to_py};
+use crate::parts::{part, reduce, to_parts};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -355,17 +356,13 @@ impl PyHybridTask {
     /// The task restored from `HybridTask.to_parts()` (JSON of its configuration and state).
     #[staticmethod]
     fn from_parts(config: &str, state: &str) -> PyResult<Self> {
-        let config: HybridConfig = serde_json::from_str(config).map_err(to_py)?;
-        let state: DynHybridState = serde_json::from_str(state).map_err(to_py)?;
+        let (config, state): (HybridConfig, DynHybridState) = (part(config)?, part(state)?);
         Ok(Self { inner: DynHybridTask::from_parts(&config, &state).py()? })
     }
 
     /// `(config_json, state_json)`: everything `HybridTask.from_parts` needs.
     fn to_parts(&self) -> PyResult<(String, String)> {
-        Ok((
-            serde_json::to_string(&self.inner.config()).map_err(to_py)?,
-            serde_json::to_string(&self.inner.state()).map_err(to_py)?,
-        ))
+        to_parts(&self.inner.config(), &self.inner.state())
     }
 
     /// One iteration: `error = s − s*` (k,), the task Jacobian `J` (k, dof) (`L_s` for the camera twist),
@@ -501,9 +498,8 @@ impl PyHybridTask {
         Ok(vec_out(py, &self.last()?.task_rate))
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
-        let parts = slf.borrow().to_parts()?;
-        Ok((slf.get_type().getattr("from_parts")?, parts))
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        reduce(slf.as_any(), slf.borrow().to_parts()?)
     }
 
     fn __repr__(&self) -> String {

@@ -1,5 +1,6 @@
-//! Pickling by parts: `__reduce__` returns the class's `_from_parts` and the object's (configuration, state)
-//! as JSON (a few kB whatever the history); unpickling goes through the Rust `from_parts`, which checks both.
+//! Objects by parts: every stateful class has `to_parts()` → `(config_json, state_json)` and a static
+//! `from_parts(config, state)` that goes through the Rust `from_parts` (which checks both), and pickles as
+//! `(Class.from_parts, to_parts())` — a few hundred bytes whatever the history.
 
 use crate::errors::to_py;
 use pyo3::exceptions::PyRuntimeError;
@@ -8,20 +9,19 @@ use pyo3::types::PyTuple;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-/// `(type(obj)._from_parts, (config_json, state_json))`.
-pub fn reduce<'py, C: Serialize, S: Serialize>(
-    obj: &Bound<'py, PyAny>,
-    config: &C,
-    state: &S,
-) -> PyResult<Bound<'py, PyTuple>> {
-    let from_parts = obj.get_type().getattr("_from_parts")?;
+/// `(config_json, state_json)`.
+pub fn to_parts<C: Serialize, S: Serialize>(config: &C, state: &S) -> PyResult<(String, String)> {
     // A configuration or state always serializes: a failure here is a bug, not bad input.
     let json = |v: Result<String, serde_json::Error>| v.map_err(|e| PyRuntimeError::new_err(format!("internal: {e}")));
-    let parts = (json(serde_json::to_string(config))?, json(serde_json::to_string(state))?);
-    (from_parts, parts).into_pyobject(obj.py())
+    Ok((json(serde_json::to_string(config))?, json(serde_json::to_string(state))?))
 }
 
-/// Reads one part from its JSON.
+/// One part read back from its JSON.
 pub fn part<T: DeserializeOwned>(json: &str) -> PyResult<T> {
-    serde_json::from_str(json).map_err(|e| to_py(format!("pickled parts are not a valid configuration or state: {e}")))
+    serde_json::from_str(json).map_err(|e| to_py(format!("the parts are not a valid configuration or state: {e}")))
+}
+
+/// `(type(obj).from_parts, parts)`, what `__reduce__` returns.
+pub fn reduce<'py>(obj: &Bound<'py, PyAny>, parts: (String, String)) -> PyResult<Bound<'py, PyTuple>> {
+    (obj.get_type().getattr("from_parts")?, parts).into_pyobject(obj.py())
 }

@@ -3,9 +3,11 @@
 
 use crate::control::PyGain;
 use crate::conv::{In1, In2, out1, pose, vector};
-use crate::errors::{IntoPyResult, to_py};
+use crate::errors::IntoPyResult;
+use crate::parts::{part, reduce, to_parts};
 use numpy::PyArray1;
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 use vs_core::features::point::Point;
 use vs_core::gain::{Gain, GainConfig};
 use vs_core::pbvs::{ClosedFormState, PbvsConfig, PositionBased, TwoHalfD, TwoHalfDSecond};
@@ -16,14 +18,6 @@ fn point(p: Option<In1<'_>>, name: &str) -> PyResult<Option<Point>> {
         Point::new(v[0], v[1], v[2]).py()
     })
     .transpose()
-}
-
-fn to_json<T: serde::Serialize>(x: &T) -> PyResult<String> {
-    serde_json::to_string(x).map_err(to_py)
-}
-
-fn from_json<T: serde::de::DeserializeOwned>(s: &str) -> PyResult<T> {
-    serde_json::from_str(s).map_err(to_py)
 }
 
 /// Position-based servoing [6.70]–[6.71] in closed form, from `cMo` and `c*Mo` (4×4): `kind="cdtc"`
@@ -54,14 +48,14 @@ impl PyPbvs {
     /// The law restored from `PBVS.to_parts()`.
     #[staticmethod]
     fn from_parts(config: &str, state: &str) -> PyResult<Self> {
-        let config: PbvsConfig = from_json(config)?;
-        let state: ClosedFormState = from_json(state)?;
+        let config: PbvsConfig = part(config)?;
+        let state: ClosedFormState = part(state)?;
         Ok(Self { inner: PositionBased::from_parts(&config, &state).py()? })
     }
 
     /// `(config_json, state_json)`.
     fn to_parts(&self) -> PyResult<(String, String)> {
-        Ok((to_json(&self.inner.config())?, to_json(&self.inner.state())?))
+        to_parts(&self.inner.config(), &self.inner.state())
     }
 
     /// `s − s*` of the last step (6,).
@@ -95,9 +89,8 @@ impl PyPbvs {
         Ok(PyGain { inner: Gain::from_config(&self.inner.config().gain).py()? })
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
-        let parts = slf.borrow().to_parts()?;
-        Ok((slf.get_type().getattr("from_parts")?, parts))
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        reduce(slf.as_any(), slf.borrow().to_parts()?)
     }
 
     fn __repr__(&self) -> String {
@@ -144,14 +137,14 @@ macro_rules! two_half_d {
             /// The law restored from `to_parts()`.
             #[staticmethod]
             fn from_parts(config: &str, state: &str) -> PyResult<Self> {
-                let config: GainConfig = from_json(config)?;
-                let state: ClosedFormState = from_json(state)?;
+                let config: GainConfig = part(config)?;
+                let state: ClosedFormState = part(state)?;
                 Ok(Self { inner: <$law>::from_parts(&config, &state).py()? })
             }
 
             /// `(config_json, state_json)`.
             fn to_parts(&self) -> PyResult<(String, String)> {
-                Ok((to_json(&self.inner.config())?, to_json(&self.inner.state())?))
+                to_parts(&self.inner.config(), &self.inner.state())
             }
 
             /// `s − s*` of the last step (6,).
@@ -175,9 +168,8 @@ macro_rules! two_half_d {
                 Ok(PyGain { inner: Gain::from_config(&self.inner.config()).py()? })
             }
 
-            fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
-                let parts = slf.borrow().to_parts()?;
-                Ok((slf.get_type().getattr("from_parts")?, parts))
+            fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+                reduce(slf.as_any(), slf.borrow().to_parts()?)
             }
 
             fn __repr__(&self) -> String {

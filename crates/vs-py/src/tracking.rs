@@ -6,10 +6,10 @@
 
 use crate::conv::{In1, In2, out_flat, vec_any};
 use crate::errors::{IntoPyResult, to_py};
-use crate::parts::{part, reduce};
+use crate::parts::{part, reduce, to_parts};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::{PyTuple, PyType};
+use pyo3::types::PyTuple;
 use vs_core::tracking::KalmanConfig;
 use vs_sim::dynamic::tracking::{
     DEFAULT_DIM, DynIntegrator, DynKalmanConfig, DynKalmanFilter, DynRateEstimator, DynTracker, KalmanModel, RowMajor,
@@ -81,14 +81,18 @@ impl PyIntegrator {
         self.inner.reset();
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let me = slf.borrow();
-        reduce(slf.as_any(), &me.inner.config(), &me.inner.state())
+    /// `(config_json, state_json)`: what `from_parts` needs to continue exactly as this object.
+    fn to_parts(&self) -> PyResult<(String, String)> {
+        to_parts(&self.inner.config(), &self.inner.state())
     }
 
-    /// Rebuilds an integrator from the JSON parts of `__reduce__` (checked).
-    #[classmethod]
-    fn _from_parts(_cls: &Bound<'_, PyType>, config: &str, state: &str) -> PyResult<Self> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        reduce(slf.as_any(), slf.borrow().to_parts()?)
+    }
+
+    /// Rebuilds an integrator from `to_parts()` (checked).
+    #[staticmethod]
+    fn from_parts(config: &str, state: &str) -> PyResult<Self> {
         Ok(Self { inner: DynIntegrator::from_parts(part(config)?, part(state)?).py()? })
     }
 
@@ -153,14 +157,18 @@ impl PyRateEstimator {
         self.inner.reset();
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let me = slf.borrow();
-        reduce(slf.as_any(), &me.inner.config(), &me.inner.state())
+    /// `(config_json, state_json)`: what `from_parts` needs to continue exactly as this object.
+    fn to_parts(&self) -> PyResult<(String, String)> {
+        to_parts(&self.inner.config(), &self.inner.state())
     }
 
-    /// Rebuilds an estimator from the JSON parts of `__reduce__` (checked).
-    #[classmethod]
-    fn _from_parts(_cls: &Bound<'_, PyType>, config: &str, state: &str) -> PyResult<Self> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        reduce(slf.as_any(), slf.borrow().to_parts()?)
+    }
+
+    /// Rebuilds an estimator from `to_parts()` (checked).
+    #[staticmethod]
+    fn from_parts(config: &str, state: &str) -> PyResult<Self> {
         Ok(Self { inner: DynRateEstimator::from_parts(part(config)?, part(state)?).py()? })
     }
 
@@ -272,14 +280,18 @@ impl PyKalmanFilter {
         self.inner.reset();
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let me = slf.borrow();
-        reduce(slf.as_any(), &me.inner.config(), &me.inner.state())
+    /// `(config_json, state_json)`: what `from_parts` needs to continue exactly as this object.
+    fn to_parts(&self) -> PyResult<(String, String)> {
+        to_parts(&self.inner.config(), &self.inner.state())
     }
 
-    /// Rebuilds a filter from the JSON parts of `__reduce__` (checked).
-    #[classmethod]
-    fn _from_parts(_cls: &Bound<'_, PyType>, config: &str, state: &str) -> PyResult<Self> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        reduce(slf.as_any(), slf.borrow().to_parts()?)
+    }
+
+    /// Rebuilds a filter from `to_parts()` (checked).
+    #[staticmethod]
+    fn from_parts(config: &str, state: &str) -> PyResult<Self> {
         Ok(Self { inner: DynKalmanFilter::from_parts(part(config)?, part(state)?).py()? })
     }
 
@@ -378,14 +390,18 @@ impl PyTracker {
         self.inner.reset();
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let me = slf.borrow();
-        reduce(slf.as_any(), &me.inner.config(), &me.inner.state())
+    /// `(config_json, state_json)`: what `from_parts` needs to continue exactly as this object.
+    fn to_parts(&self) -> PyResult<(String, String)> {
+        to_parts(&self.inner.config(), &self.inner.state())
     }
 
-    /// Rebuilds a tracker from the JSON parts of `__reduce__` (checked).
-    #[classmethod]
-    fn _from_parts(_cls: &Bound<'_, PyType>, config: &str, state: &str) -> PyResult<Self> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        reduce(slf.as_any(), slf.borrow().to_parts()?)
+    }
+
+    /// Rebuilds a tracker from `to_parts()` (checked).
+    #[staticmethod]
+    fn from_parts(config: &str, state: &str) -> PyResult<Self> {
         Ok(Self { inner: DynTracker::from_parts(part(config)?, part(state)?).py()? })
     }
 
