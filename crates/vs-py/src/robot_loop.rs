@@ -14,6 +14,7 @@ use vs_core::math::Pose;
 use vs_sim::CameraMount;
 use vs_sim::camera::PixelNoise;
 use vs_sim::robot_loop::{Goal, RobotConfig, RobotConfiguration, Setup, parse_inversion, simulate_robot as sim_robot};
+use vs_sim::scenario;
 
 /// Reads one pose (4, 4) or several (n, 4, 4) / a list of 4×4.
 fn one_or_many(a: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Pose>> {
@@ -31,7 +32,7 @@ fn one_or_many(a: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Pose>> 
 #[pyfunction]
 #[pyo3(signature = (
     robot, points, q0, q_star = None, *, eMc = None, fMc = None, eMo = None, fMo = None, gain = None,
-    dt = 0.04, iterations = 400, camera = None, stop_error = None, interaction = "current",
+    dt = scenario::DT, iterations = scenario::ITERATIONS, camera = None, stop_error = None, interaction = "current",
     inversion = "pinv", damping = None, configuration = None, cdMo = None, noise = 0.0, quantize = false,
     seed = 0, model_intrinsics = None, depth_scale = 1.0, scene = None
 ))]

@@ -16,6 +16,7 @@ use vs_core::math::{Pose, Vec3, Vec6};
 use vs_sim::batch::{self, CalibrationStudy, Outcome, Progress};
 use vs_sim::camera::{Camera, PixelNoise};
 use vs_sim::feature_model::{EllipseModel, FeatureModel, FnModel, Mixed, Points, PolygonLines, PolygonMoments, Rows};
+use vs_sim::scenario;
 use vs_sim::simulator::{
     Config, ControllerModel, Integration, Law, Occlusion, Run, SecondaryTask, Status, simulate,
     simulate_points as sim_points,
@@ -274,7 +275,7 @@ fn run_dict<'py>(
 /// (wrapped by `visual_servoing.simulate_points` into a `Result`). The loop runs without the GIL.
 #[pyfunction]
 #[pyo3(signature = (
-    points, cMo, cdMo, law, interaction = "current", gain = None, dt = 0.04, iterations = 400, *,
+    points, cMo, cdMo, law, interaction = "current", gain = None, dt = scenario::DT, iterations = scenario::ITERATIONS, *,
     camera = None, model_intrinsics = None, depth_scale = 1.0, noise = 0.0, quantize = false, seed = 0,
     stop_error = None, target_twist = None, integration = "exponential", substeps = 4, scene = None
 ))]
@@ -423,7 +424,7 @@ fn call_feature(f: &Bound<'_, PyAny>, c_from_o: &Pose, out: &mut Rows) -> PyResu
 /// GIL; with them, they are called from the loop (in Rust) with `cMo` (4, 4).
 #[pyfunction]
 #[pyo3(signature = (
-    features, cMo, cdMo, interaction = "current", gain = None, dt = 0.04, iterations = 400, *,
+    features, cMo, cdMo, interaction = "current", gain = None, dt = scenario::DT, iterations = scenario::ITERATIONS, *,
     camera = None, model_intrinsics = None, depth_scale = 1.0, noise = 0.0, quantize = false, seed = 0,
     stop_error = None, target_twist = None, integration = "exponential", substeps = 4,
     secondary_velocity = None, projector = "classic", scene = None
@@ -565,7 +566,7 @@ fn outcomes<'py>(py: Python<'py>, out: &[Option<Outcome>]) -> PyResult<Bound<'py
 /// final_error, final_translation_error (m), steps, status.
 #[pyfunction]
 #[pyo3(signature = (
-    points, initial, cdMo, law, interaction = "current", gain = None, dt = 0.04, iterations = 400, *,
+    points, initial, cdMo, law, interaction = "current", gain = None, dt = scenario::DT, iterations = scenario::ITERATIONS, *,
     tol = 1e-3, camera = None, model_intrinsics = None, depth_scale = 1.0, noise = 0.0, quantize = false,
     seed = 0, progress = None
 ))]
@@ -606,7 +607,7 @@ pub fn convergence_map<'py>(
 /// (relative), in parallel without the GIL. Same outputs as `convergence_map`.
 #[pyfunction]
 #[pyo3(signature = (
-    points, cMo, cdMo, law, interaction = "current", gain = None, dt = 0.04, iterations = 400, *,
+    points, cMo, cdMo, law, interaction = "current", gain = None, dt = scenario::DT, iterations = scenario::ITERATIONS, *,
     runs = 100, focal = 0.0, principal_point = 0.0, depth = 0.0, tol = 1e-3, camera = None, noise = 0.0,
     quantize = false, seed = 0, progress = None
 ))]
