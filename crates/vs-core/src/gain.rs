@@ -94,8 +94,10 @@ impl Default for GainConfig {
 
 /// A gain: constant, or adaptive with `λ(x) = a exp(−b x) + c`, `a = λ0 − λ∞`, `b = λ'0 / a`, `c = λ∞`.
 /// Always `> 0` and finite (checked on construction). A gain has no state: [`Gain::config`] and
-/// [`Gain::from_config`] are all it takes to store and restore it.
+/// [`Gain::from_config`] are all it takes to store and restore it (serde goes through the [`GainConfig`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(into = "GainConfig", try_from = "GainConfig"))]
 pub struct Gain {
     a: f64,
     b: f64,
@@ -224,6 +226,20 @@ impl Gain {
     #[inline]
     pub fn at_infinity(&self) -> f64 {
         self.c
+    }
+}
+
+impl From<Gain> for GainConfig {
+    fn from(gain: Gain) -> Self {
+        gain.config
+    }
+}
+
+impl TryFrom<GainConfig> for Gain {
+    type Error = Error;
+    /// [`Gain::from_config`].
+    fn try_from(config: GainConfig) -> Result<Self> {
+        Gain::from_config(&config)
     }
 }
 

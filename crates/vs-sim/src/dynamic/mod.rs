@@ -8,6 +8,7 @@ pub mod tracking;
 use vs_core::Error as CoreError;
 
 pub mod hybrid;
+pub mod joint_servo;
 pub mod servo;
 
 /// Most feature rows a runtime-sized stack, servo or hybrid task holds.

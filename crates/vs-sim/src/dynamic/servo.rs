@@ -23,7 +23,7 @@ use vs_core::diagnostics::{Diagnostics, Positivity};
 use vs_core::features::point::Point;
 use vs_core::features::{Feature, MAX_FEATURE_DIM, Select};
 use vs_core::gain::Gain;
-use vs_core::law::{Servo, ServoConfig, ServoState};
+use vs_core::law::{InteractionSource, Servo, ServoConfig, ServoState};
 use vs_core::math::{Interaction, Vec6};
 use vs_core::stack::Stack;
 
@@ -165,8 +165,31 @@ impl DynServoState {
     }
 }
 
+impl<'a> Rows<'a> {
+    /// Checks the sizes against `s` and returns `L_{s*}` (`L_s` when not given and `source` does not need it).
+    pub(crate) fn l_star_checked(&self, source: InteractionSource) -> Result<&'a [[f64; 6]]> {
+        let k = self.s.len();
+        check_len("s_star (as s)", k, self.s_star.len())?;
+        check_len("L rows (as s)", k, self.l.len())?;
+        if let Some(a) = self.angles {
+            check_len("angle flags (as s)", k, a.len())?;
+        }
+        match self.l_star {
+            Some(ls) => {
+                check_len("L_star rows (as s)", k, ls.len())?;
+                Ok(ls)
+            }
+            None if source.needs_desired() => Err(Error::NotSet {
+                input: "L_star",
+                why: "interaction \"desired\" or \"mean\" needs L_star, the interaction matrix at the desired features",
+            }),
+            None => Ok(self.l),
+        }
+    }
+}
+
 /// Fills `stack` with the rows, in chunks of at most [`MAX_FEATURE_DIM`] (one chunk is one stack entry).
-fn fill<const K: usize>(stack: &mut Stack<K>, rows: &Rows<'_>, l_star: &[[f64; 6]]) -> Result<()> {
+pub(crate) fn fill<const K: usize>(stack: &mut Stack<K>, rows: &Rows<'_>, l_star: &[[f64; 6]]) -> Result<()> {
     stack.clear();
     let mut start = 0;
     while start < rows.s.len() {
@@ -300,25 +323,7 @@ impl DynServo {
     pub fn step(&mut self, rows: &Rows<'_>, mode: StepMode) -> Result<Vec6> {
         let k = rows.s.len();
         self.check_rows(k)?;
-        check_len("s_star (as s)", k, rows.s_star.len())?;
-        check_len("L rows (as s)", k, rows.l.len())?;
-        if let Some(a) = rows.angles {
-            check_len("angle flags (as s)", k, a.len())?;
-        }
-        let source = self.config().source;
-        let l_star = match rows.l_star {
-            Some(ls) => {
-                check_len("L_star rows (as s)", k, ls.len())?;
-                ls
-            }
-            None if source.needs_desired() => {
-                return Err(Error::NotSet {
-                    input: "L_star",
-                    why: "interaction \"desired\" or \"mean\" needs L_star, the interaction matrix at the desired features",
-                });
-            }
-            None => rows.l,
-        };
+        let l_star = rows.l_star_checked(self.config().source)?;
         with_engine!(&mut self.engine, |servo, stack| {
             fill(stack, rows, l_star)?;
             run(servo, stack, mode)
