@@ -20,7 +20,8 @@ core's message, as the subclass of its family where one applies: :class:`ShapeEr
 - simulation: :class:`Camera`, :func:`simulate_points` (→ :class:`Result`), :func:`simulate_task`, :func:`simulate_lines`,
   :func:`simulate_batch`, and the Rust batch studies :func:`convergence_map`,
   :func:`calibration_study`; robots: :class:`Robot` (URDF chains) and :func:`simulate_robot` (→ :class:`RobotResult`,
-  joint-space IBVS eye-in-hand or eye-to-hand with several cameras).
+  joint-space IBVS eye-in-hand or eye-to-hand with several cameras) and its law, :class:`JointServo`
+  (``q̇ = −λ (L̂ M)⁺ (s − s*)`` with ViSP's five configurations ``M``).
 - target tracking (errors of any size up to 16, default 6): :class:`Integrator` [6.101], :class:`RateEstimator` [6.102],
   :class:`KalmanFilter` (constant velocity or acceleration) and :class:`Tracker` (the two chained).
 - interaction matrices from data: :func:`interaction_from_samples`, :func:`learn_interaction`,
@@ -48,6 +49,7 @@ from ._vs import (
     HybridTask,
     Integrator,
     JointLimits,
+    JointServo,
     KalmanFilter,
     Moments,
     OnlineInteraction,
@@ -127,6 +129,7 @@ __all__ = [
     "HybridTask",
     "Integrator",
     "JointLimits",
+    "JointServo",
     "KalmanFilter",
     "Moments",
     "OnlineInteraction",

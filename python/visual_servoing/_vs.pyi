@@ -22,6 +22,7 @@ __all__ = [
     "HybridTask",
     "Integrator",
     "JointLimits",
+    "JointServo",
     "KalmanFilter",
     "Moments",
     "OnlineInteraction",
@@ -328,6 +329,56 @@ class Servo:
     def mu(self) -> float: ...
     @property
     def capacity(self) -> int: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[str, str]]: ...
+
+@final
+class JointServo:
+    """``q̇ = −λ (L̂ M)⁺ (s − s*)`` for ``dof`` joints, ``M`` of one of ViSP's five configurations."""
+
+    def __new__(
+        cls,
+        dof: int,
+        gain: Optional[_GainLike] = None,
+        interaction: str = "current",
+        inversion: str = "pinv",
+        damping: Optional[float] = None,
+        tolerance: float = ...,  # vs_core::solve::VISP_RANK_TOLERANCE (1e-6)
+        limits: Optional[_ArrayLike] = None,
+    ) -> "JointServo": ...
+    @staticmethod
+    def from_parts(config: str, state: str) -> "JointServo": ...
+    def to_parts(self) -> Tuple[str, str]: ...
+    def step(
+        self,
+        s: _ArrayLike,
+        s_star: _ArrayLike,
+        L: _ArrayLike,
+        L_star: Optional[_ArrayLike] = None,
+        angles: Optional[Any] = None,
+        *,
+        configuration: str = "eye_in_hand",
+        cVe: Optional[_ArrayLike] = None,
+        eJe: Optional[_ArrayLike] = None,
+        cVf: Optional[_ArrayLike] = None,
+        fVe: Optional[_ArrayLike] = None,
+        fJe: Optional[_ArrayLike] = None,
+    ) -> _F64: ...
+    def set_interaction(self, L: _ArrayLike) -> None: ...
+    def refresh_desired(self) -> None: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def gain(self) -> Gain: ...
+    @property
+    def rank(self) -> int: ...
+    @property
+    def singular_values(self) -> _F64: ...
+    @property
+    def scale(self) -> float: ...
+    @property
+    def e1(self) -> _F64: ...
+    @property
+    def lambda_(self) -> float: ...
     def __reduce__(self) -> Tuple[Any, Tuple[str, str]]: ...
 
 @final

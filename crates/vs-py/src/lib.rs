@@ -8,6 +8,7 @@ mod estimation;
 mod features;
 mod geometry;
 mod hybrid;
+mod joint_servo;
 mod moments;
 mod parts;
 mod pbvs;
@@ -38,6 +39,8 @@ mod _vs {
     use crate::geometry::{exp_se3, log_se3, pose, rotation, skew, theta_u, twist_transform};
     #[pymodule_export]
     use crate::hybrid::{PyHybridTask, PyJointLimits, PySecondary, PyVirtualLink};
+    #[pymodule_export]
+    use crate::joint_servo::PyJointServo;
     #[pymodule_export]
     use crate::moments::{PyMoments, moments};
     #[pymodule_export]

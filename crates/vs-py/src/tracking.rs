@@ -20,7 +20,7 @@ fn out<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
 }
 
 /// A 2-D array's entries in row-major order and its shape.
-fn row_major(a: &In2<'_>) -> (Vec<f64>, usize, usize) {
+pub(crate) fn row_major(a: &In2<'_>) -> (Vec<f64>, usize, usize) {
     let view = a.as_array();
     let (rows, cols) = view.dim();
     (view.iter().copied().collect(), rows, cols)
