@@ -4,12 +4,13 @@
 
 use crate::control::PyGain;
 use crate::conv::{In1, In2, rows, vec_any};
-use crate::errors::{IntoPyResult, to_py};
+use crate::errors::IntoPyResult;
 use crate::features::{angle_flags, l_rows};
-use crate::parts::part;
+use crate::parts::{part, reduce, to_parts};
 use crate::tracking::row_major;
 use numpy::PyArray1;
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 use vs_core::solve::VISP_RANK_TOLERANCE;
 use vs_sim::dynamic::joint_servo::{ConfigurationMatrices, DynConfiguration, DynJointServo};
 use vs_sim::dynamic::servo::Rows;
@@ -68,10 +69,7 @@ impl PyJointServo {
 
     /// `(config_json, state_json)`: everything `JointServo.from_parts` needs to continue exactly as this servo.
     fn to_parts(&self) -> PyResult<(String, String)> {
-        Ok((
-            serde_json::to_string(&self.inner.config()).map_err(to_py)?,
-            serde_json::to_string(self.inner.state()).map_err(to_py)?,
-        ))
+        to_parts(&self.inner.config(), self.inner.state())
     }
 
     /// One iteration from `s` (k,), `s*` (k,), `L_s` (k, 6) and `L_{s*}` (k, 6; needed for
@@ -171,9 +169,8 @@ impl PyJointServo {
         self.inner.lambda()
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
-        let parts = slf.borrow().to_parts()?;
-        Ok((slf.get_type().getattr("from_parts")?, parts))
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        reduce(slf.as_any(), slf.borrow().to_parts()?)
     }
 
     fn __repr__(&self) -> String {
