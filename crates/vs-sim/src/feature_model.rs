@@ -117,6 +117,51 @@ impl Rows {
     }
 }
 
+/// Pushes the rows `s`, `L_s` against `s*`, `L_{s*}` onto `stack` in chunks of at most
+/// [`MAX_FEATURE_DIM`](vs_core::features::MAX_FEATURE_DIM) rows (one chunk is one stack entry); `angles`
+/// flags the components whose error is wrapped. The one way runtime-sized rows reach a vs-core stack.
+pub(crate) fn push_rows<const K: usize>(
+    stack: &mut vs_core::stack::Stack<K>,
+    current: (&[f64], &[[f64; 6]]),
+    desired: (&[f64], &[[f64; 6]]),
+    angles: Option<&[bool]>,
+) -> vs_core::Result<()> {
+    let n = current.0.len();
+    let mut start = 0;
+    while start < n {
+        let end = (start + vs_core::features::MAX_FEATURE_DIM).min(n);
+        let angles = angles.map(|a| &a[start..end]);
+        let c = Chunk { s: &current.0[start..end], l: &current.1[start..end], angles };
+        let d = Chunk { s: &desired.0[start..end], l: &desired.1[start..end], angles };
+        stack.push(&c, &d, vs_core::features::Select::ALL)?;
+        start = end;
+    }
+    Ok(())
+}
+
+/// Rows `s`, `L_s` of one chunk of rows, as a vs-core feature.
+struct Chunk<'a> {
+    s: &'a [f64],
+    l: &'a [[f64; 6]],
+    angles: Option<&'a [bool]>,
+}
+
+impl Feature for Chunk<'_> {
+    fn name(&self) -> &'static str {
+        "rows"
+    }
+    fn dim(&self) -> usize {
+        self.s.len()
+    }
+    fn write(&self, s: &mut [f64], l: &mut [[f64; 6]]) {
+        s[..self.s.len()].copy_from_slice(self.s);
+        l[..self.l.len()].copy_from_slice(self.l);
+    }
+    fn is_angle(&self, i: usize) -> bool {
+        self.angles.and_then(|a| a.get(i).copied()).unwrap_or(false)
+    }
+}
+
 /// What a model saw.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Observed {

@@ -16,7 +16,6 @@ use nalgebra::Point3;
 use std::sync::Arc;
 use vs_core::diagnostics::Diagnostics;
 use vs_core::features::point::Point;
-use vs_core::features::{Feature, MAX_FEATURE_DIM, Select};
 use vs_core::gain::Gain;
 use vs_core::hybrid::{HybridTask, Projector, Secondary};
 use vs_core::intrinsics::Intrinsics;
@@ -496,29 +495,6 @@ trait Control<M: FeatureModel + ?Sized> {
     fn primary(&self) -> Option<Vec6>;
 }
 
-/// Rows `s`, `L_s` of one chunk (≤ 16 rows) of a [`Rows`], as a vs-core feature.
-struct Chunk<'a> {
-    s: &'a [f64],
-    l: &'a [[f64; 6]],
-    angles: &'a [bool],
-}
-
-impl Feature for Chunk<'_> {
-    fn name(&self) -> &'static str {
-        "rows"
-    }
-    fn dim(&self) -> usize {
-        self.s.len()
-    }
-    fn write(&self, s: &mut [f64], l: &mut [[f64; 6]]) {
-        s.copy_from_slice(self.s);
-        l.copy_from_slice(self.l);
-    }
-    fn is_angle(&self, i: usize) -> bool {
-        self.angles[i]
-    }
-}
-
 /// Stacks `current` against `desired` (same number of rows) in chunks of at most 16 rows, after the rows
 /// of `l_map` (`L ← L · l_map`, e.g. a twist transform between cameras) when given.
 pub(crate) fn stack_rows<const K: usize>(
@@ -534,15 +510,13 @@ pub(crate) fn stack_rows<const K: usize>(
             got: current.len(),
         });
     }
-    let mut start = range.start;
-    while start < range.end {
-        let end = (start + MAX_FEATURE_DIM).min(range.end);
-        let c = Chunk { s: &current.s[start..end], l: &current.l[start..end], angles: &current.angles[start..end] };
-        let d = Chunk { s: &desired.s[start..end], l: &desired.l[start..end], angles: &desired.angles[start..end] };
-        stack.push(&c, &d, Select::ALL)?;
-        start = end;
-    }
-    Ok(())
+    let r = range;
+    crate::feature_model::push_rows(
+        stack,
+        (&current.s[r.clone()], &current.l[r.clone()]),
+        (&desired.s[r.clone()], &desired.l[r.clone()]),
+        Some(&current.angles[r]),
+    )
 }
 
 /// The law of an image-based run (one per run, built once: the size difference does not matter).

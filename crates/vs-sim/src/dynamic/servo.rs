@@ -20,8 +20,8 @@
 use super::{MAX_ROWS, ROW_CAPACITIES, row_capacity};
 use vs_core::Error;
 use vs_core::diagnostics::{Diagnostics, Positivity};
+use vs_core::features::Select;
 use vs_core::features::point::Point;
-use vs_core::features::{Feature, MAX_FEATURE_DIM, Select};
 use vs_core::gain::Gain;
 use vs_core::law::{InteractionSource, Servo, ServoConfig, ServoState};
 use vs_core::math::{Interaction, Vec6};
@@ -188,42 +188,10 @@ impl<'a> Rows<'a> {
     }
 }
 
-/// Fills `stack` with the rows, in chunks of at most [`MAX_FEATURE_DIM`] (one chunk is one stack entry).
+/// Fills `stack` with the rows ([`crate::feature_model::push_rows`]).
 pub(crate) fn fill<const K: usize>(stack: &mut Stack<K>, rows: &Rows<'_>, l_star: &[[f64; 6]]) -> Result<()> {
     stack.clear();
-    let mut start = 0;
-    while start < rows.s.len() {
-        let end = (start + MAX_FEATURE_DIM).min(rows.s.len());
-        let angles = rows.angles.map(|a| &a[start..end]);
-        let cur = Chunk { s: &rows.s[start..end], l: &rows.l[start..end], angles };
-        let des = Chunk { s: &rows.s_star[start..end], l: &l_star[start..end], angles };
-        stack.push(&cur, &des, Select::ALL)?;
-        start = end;
-    }
-    Ok(())
-}
-
-/// Rows seen by the stack as one feature.
-struct Chunk<'a> {
-    s: &'a [f64],
-    l: &'a [[f64; 6]],
-    angles: Option<&'a [bool]>,
-}
-
-impl Feature for Chunk<'_> {
-    fn name(&self) -> &'static str {
-        "rows"
-    }
-    fn dim(&self) -> usize {
-        self.s.len()
-    }
-    fn write(&self, s: &mut [f64], l: &mut [[f64; 6]]) {
-        s[..self.s.len()].copy_from_slice(self.s);
-        l[..self.l.len()].copy_from_slice(self.l);
-    }
-    fn is_angle(&self, i: usize) -> bool {
-        self.angles.and_then(|a| a.get(i).copied()).unwrap_or(false)
-    }
+    crate::feature_model::push_rows(stack, (rows.s, rows.l), (rows.s_star, l_star), rows.angles)
 }
 
 fn check_len(input: &'static str, expected: usize, got: usize) -> Result<()> {
