@@ -154,6 +154,11 @@ def test_sizes_up_to_16():
     for cls, made in ((vs.Integrator, vs.Integrator(0.1)), (vs.RateEstimator, vs.RateEstimator()),
                       (vs.KalmanFilter, vs.KalmanFilter()), (vs.Tracker, vs.Tracker())):
         assert inspect.signature(cls).parameters["dim"].default == made.dim == 6
+    # The spelled-out signature of the filters shows the Rust defaults (vs_core::tracking::DEFAULT_*).
+    k = vs.KalmanFilter()
+    for name in ("process_noise", "measurement_noise", "initial_variance"):
+        assert inspect.signature(vs.KalmanFilter).parameters[name].default == getattr(k, name), name
+        assert inspect.signature(vs.Tracker).parameters[name].default == getattr(k, name), name
     for make in (lambda: vs.Integrator(0.1, dim=17), lambda: vs.RateEstimator(dim=17),
                  lambda: vs.KalmanFilter(dim=17), lambda: vs.Tracker("acceleration", dim=17)):
         with pytest.raises(vs.VisualServoingError, match="tracked error size needs 17 entries but its capacity is 16"):

@@ -52,6 +52,30 @@ pub enum Difference {
     Central,
 }
 
+impl Difference {
+    /// The accepted names, in the order of [`Difference::name`].
+    pub const NAMES: &'static str = "\"central\", \"forward\"";
+
+    /// `"central"` or `"forward"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Difference::Central => "central",
+            Difference::Forward => "forward",
+        }
+    }
+}
+
+impl core::str::FromStr for Difference {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "central" => Ok(Difference::Central),
+            "forward" => Ok(Difference::Forward),
+            _ => Err(Error::UnknownName { input: "difference", accepted: Self::NAMES }),
+        }
+    }
+}
+
 /// Learns `L_s` offline by small motions along each degree of freedom (section 6.2.4.4).
 ///
 /// `measure(δ)` must move the camera by the displacement `exp(δ)` from the reference pose (`δ` a twist
@@ -125,6 +149,12 @@ pub fn interaction_from_samples<const K: usize, const M: usize>(
 /// a millimetre and more, so that the first updates trust the data rather than the initial matrix.
 pub const DEFAULT_INITIAL_COVARIANCE: f64 = 1e10;
 
+/// Default `‖Δr‖` at or under which [`OnlineInteraction::update`] skips an update (no information).
+pub const DEFAULT_MIN_MOTION: f64 = 1e-9;
+
+/// Default forgetting factor of [`DepthEstimator`].
+pub const DEFAULT_DEPTH_FORGETTING: f64 = 0.95;
+
 /// How [`OnlineInteraction`] updates `L̂`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -139,6 +169,28 @@ pub enum UpdateRule {
         /// `ρ`.
         forgetting: f64,
     },
+}
+
+impl UpdateRule {
+    /// The accepted names, in the order of [`UpdateRule::name`].
+    pub const NAMES: &'static str = "\"broyden\", \"rls\"";
+
+    /// The rule named `name` with its parameter: `α` for `"broyden"`, `ρ` for `"rls"` (the other is unused).
+    pub fn from_name(name: &str, alpha: f64, forgetting: f64) -> Result<Self> {
+        match name {
+            "broyden" => Ok(UpdateRule::Broyden { alpha }),
+            "rls" => Ok(UpdateRule::RecursiveLeastSquares { forgetting }),
+            _ => Err(Error::UnknownName { input: "update rule", accepted: Self::NAMES }),
+        }
+    }
+
+    /// `"broyden"` or `"rls"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            UpdateRule::Broyden { .. } => "broyden",
+            UpdateRule::RecursiveLeastSquares { .. } => "rls",
+        }
+    }
 }
 
 /// The configuration of an [`OnlineInteraction`].
@@ -199,7 +251,7 @@ pub struct OnlineInteraction<const K: usize> {
 impl<const K: usize> OnlineInteraction<K> {
     /// Starts from `initial` (its first `rows` rows; e.g. a learnt matrix or `L_{s*}`) with `rule`. The
     /// covariance of the least-squares rule starts at [`DEFAULT_INITIAL_COVARIANCE`]` · I` and updates are
-    /// skipped for `‖Δr‖ ≤ 1e-9`.
+    /// skipped for `‖Δr‖ ≤` [`DEFAULT_MIN_MOTION`].
     pub fn new(initial: &Interaction<K>, rows: usize, rule: UpdateRule) -> Result<Self> {
         let mut initial = *initial;
         for i in rows.min(K)..K {
@@ -210,7 +262,7 @@ impl<const K: usize> OnlineInteraction<K> {
             rows,
             rule,
             initial_covariance: DEFAULT_INITIAL_COVARIANCE,
-            min_motion: 1e-9,
+            min_motion: DEFAULT_MIN_MOTION,
         })
     }
 
@@ -439,9 +491,9 @@ fn rho_rate(rho: f64, x: &Vec2, v: &Vec6) -> f64 {
 
 impl<const P: usize> DepthEstimator<P> {
     /// Starts from prior depths (finite, `> 0`; e.g. the desired depth), used until the motion says more,
-    /// with the forgetting factor 0.95.
+    /// with the forgetting factor [`DEFAULT_DEPTH_FORGETTING`].
     pub fn new(prior_depths: &[f64; P]) -> Result<Self> {
-        let config = DepthEstimatorConfig { prior: SVector::from(*prior_depths), forgetting: 0.95 };
+        let config = DepthEstimatorConfig { prior: SVector::from(*prior_depths), forgetting: DEFAULT_DEPTH_FORGETTING };
         Self::check_config(&config)?;
         Ok(Self { config, state: DepthEstimatorState::initial(&config) })
     }

@@ -299,6 +299,13 @@ pub struct KalmanFilter<const M: usize, const S: usize> {
     state: KalmanState<M, S>,
 }
 
+/// Default process-noise density `q` of a Kalman filter (the Python default).
+pub const DEFAULT_PROCESS_NOISE: f64 = 1e-4;
+/// Default measurement variance `r` of a Kalman filter (the Python default).
+pub const DEFAULT_MEASUREMENT_NOISE: f64 = 1e-6;
+/// Default initial variance of the derivatives of a Kalman filter.
+pub const DEFAULT_INITIAL_VARIANCE: f64 = 1.0;
+
 /// A constant-velocity Kalman filter: the state of each component is `(p, ṗ)`.
 pub type ConstantVelocity<const M: usize> = KalmanFilter<M, 2>;
 /// A constant-acceleration Kalman filter: the state of each component is `(p, ṗ, p̈)`.
@@ -308,7 +315,7 @@ impl<const M: usize, const S: usize> KalmanFilter<M, S> {
     /// A filter with process-noise density `q ≥ 0` and measurement variance `r > 0`; the derivatives
     /// start at 0 with variance 1 (see [`KalmanFilter::with_initial_variance`]). `S` must be 2 or 3.
     pub fn new(process_noise: f64, measurement_noise: f64) -> Result<Self> {
-        let config = KalmanConfig { process_noise, measurement_noise, initial_variance: 1.0 };
+        let config = KalmanConfig { process_noise, measurement_noise, initial_variance: DEFAULT_INITIAL_VARIANCE };
         Self::from_parts(config, KalmanState::new())
     }
 

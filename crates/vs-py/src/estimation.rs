@@ -39,7 +39,7 @@ fn check_rows(k: usize, what: &str) -> PyResult<()> {
 /// it produced (`k ≤ 16`, `m ≤ 64`). Returns `(L, rank)`, the rank of the motions (singular values
 /// `≤ rank_tolerance · σ_max` count as zero; directions never excited get zero columns).
 #[pyfunction]
-#[pyo3(signature = (dS, dR, rank_tolerance = 1e-6))]
+#[pyo3(signature = (dS, dR, rank_tolerance = vs_core::solve::VISP_RANK_TOLERANCE))]
 #[allow(non_snake_case)]
 pub fn interaction_from_samples<'py>(
     py: Python<'py>,
@@ -77,11 +77,7 @@ pub fn learn_interaction<'py>(
     difference: &str,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let steps: Vec6 = vector(&steps, "steps")?;
-    let difference = match difference {
-        "central" => Difference::Central,
-        "forward" => Difference::Forward,
-        other => return Err(to_py(format!("difference must be \"central\" or \"forward\", got {other:?}"))),
-    };
+    let difference: Difference = difference.parse().py()?;
     let mut k: Option<usize> = None;
     let mut failure: Option<PyErr> = None;
     let mut call = |d: &Vec6| -> PyResult<SVector<f64, MAX_ROWS>> {
@@ -135,7 +131,8 @@ pub struct PyOnlineInteraction {
 #[pymethods]
 impl PyOnlineInteraction {
     #[new]
-    #[pyo3(signature = (L, rule = "broyden", *, alpha = 1.0, forgetting = 1.0, initial_covariance = 1e10, min_motion = 1e-9))]
+    #[pyo3(signature = (L, rule = "broyden", *, alpha = 1.0, forgetting = 1.0, initial_covariance = vs_core::estimation::DEFAULT_INITIAL_COVARIANCE,
+        min_motion = vs_core::estimation::DEFAULT_MIN_MOTION))]
     #[allow(non_snake_case)]
     fn new(
         L: In2<'_>,
@@ -145,11 +142,7 @@ impl PyOnlineInteraction {
         initial_covariance: f64,
         min_motion: f64,
     ) -> PyResult<Self> {
-        let rule = match rule {
-            "broyden" => UpdateRule::Broyden { alpha },
-            "rls" => UpdateRule::RecursiveLeastSquares { forgetting },
-            other => return Err(to_py(format!("rule must be \"broyden\" or \"rls\", got {other:?}"))),
-        };
+        let rule = UpdateRule::from_name(rule, alpha, forgetting).py()?;
         let initial = rows::<6>(&L, "L")?;
         Ok(Self { inner: DynOnlineInteraction::new(&initial, rule, initial_covariance, min_motion).py()? })
     }
@@ -184,10 +177,7 @@ impl PyOnlineInteraction {
     /// `"broyden"` or `"rls"`.
     #[getter]
     fn rule(&self) -> &'static str {
-        match self.inner.rule() {
-            UpdateRule::Broyden { .. } => "broyden",
-            UpdateRule::RecursiveLeastSquares { .. } => "rls",
-        }
+        self.inner.rule().name()
     }
 
     /// Back to the initial matrix.
@@ -234,7 +224,7 @@ pub struct PyDepthEstimator {
 #[pymethods]
 impl PyDepthEstimator {
     #[new]
-    #[pyo3(signature = (prior_depths, forgetting = 0.95))]
+    #[pyo3(signature = (prior_depths, forgetting = vs_core::estimation::DEFAULT_DEPTH_FORGETTING))]
     fn new(prior_depths: In1<'_>, forgetting: f64) -> PyResult<Self> {
         Ok(Self { inner: DynDepthEstimator::new(&vec_any(&prior_depths), forgetting).py()? })
     }

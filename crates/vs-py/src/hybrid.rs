@@ -531,7 +531,7 @@ pub struct PyVirtualLink {
 impl PyVirtualLink {
     /// The virtual link of `L` (k, 6), `k ≤ 64`; singular values `≤ rank_tolerance · σ_max` count as zero.
     #[new]
-    #[pyo3(signature = (L, rank_tolerance = 1e-6))]
+    #[pyo3(signature = (L, rank_tolerance = vs_core::solve::VISP_RANK_TOLERANCE))]
     #[allow(non_snake_case)]
     fn new(L: In2<'_>, rank_tolerance: f64) -> PyResult<Self> {
         let l = crate::conv::rows::<6>(&L, "L")?;

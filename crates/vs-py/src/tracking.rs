@@ -5,12 +5,12 @@
 //! `dim=6` is `DEFAULT_DIM`, spelled out for `help()` (tests/python/test_state_pickle.py checks the two agree).
 
 use crate::conv::{In1, In2, out_flat, vec_any};
-use crate::errors::{IntoPyResult, to_py};
+use crate::errors::IntoPyResult;
 use crate::parts::{part, reduce, to_parts};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use vs_core::tracking::KalmanConfig;
+use vs_core::tracking::{DEFAULT_INITIAL_VARIANCE, DEFAULT_MEASUREMENT_NOISE, DEFAULT_PROCESS_NOISE, KalmanConfig};
 use vs_sim::dynamic::tracking::{
     DEFAULT_DIM, DynIntegrator, DynKalmanConfig, DynKalmanFilter, DynRateEstimator, DynTracker, KalmanModel, RowMajor,
 };
@@ -182,19 +182,8 @@ impl PyRateEstimator {
 
 /// The configuration of a filter from the Python arguments.
 fn kalman_config(model: &str, q: f64, r: f64, initial_variance: f64) -> PyResult<DynKalmanConfig> {
-    let model = match model {
-        "velocity" => KalmanModel::ConstantVelocity,
-        "acceleration" => KalmanModel::ConstantAcceleration,
-        other => return Err(to_py(format!("model must be \"velocity\" or \"acceleration\", got {other:?}"))),
-    };
+    let model: KalmanModel = model.parse().py()?;
     Ok(DynKalmanConfig { model, filter: KalmanConfig { process_noise: q, measurement_noise: r, initial_variance } })
-}
-
-fn model_name(config: &DynKalmanConfig) -> &'static str {
-    match config.model {
-        KalmanModel::ConstantVelocity => "velocity",
-        KalmanModel::ConstantAcceleration => "acceleration",
-    }
 }
 
 /// A Kalman filter of the `dim` components of an error, each independently with the state `(p, ṗ)`
@@ -211,7 +200,8 @@ pub struct PyKalmanFilter {
 impl PyKalmanFilter {
     #[new]
     #[pyo3(
-        signature = (model = "velocity", process_noise = 1e-4, measurement_noise = 1e-6, *, initial_variance = 1.0, dim = DEFAULT_DIM),
+        signature = (model = "velocity", process_noise = DEFAULT_PROCESS_NOISE, measurement_noise = DEFAULT_MEASUREMENT_NOISE, *,
+        initial_variance = DEFAULT_INITIAL_VARIANCE, dim = DEFAULT_DIM),
         text_signature = "(model='velocity', process_noise=0.0001, measurement_noise=1e-06, *, initial_variance=1.0, dim=6)"
     )]
     fn new(
@@ -255,7 +245,7 @@ impl PyKalmanFilter {
     /// `"velocity"` or `"acceleration"`.
     #[getter]
     fn model(&self) -> &'static str {
-        model_name(&self.inner.config())
+        self.inner.config().model.name()
     }
     #[getter]
     fn process_noise(&self) -> f64 {
@@ -299,7 +289,7 @@ impl PyKalmanFilter {
         let c = self.inner.config();
         format!(
             "KalmanFilter(model={:?}, process_noise={}, measurement_noise={}, initial_variance={}, dim={})",
-            model_name(&c),
+            c.model.name(),
             c.filter.process_noise,
             c.filter.measurement_noise,
             c.filter.initial_variance,
@@ -319,7 +309,8 @@ pub struct PyTracker {
 impl PyTracker {
     #[new]
     #[pyo3(
-        signature = (model = "velocity", process_noise = 1e-4, measurement_noise = 1e-6, *, initial_variance = 1.0, dim = DEFAULT_DIM),
+        signature = (model = "velocity", process_noise = DEFAULT_PROCESS_NOISE, measurement_noise = DEFAULT_MEASUREMENT_NOISE, *,
+        initial_variance = DEFAULT_INITIAL_VARIANCE, dim = DEFAULT_DIM),
         text_signature = "(model='velocity', process_noise=0.0001, measurement_noise=1e-06, *, initial_variance=1.0, dim=6)"
     )]
     fn new(
@@ -377,7 +368,7 @@ impl PyTracker {
     /// `"velocity"` or `"acceleration"`.
     #[getter]
     fn model(&self) -> &'static str {
-        model_name(&self.inner.config())
+        self.inner.config().model.name()
     }
     /// The size of the error.
     #[getter]
@@ -409,7 +400,7 @@ impl PyTracker {
         let c = self.inner.config();
         format!(
             "Tracker(model={:?}, process_noise={}, measurement_noise={}, dim={})",
-            model_name(&c),
+            c.model.name(),
             c.filter.process_noise,
             c.filter.measurement_noise,
             self.inner.dim()

@@ -260,6 +260,30 @@ pub enum KalmanModel {
     ConstantAcceleration,
 }
 
+impl KalmanModel {
+    /// The accepted names, in the order of [`KalmanModel::name`].
+    pub const NAMES: &'static str = "\"velocity\", \"acceleration\"";
+
+    /// `"velocity"` or `"acceleration"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            KalmanModel::ConstantVelocity => "velocity",
+            KalmanModel::ConstantAcceleration => "acceleration",
+        }
+    }
+}
+
+impl core::str::FromStr for KalmanModel {
+    type Err = vs_core::Error;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "velocity" => Ok(KalmanModel::ConstantVelocity),
+            "acceleration" => Ok(KalmanModel::ConstantAcceleration),
+            _ => Err(vs_core::Error::UnknownName { input: "Kalman model", accepted: Self::NAMES }),
+        }
+    }
+}
+
 /// The configuration of a [`DynKalmanFilter`] or a [`DynTracker`]: the model and vs-core's configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -461,7 +485,7 @@ pub struct DynTrackerState {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Robot {
+enum Chained {
     Velocity(Tracker<MAX_TRACKED, 2>),
     Acceleration(Tracker<MAX_TRACKED, 3>),
 }
@@ -470,7 +494,7 @@ enum Robot {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DynTracker {
     dim: usize,
-    chain: Robot,
+    chain: Chained,
     /// The last filtered rate, padded.
     rate: Vector,
 }
@@ -480,8 +504,8 @@ impl DynTracker {
     pub fn new(dim: usize, config: DynKalmanConfig) -> Result<Self> {
         check_dim(dim)?;
         let chain = match Filter::new(&config)? {
-            Filter::Velocity(k) => Robot::Velocity(Tracker::new(k)),
-            Filter::Acceleration(k) => Robot::Acceleration(Tracker::new(k)),
+            Filter::Velocity(k) => Chained::Velocity(Tracker::new(k)),
+            Filter::Acceleration(k) => Chained::Acceleration(Tracker::new(k)),
         };
         Ok(Self { dim, chain, rate: Vector::zeros() })
     }
@@ -493,29 +517,29 @@ impl DynTracker {
         let core = TrackerConfig { filter: config.filter };
         let chain = match filter_from_parts(&config, state.dim, &state.filter)? {
             Filter::Velocity(k) => {
-                Robot::Velocity(Tracker::from_parts(core, TrackerState { raw: state.raw, filter: *k.state() })?)
+                Chained::Velocity(Tracker::from_parts(core, TrackerState { raw: state.raw, filter: *k.state() })?)
             }
             Filter::Acceleration(k) => {
-                Robot::Acceleration(Tracker::from_parts(core, TrackerState { raw: state.raw, filter: *k.state() })?)
+                Chained::Acceleration(Tracker::from_parts(core, TrackerState { raw: state.raw, filter: *k.state() })?)
             }
         };
-        let rate = either!(&chain, Robot, |t| t.filter().rate());
+        let rate = either!(&chain, Chained, |t| t.filter().rate());
         Ok(Self { dim: state.dim, chain, rate })
     }
 
     /// The configuration (its filter's).
     pub fn config(&self) -> DynKalmanConfig {
         match &self.chain {
-            Robot::Velocity(t) => Filter::Velocity(*t.filter()).config(),
-            Robot::Acceleration(t) => Filter::Acceleration(*t.filter()).config(),
+            Chained::Velocity(t) => Filter::Velocity(*t.filter()).config(),
+            Chained::Acceleration(t) => Filter::Acceleration(*t.filter()).config(),
         }
     }
 
     /// The state.
     pub fn state(&self) -> DynTrackerState {
         let (raw, filter) = match &self.chain {
-            Robot::Velocity(t) => (*t.raw().state(), DynKalmanStateOf::ConstantVelocity(*t.filter().state())),
-            Robot::Acceleration(t) => (*t.raw().state(), DynKalmanStateOf::ConstantAcceleration(*t.filter().state())),
+            Chained::Velocity(t) => (*t.raw().state(), DynKalmanStateOf::ConstantVelocity(*t.filter().state())),
+            Chained::Acceleration(t) => (*t.raw().state(), DynKalmanStateOf::ConstantAcceleration(*t.filter().state())),
         };
         DynTrackerState { dim: self.dim, raw, filter }
     }
@@ -528,7 +552,7 @@ impl DynTracker {
     /// One measurement (see [`DynRateEstimator::update`]); returns the filtered `∂ê/∂t` (0 at the first call).
     pub fn update(&mut self, e: &[f64], jacobian: Option<RowMajor<'_>>, v_previous: &[f64], dt: f64) -> Result<&[f64]> {
         let input = RateInput::read(self.dim, e, jacobian, v_previous)?;
-        self.rate = either!(&mut self.chain, Robot, |t| t.update(&input.e, &input.jacobian, &input.v, dt)?);
+        self.rate = either!(&mut self.chain, Chained, |t| t.update(&input.e, &input.jacobian, &input.v, dt)?);
         Ok(&self.rate.as_slice()[..self.dim])
     }
 
@@ -539,35 +563,35 @@ impl DynTracker {
 
     /// The raw estimate [6.102] of the last update.
     pub fn raw_rate(&self) -> &[f64] {
-        either!(&self.chain, Robot, |t| &t.raw().rate().as_slice()[..self.dim])
+        either!(&self.chain, Chained, |t| &t.raw().rate().as_slice()[..self.dim])
     }
 
     /// The raw pseudo-position, the filter's measurement.
     pub fn pseudo_position(&self) -> &[f64] {
-        either!(&self.chain, Robot, |t| &t.raw().pseudo_position().as_slice()[..self.dim])
+        either!(&self.chain, Chained, |t| &t.raw().pseudo_position().as_slice()[..self.dim])
     }
 
     /// The filtered pseudo-position.
     pub fn position(&self) -> Vec<f64> {
-        first(&either!(&self.chain, Robot, |t| t.filter().position()), self.dim)
+        first(&either!(&self.chain, Chained, |t| t.filter().position()), self.dim)
     }
 
     /// The filter's covariance, row-major `2 × 2` or `3 × 3` ([`DynTracker::order`]).
     pub fn covariance(&self) -> Vec<f64> {
         match &self.chain {
-            Robot::Velocity(t) => Filter::Velocity(*t.filter()).covariance(),
-            Robot::Acceleration(t) => Filter::Acceleration(*t.filter()).covariance(),
+            Chained::Velocity(t) => Filter::Velocity(*t.filter()).covariance(),
+            Chained::Acceleration(t) => Filter::Acceleration(*t.filter()).covariance(),
         }
     }
 
     /// The number of derivatives per component of the filter: 2 or 3.
     pub fn order(&self) -> usize {
-        either!(&self.chain, Robot, |t| t.filter().covariance().nrows())
+        either!(&self.chain, Chained, |t| t.filter().covariance().nrows())
     }
 
     /// Forgets everything.
     pub fn reset(&mut self) {
-        either!(&mut self.chain, Robot, |t| t.reset());
+        either!(&mut self.chain, Chained, |t| t.reset());
         self.rate = Vector::zeros();
     }
 }
