@@ -4,8 +4,8 @@
 //! joints `N` (also `N < 6`), with the velocity limits of [`crate::limits`].
 
 use crate::error::{Error, Result, check_finite, check_tolerance};
-use crate::gain::Gain;
-use crate::law::InteractionSource;
+use crate::gain::{Gain, GainInput};
+use crate::law::{InteractionSource, Inversion};
 use crate::limits::{check_limits, scale_to_limits};
 use crate::math::{Interaction, Mat6};
 use crate::solve::{VISP_RANK_TOLERANCE, svd_of};
@@ -109,6 +109,21 @@ pub enum JointInversion {
         /// The damping `μ`.
         damping: f64,
     },
+}
+
+impl JointInversion {
+    /// The accepted names.
+    pub const NAMES: &'static str = "\"pinv\", \"dls\"";
+
+    /// The inversion named `name`, spelled as [`Inversion::from_name`] spells it (`"pinv"`, or `"dls"` with a
+    /// damping); the camera-space inversions `"transpose"` and `"user"` have no joint-space law.
+    pub fn from_name(name: &str, damping: Option<f64>) -> Result<Self> {
+        match Inversion::from_name(name, damping)? {
+            Inversion::PseudoInverse => Ok(JointInversion::PseudoInverse),
+            Inversion::DampedLeastSquares { damping } => Ok(JointInversion::DampedLeastSquares { damping }),
+            _ => Err(Error::UnknownName { input: "joint-space inversion", accepted: Self::NAMES }),
+        }
+    }
 }
 
 /// The configuration of a [`JointServo`]: everything set before the first step.
@@ -263,28 +278,32 @@ impl<const K: usize, const N: usize> JointServo<K, N> {
         self.state.desired_interaction = None;
     }
 
-    /// `L̂` of this step for `stack` (the desired one is kept from the first step).
-    fn interaction(&mut self, stack: &Stack<K>) -> Result<Interaction<K>> {
+    /// The task Jacobian `J = L̂ M` of this step for `stack` (the desired `L̂` is kept from the first step);
+    /// `L̂` is multiplied where it lies, never copied.
+    fn task_jacobian(&mut self, stack: &Stack<K>, m: &SMatrix<f64, 6, N>) -> Result<SMatrix<f64, K, N>> {
         let rows = stack.len();
-        let fixed = |stored: (Interaction<K>, usize), input: &'static str| {
-            if stored.1 != rows {
-                return Err(Error::SizeMismatch { input, expected: stored.1, got: rows });
+        let check = |stored_rows: usize, input: &'static str| {
+            if stored_rows == rows {
+                Ok(())
+            } else {
+                Err(Error::SizeMismatch { input, expected: stored_rows, got: rows })
             }
-            Ok(stored.0)
         };
         match self.config.source {
-            InteractionSource::Current => Ok(*stack.interaction_full()),
-            InteractionSource::Mean => Ok((stack.interaction_full() + stack.interaction_desired_full()) * 0.5),
+            InteractionSource::Current => Ok(stack.interaction_full() * m),
+            InteractionSource::Mean => Ok((stack.interaction_full() + stack.interaction_desired_full()) * 0.5 * m),
             InteractionSource::Desired => {
-                let stored = *self.state.desired_interaction.get_or_insert((*stack.interaction_desired_full(), rows));
-                fixed(stored, "stack rows vs the desired L computed at the first iteration (call refresh_desired)")
+                let (l, r) = self.state.desired_interaction.get_or_insert((*stack.interaction_desired_full(), rows));
+                check(*r, "stack rows vs the desired L computed at the first iteration (call refresh_desired)")?;
+                Ok(*l * m)
             }
             InteractionSource::UserDefined => {
-                let stored = self.config.user_interaction.ok_or(Error::NotSet {
+                let (l, r) = self.config.user_interaction.as_ref().ok_or(Error::NotSet {
                     input: "user-defined interaction matrix",
                     why: "InteractionSource::UserDefined needs JointServo::set_user_interaction",
                 })?;
-                fixed(stored, "stack rows vs the user-defined interaction matrix rows")
+                check(*r, "stack rows vs the user-defined interaction matrix rows")?;
+                Ok(l * m)
             }
         }
     }
@@ -297,13 +316,15 @@ impl<const K: usize, const N: usize> JointServo<K, N> {
         let e = stack.error_full();
         check_finite("feature error s − s*", e.as_slice())?;
         let m = configuration.velocity_map()?;
-        let j: SMatrix<f64, K, N> = self.interaction(stack)? * m;
+        let j = self.task_jacobian(stack, &m)?;
         let s = svd_of(&j);
         let e1 = match self.config.inversion {
             JointInversion::PseudoInverse => s.solve(e, self.config.tolerance),
             JointInversion::DampedLeastSquares { damping } => s.solve_damped(e, damping),
         };
-        let lambda = self.config.gain.evaluate(&e1, e.norm());
+        // ‖s − s*‖ only when the gain reads it (the default input is ‖J⁺e‖∞).
+        let error_norm = if self.config.gain.input() == GainInput::ErrorNorm { e.norm() } else { 0.0 };
+        let lambda = self.config.gain.evaluate(&e1, error_norm);
         let q_dot = -lambda * e1;
         check_finite("computed joint velocity", q_dot.as_slice())?;
         let (q_dot, scale) = match &self.config.limits {

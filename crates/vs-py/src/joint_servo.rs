@@ -11,11 +11,12 @@ use crate::tracking::row_major;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
+use vs_core::robot::JointInversion;
 use vs_core::solve::VISP_RANK_TOLERANCE;
 use vs_sim::dynamic::joint_servo::{ConfigurationMatrices, DynConfiguration, DynJointServo};
 use vs_sim::dynamic::servo::Rows;
 use vs_sim::dynamic::tracking::RowMajor;
-use vs_sim::robot_loop::{RobotConfiguration, parse_inversion};
+use vs_sim::robot_loop::RobotConfiguration;
 
 /// A matrix read by `tracking::row_major`, as vs-sim's view.
 fn view(m: &Option<(Vec<f64>, usize, usize)>) -> Option<RowMajor<'_>> {
@@ -51,7 +52,7 @@ impl PyJointServo {
     ) -> PyResult<Self> {
         let mut inner = DynJointServo::new(dof, PyGain::from_option(gain)?, interaction.parse().py()?)
             .py()?
-            .with_inversion(parse_inversion(inversion, damping).py()?)
+            .with_inversion(JointInversion::from_name(inversion, damping).py()?)
             .py()?
             .with_tolerance(tolerance)
             .py()?;

@@ -11,9 +11,10 @@ use numpy::{IntoPyArray, PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use vs_core::math::Pose;
+use vs_core::robot::JointInversion;
 use vs_sim::CameraMount;
 use vs_sim::camera::PixelNoise;
-use vs_sim::robot_loop::{Goal, RobotConfig, RobotConfiguration, Setup, parse_inversion, simulate_robot as sim_robot};
+use vs_sim::robot_loop::{Goal, RobotConfig, RobotConfiguration, Setup, simulate_robot as sim_robot};
 use vs_sim::scenario;
 
 /// Reads one pose (4, 4) or several (n, 4, 4) / a list of 4×4.
@@ -101,7 +102,7 @@ pub fn simulate_robot<'py>(
         camera: camera.map_or_else(vs_sim::camera::Camera::scenario, |c| c.get().inner),
         stop_error,
         interaction: interaction.parse().py()?,
-        inversion: parse_inversion(inversion, damping).py()?,
+        inversion: JointInversion::from_name(inversion, damping).py()?,
         configuration: configuration.map(RobotConfiguration::parse).transpose().py()?,
         model: controller_model(model_intrinsics, depth_scale)?,
         noise: PixelNoise { sigma: noise, quantize },

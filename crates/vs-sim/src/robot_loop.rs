@@ -129,25 +129,6 @@ impl RobotConfiguration {
     }
 }
 
-/// Parses a joint-space inversion: `"pinv"` (`"pseudo_inverse"`) or `"dls"` (`"damped_least_squares"`,
-/// with a damping `μ`).
-pub fn parse_inversion(name: &str, damping: Option<f64>) -> Result<JointInversion> {
-    match (name, damping) {
-        ("pinv" | "pseudo_inverse", None) => Ok(JointInversion::PseudoInverse),
-        ("dls" | "damped_least_squares", Some(damping)) => Ok(JointInversion::DampedLeastSquares { damping }),
-        ("dls" | "damped_least_squares", None) => {
-            Err(Error::Invalid { input: "damping", why: "inversion \"dls\" needs damping=μ > 0".into() })
-        }
-        ("pinv" | "pseudo_inverse", Some(_)) => {
-            Err(Error::Invalid { input: "damping", why: "damping only applies to inversion=\"dls\"".into() })
-        }
-        (other, _) => Err(Error::Invalid {
-            input: "inversion",
-            why: format!("must be \"pinv\" or \"dls\" for a robot run, got {other:?}"),
-        }),
-    }
-}
-
 /// What the features should look like at the end.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Goal {
@@ -318,7 +299,11 @@ pub fn simulate_robot(
             return Err(Error::Invalid { input: goal_input, why: format!("point {i} is behind a camera") });
         }
     }
-    let loop_ = Loop { chain, setup, cfg, configuration, sensor, desired };
+    let c_v_fixed = match setup {
+        Setup::EyeInHand { e_from_c, .. } => velocity_twist(&e_from_c.inverse()),
+        Setup::EyeToHand { f_from_c, .. } => velocity_twist(&f_from_c[0].inverse()),
+    };
+    let loop_ = Loop { chain, setup, cfg, configuration, sensor, desired, c_v_fixed };
     let rows = row_capacity("robot features", loop_.desired.len())?;
     match (rows, dof <= 6) {
         (8, true) => loop_.run::<8, 6>(&mut model, q0),
@@ -356,6 +341,8 @@ struct Loop<'a> {
     configuration: RobotConfiguration,
     sensor: Sensor,
     desired: Rows,
+    /// The constant twist transform of camera 0: `cVe` eye-in-hand, `cVf` eye-to-hand (computed once).
+    c_v_fixed: Mat6,
 }
 
 /// `a` (6 × dof) copied into the first columns of a `6 × N` matrix (the others zero).
@@ -471,7 +458,7 @@ impl Loop<'_> {
             }
             chain.jacobian_into(&q, JacobianFrame::Tip, &mut tip_j)?;
             stack.clear();
-            let step = stack_rows(&mut stack, &current, &self.desired, 0..self.desired.len())
+            let step = stack_rows(&mut stack, &current, &self.desired)
                 .map_err(Error::from)
                 .and_then(|()| self.step(&mut law, &stack, &f_from_e, &tip_j, &mut base_j, &q, &limits))
                 .map_err(|e| e.to_string());
@@ -520,31 +507,22 @@ impl Loop<'_> {
         limits: &SVector<f64, N>,
     ) -> Result<(SVector<f64, N>, usize, f64, Option<Vec6>)> {
         let e_j_e = padded::<N>(tip_j);
-        // cMe of camera 0.
-        let c_from_e = match self.setup {
-            Setup::EyeInHand { e_from_c, .. } => e_from_c.inverse(),
-            Setup::EyeToHand { f_from_c, .. } => f_from_c[0].inverse() * f_from_e,
+        // cVe of camera 0: constant eye-in-hand, cVf fVe eye-to-hand.
+        let c_v_e = match self.setup {
+            Setup::EyeInHand { .. } => self.c_v_fixed,
+            Setup::EyeToHand { .. } => self.c_v_fixed * velocity_twist(f_from_e),
         };
         let configuration = match self.configuration {
             RobotConfiguration::CameraVelocity | RobotConfiguration::EyeInHand => {
-                Configuration::EyeInHand { c_v_e: velocity_twist(&c_from_e), e_j_e }
+                Configuration::EyeInHand { c_v_e, e_j_e }
             }
-            RobotConfiguration::EyeToHand => Configuration::EyeToHand { c_v_e: velocity_twist(&c_from_e), e_j_e },
+            RobotConfiguration::EyeToHand => Configuration::EyeToHand { c_v_e, e_j_e },
             RobotConfiguration::EyeToHandFixedFrame => {
-                let Setup::EyeToHand { f_from_c, .. } = self.setup else { unreachable!("checked at set-up") };
-                Configuration::EyeToHandFixedFrame {
-                    c_v_f: velocity_twist(&f_from_c[0].inverse()),
-                    f_v_e: velocity_twist(f_from_e),
-                    e_j_e,
-                }
+                Configuration::EyeToHandFixedFrame { c_v_f: self.c_v_fixed, f_v_e: velocity_twist(f_from_e), e_j_e }
             }
             RobotConfiguration::EyeToHandBaseJacobian => {
-                let Setup::EyeToHand { f_from_c, .. } = self.setup else { unreachable!("checked at set-up") };
                 self.chain.jacobian_into(q, JacobianFrame::Spatial, base_j)?;
-                Configuration::EyeToHandBaseJacobian {
-                    c_v_f: velocity_twist(&f_from_c[0].inverse()),
-                    f_j_e: padded::<N>(base_j),
-                }
+                Configuration::EyeToHandBaseJacobian { c_v_f: self.c_v_fixed, f_j_e: padded::<N>(base_j) }
             }
         };
         match law {
