@@ -239,17 +239,11 @@ pub(crate) fn check_covariance<const N: usize>(input: &'static str, p: &SMatrix<
         }
         c[(i, i)] += 1e-9;
     }
-    // LDLᵀ: every pivot of a positive definite matrix is > 0.
-    let mut l = SMatrix::<f64, N, N>::identity();
-    let mut d = SVector::<f64, N>::zeros();
-    for j in 0..N {
-        d[j] = c[(j, j)] - (0..j).map(|k| l[(j, k)] * l[(j, k)] * d[k]).sum::<f64>();
-        if !(d[j] > 0.0) {
-            return Err(Error::OutOfRange { input, why: "must be positive semi-definite", value: d[j] - 1e-9 });
-        }
-        for i in j + 1..N {
-            l[(i, j)] = (c[(i, j)] - (0..j).map(|k| l[(i, k)] * l[(j, k)] * d[k]).sum::<f64>()) / d[j];
-        }
+    // nalgebra's Cholesky factor exists iff the (regularised) correlation matrix is positive definite; the
+    // reported value is its smallest diagonal entry.
+    if c.cholesky().is_none() {
+        let value = (0..N).map(|i| c[(i, i)] - 1e-9).fold(f64::INFINITY, f64::min);
+        return Err(Error::OutOfRange { input, why: "must be positive semi-definite", value });
     }
     Ok(())
 }

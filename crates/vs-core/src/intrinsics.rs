@@ -48,11 +48,6 @@ impl Intrinsics {
         Self::new(k[(0, 0)], k[(1, 1)], k[(0, 2)], k[(1, 2)])
     }
 
-    /// The camera matrix `K = [[px, 0, u0], [0, py, v0], [0, 0, 1]]`.
-    pub fn matrix(&self) -> Mat3 {
-        Mat3::new(self.px, 0.0, self.u0, 0.0, self.py, self.v0, 0.0, 0.0, 1.0)
-    }
-
     /// Normalized coordinates `(x, y)` of pixel `(u, v)`.
     #[inline]
     pub fn to_normalized(&self, u: f64, v: f64) -> Vec2 {

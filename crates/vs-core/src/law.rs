@@ -466,7 +466,7 @@ impl<const K: usize> Servo<K> {
     /// Velocity limits `|v_i| ≤ limit_i` (`> 0`, `+∞`: none) applied by scaling the whole twist, so its
     /// direction is kept (ViSP applies them in the robot, `vpRobot::saturateVelocities`; off by default).
     pub fn with_velocity_limits(mut self, limits: Vec6) -> Result<Self> {
-        crate::limits::scale_to_limits(&Vec6::zeros(), &limits)?;
+        crate::limits::check_limits(&limits)?;
         self.limits = Some(limits);
         Ok(self)
     }
