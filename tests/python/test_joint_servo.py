@@ -60,7 +60,7 @@ def test_the_law_is_the_chapters_for_each_configuration(dof, configuration):
     np.testing.assert_allclose(qdot, -0.7 * e1, rtol=0, atol=1e-12)
     np.testing.assert_allclose(servo.e1, e1, rtol=0, atol=1e-12)
     np.testing.assert_allclose(servo.singular_values, np.linalg.svd(J, compute_uv=False), rtol=0, atol=1e-12)
-    assert servo.rank == min(dof, 6) and servo.lambda_ == 0.7  # L is 8 × 6 and servo.scale == 1.0
+    assert servo.rank == min(dof, 6) and servo.lambda_ == 0.7 and servo.scale == 1.0  # L is 8 × 6
 
 
 def test_camera_velocity_is_the_camera_twist_for_six_joints():

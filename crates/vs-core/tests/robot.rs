@@ -193,20 +193,16 @@ fn config_and_state_rebuild_the_servo() {
     assert_eq!(a.step(&s, &cfg).unwrap(), b.step(&s, &cfg).unwrap());
     let mut bad = a.config().clone();
     bad.tolerance = 2.0;
-    assert!(JointServo::from_parts(bad, a.state().clone()).is_err());
+    assert!(matches!(JointServo::from_parts(bad, a.state().clone()), Err(Error::OutOfRange { value: 2.0, .. })));
     let mut bad = a.state().clone();
     bad.e1[0] = f64::NAN;
-    assert!(JointServo::from_parts(a.config().clone(), bad).is_err());
+    assert!(matches!(JointServo::from_parts(a.config().clone(), bad), Err(Error::NonFinite { .. })));
     #[cfg(feature = "serde")]
     {
         let json = serde_json::to_string(a.state()).unwrap();
         let back: JointServoState<8, 6> = serde_json::from_str(&json).unwrap();
-        // serde_json's float parsing may differ from the shortest round trip by one ulp.
-        assert_eq!(back.rank, a.state().rank);
-        assert!((back.e1 - a.state().e1).amax() < 1e-15);
-        assert!((back.singular_values - a.state().singular_values).amax() < 1e-14);
-        let (l, rows) = back.desired_interaction.unwrap();
-        assert_eq!(rows, 8);
-        assert!((l - a.state().desired_interaction.unwrap().0).amax() < 1e-15);
+        // serde_json reads every f64 back exactly (`float_roundtrip`): the state is bit for bit the same.
+        assert_eq!(back, *a.state());
+        assert_eq!(back.desired_interaction.unwrap().1, 8);
     }
 }

@@ -495,14 +495,8 @@ trait Control<M: FeatureModel + ?Sized> {
     fn primary(&self) -> Option<Vec6>;
 }
 
-/// Stacks `current` against `desired` (same number of rows) in chunks of at most 16 rows, after the rows
-/// of `l_map` (`L ← L · l_map`, e.g. a twist transform between cameras) when given.
-pub(crate) fn stack_rows<const K: usize>(
-    stack: &mut Stack<K>,
-    current: &Rows,
-    desired: &Rows,
-    range: core::ops::Range<usize>,
-) -> vs_core::Result<()> {
+/// Stacks `current` against `desired` (the same number of rows; [`crate::feature_model::push_rows`]).
+pub(crate) fn stack_rows<const K: usize>(stack: &mut Stack<K>, current: &Rows, desired: &Rows) -> vs_core::Result<()> {
     if current.len() != desired.len() {
         return Err(vs_core::Error::SizeMismatch {
             input: "feature rows vs the desired features' rows",
@@ -510,13 +504,7 @@ pub(crate) fn stack_rows<const K: usize>(
             got: current.len(),
         });
     }
-    let r = range;
-    crate::feature_model::push_rows(
-        stack,
-        (&current.s[r.clone()], &current.l[r.clone()]),
-        (&desired.s[r.clone()], &desired.l[r.clone()]),
-        Some(&current.angles[r]),
-    )
+    crate::feature_model::push_rows(stack, (&current.s, &current.l), (&desired.s, &desired.l), Some(&current.angles))
 }
 
 /// The law of an image-based run (one per run, built once: the size difference does not matter).
@@ -542,7 +530,7 @@ impl<const K: usize, M: FeatureModel + ?Sized> Control<M> for TaskControl<K> {
             return Ok(Eval::Behind(i));
         }
         self.stack.clear();
-        stack_rows(&mut self.stack, &self.current, &self.desired, 0..self.desired.len())?;
+        stack_rows(&mut self.stack, &self.current, &self.desired)?;
         Ok(match &mut self.law {
             TaskLaw::Servo(servo) => {
                 let v = servo.step(&self.stack)?;

@@ -12,22 +12,13 @@ use vs_core::features::{Select, point::Point};
 use vs_core::gain::{Gain, GainConfig};
 use vs_core::hybrid::{HybridConfig, HybridTask, JointLimits, Projector, Secondary};
 use vs_core::law::{InteractionSource, Servo, ServoConfig};
-use vs_core::math::{Pose, Vec3, Vec6, pose_from_parts};
+use vs_core::math::{Pose, Vec6};
 use vs_core::se3::exp_se3;
 use vs_core::stack::Stack;
-use vs_core::theta_u::rotation;
 use vs_sim::dynamic::hybrid::{DynHybridTask, DynJointLimits, DynJointLimitsConfig, DynSecondary};
 use vs_sim::dynamic::servo::{DynServo, DynServoState, Rows, StepMode};
 
-const SQUARE: [[f64; 3]; 4] = [[-0.1, -0.1, 0.0], [0.1, -0.1, 0.0], [0.1, 0.1, 0.0], [-0.1, 0.1, 0.0]];
-
-fn poses() -> (Pose, Pose) {
-    let d = std::f64::consts::PI / 180.0;
-    (
-        pose_from_parts(&Vec3::new(-0.1, -0.1, 1.0), &rotation(&Vec3::new(40.0 * d, 10.0 * d, 60.0 * d))),
-        pose_from_parts(&Vec3::new(0.0, 0.0, 0.5), &rotation(&Vec3::zeros())),
-    )
-}
+use vs_sim::scenario::{SQUARE, poses_a as poses};
 
 fn points(c: &Pose) -> [[f64; 3]; 4] {
     SQUARE.map(|p| {

@@ -11,14 +11,7 @@ use vs_sim::feature_model::{EllipseModel, FnModel, Mixed, Points, PolygonLines, 
 use vs_sim::scene::{Scene, Shape};
 use vs_sim::simulator::{Config, Integration, Occlusion, SecondaryTask, Status, simulate, simulate_points};
 
-fn square() -> Vec<Vec3> {
-    vec![Vec3::new(-0.1, -0.1, 0.0), Vec3::new(0.1, -0.1, 0.0), Vec3::new(0.1, 0.1, 0.0), Vec3::new(-0.1, 0.1, 0.0)]
-}
-
-fn scenario_a() -> (Pose, Pose) {
-    let tu = nalgebra::Vector3::new(40.0f64, 10.0, 60.0).map(f64::to_radians);
-    (Pose::new(nalgebra::Vector3::new(-0.1, -0.1, 1.0), tu), Pose::translation(0.0, 0.0, 0.5))
-}
+use vs_sim::scenario::{poses_a as scenario_a, square};
 
 #[test]
 fn a_closure_writing_the_points_rows_is_the_points_model() {
