@@ -188,7 +188,7 @@ pub struct ServoConfig {
     /// How much the diagnostics compute.
     pub diagnostics: DiagnosticsLevel,
     /// Velocity limits (`+∞`: none), if any.
-    #[cfg_attr(feature = "serde", serde(with = "crate::serde_f64::vec6"))]
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_f64::option_vector"))]
     pub velocity_limits: Option<Vec6>,
 }
 

@@ -139,7 +139,7 @@ pub struct JointServoConfig<const K: usize, const N: usize> {
     /// The relative rank tolerance of the pseudo-inverse (`0 ≤ tol < 1`).
     pub tolerance: f64,
     /// Joint-velocity limits (`> 0`, `+∞`: none); `q̇` is scaled as a whole to respect them.
-    #[cfg_attr(feature = "serde", serde(with = "serde_limits"))]
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_f64::option_vector"))]
     pub limits: Option<SVector<f64, N>>,
     /// The matrix of [`InteractionSource::UserDefined`] and its number of rows.
     pub user_interaction: Option<(Interaction<K>, usize)>,
@@ -358,62 +358,6 @@ impl<const K: usize, const N: usize> JointServo<K, N> {
     /// `J⁺ (s − s*)` of the last step.
     pub fn e1(&self) -> &SVector<f64, N> {
         &self.state.e1
-    }
-}
-
-/// Serde of the joint-velocity limits: `null` or a list of `N` entries of [`crate::serde_f64`] (`+∞` is
-/// `"inf"`).
-#[cfg(feature = "serde")]
-mod serde_limits {
-    use core::fmt;
-    use core::marker::PhantomData;
-    use nalgebra::SVector;
-    use serde::de::{Deserialize, Deserializer, SeqAccess, Visitor};
-    use serde::ser::{Serialize, Serializer};
-
-    #[derive(serde::Serialize, serde::Deserialize)]
-    struct Entry(#[serde(with = "crate::serde_f64")] f64);
-
-    struct Entries<'a, const N: usize>(&'a SVector<f64, N>);
-
-    impl<const N: usize> Serialize for Entries<'_, N> {
-        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-            s.collect_seq(self.0.iter().map(|&x| Entry(x)))
-        }
-    }
-
-    struct Limits<const N: usize>(SVector<f64, N>);
-
-    impl<'de, const N: usize> Deserialize<'de> for Limits<N> {
-        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-            struct Seq<const N: usize>(PhantomData<[f64; N]>);
-            impl<'de, const N: usize> Visitor<'de> for Seq<N> {
-                type Value = Limits<N>;
-                fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                    write!(f, "a list of {N} numbers or \"inf\"")
-                }
-                fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Limits<N>, A::Error> {
-                    let mut v = SVector::<f64, N>::zeros();
-                    for i in 0..N {
-                        let Entry(x) = seq.next_element()?.ok_or_else(|| serde::de::Error::invalid_length(i, &self))?;
-                        v[i] = x;
-                    }
-                    if seq.next_element::<Entry>()?.is_some() {
-                        return Err(serde::de::Error::invalid_length(N + 1, &self));
-                    }
-                    Ok(Limits(v))
-                }
-            }
-            d.deserialize_seq(Seq::<N>(PhantomData))
-        }
-    }
-
-    pub fn serialize<S: Serializer, const N: usize>(v: &Option<SVector<f64, N>>, s: S) -> Result<S::Ok, S::Error> {
-        v.as_ref().map(Entries).serialize(s)
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<Option<SVector<f64, N>>, D::Error> {
-        Ok(Option::<Limits<N>>::deserialize(d)?.map(|l| l.0))
     }
 }
 

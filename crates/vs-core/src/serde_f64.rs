@@ -50,23 +50,58 @@ pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     d.deserialize_any(F64Visitor)
 }
 
-/// The same for an `Option<Vec6>` (velocity limits, `+∞`: none).
-pub mod vec6 {
-    use crate::math::Vec6;
-    use serde::de::{Deserialize, Deserializer};
+/// The same for an `Option<SVector<f64, N>>` (velocity limits, `+∞`: none).
+pub mod option_vector {
+    use core::fmt;
+    use core::marker::PhantomData;
+    use nalgebra::SVector;
+    use serde::de::{Deserialize, Deserializer, SeqAccess, Visitor};
     use serde::ser::{Serialize, Serializer};
 
     #[derive(serde::Serialize, serde::Deserialize)]
     struct Entry(#[serde(with = "crate::serde_f64")] f64);
 
-    /// Writes `v` as `null` or a list of six numbers or strings.
-    pub fn serialize<S: Serializer>(v: &Option<Vec6>, s: S) -> Result<S::Ok, S::Error> {
-        v.map(|v| core::array::from_fn::<Entry, 6, _>(|i| Entry(v[i]))).serialize(s)
+    struct Entries<'a, const N: usize>(&'a SVector<f64, N>);
+
+    impl<const N: usize> Serialize for Entries<'_, N> {
+        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            s.collect_seq(self.0.iter().map(|&x| Entry(x)))
+        }
+    }
+
+    struct Limits<const N: usize>(SVector<f64, N>);
+
+    impl<'de, const N: usize> Deserialize<'de> for Limits<N> {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            struct Seq<const N: usize>(PhantomData<[f64; N]>);
+            impl<'de, const N: usize> Visitor<'de> for Seq<N> {
+                type Value = Limits<N>;
+                fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                    write!(f, "a list of {N} numbers or \"inf\"")
+                }
+                fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Limits<N>, A::Error> {
+                    let mut v = SVector::<f64, N>::zeros();
+                    for i in 0..N {
+                        let Entry(x) = seq.next_element()?.ok_or_else(|| serde::de::Error::invalid_length(i, &self))?;
+                        v[i] = x;
+                    }
+                    if seq.next_element::<Entry>()?.is_some() {
+                        return Err(serde::de::Error::invalid_length(N + 1, &self));
+                    }
+                    Ok(Limits(v))
+                }
+            }
+            d.deserialize_seq(Seq::<N>(PhantomData))
+        }
+    }
+
+    /// Writes `v` as `null` or a list of `N` numbers or strings.
+    pub fn serialize<S: Serializer, const N: usize>(v: &Option<SVector<f64, N>>, s: S) -> Result<S::Ok, S::Error> {
+        v.as_ref().map(Entries).serialize(s)
     }
 
     /// Reads what [`serialize`] wrote.
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec6>, D::Error> {
-        let a = Option::<[Entry; 6]>::deserialize(d)?;
-        Ok(a.map(|a| Vec6::from_fn(|i, _| a[i].0)))
+    pub fn deserialize<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<Option<SVector<f64, N>>, D::Error> {
+        Ok(Option::<Limits<N>>::deserialize(d)?.map(|l| l.0))
     }
 }
