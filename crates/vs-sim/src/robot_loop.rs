@@ -237,9 +237,8 @@ impl RobotRun {
     }
 }
 
-/// The poses `cMo` of the cameras at `q` (and `fMe`).
-fn camera_views(chain: &Robot, setup: &Setup, q: &[f64], out: &mut Vec<Pose>) -> Result<Pose> {
-    let f_from_e = chain.fkine(q)?;
+/// The poses `cMo` of the cameras when the tool is at `fMe`.
+fn camera_views(setup: &Setup, f_from_e: &Pose, out: &mut Vec<Pose>) {
     out.clear();
     match setup {
         Setup::EyeInHand { e_from_c, f_from_o } => out.push((f_from_e * e_from_c).inverse() * f_from_o),
@@ -247,7 +246,6 @@ fn camera_views(chain: &Robot, setup: &Setup, q: &[f64], out: &mut Vec<Pose>) ->
             out.extend(f_from_c.iter().map(|c| c.inverse() * f_from_e * e_from_o));
         }
     }
-    Ok(f_from_e)
 }
 
 /// Runs the joint-space servo on `chain` from `q0` to the image of `points_o` at `goal`.
@@ -281,7 +279,7 @@ pub fn simulate_robot(
     let mut views = Vec::with_capacity(cameras);
     match goal {
         Goal::Joints(q_star) => {
-            camera_views(chain, setup, q_star, &mut views).map_err(|e| rename(e, "q_star"))?;
+            camera_views(setup, &chain.fkine(q_star).map_err(|e| rename(e, "q_star"))?, &mut views);
         }
         Goal::CameraPose(cd_from_o) => {
             crate::projection::check_pose("cdMo", cd_from_o)?;
@@ -413,7 +411,9 @@ impl Loop<'_> {
         let mut stack = Stack::<K>::new();
         let points = model.points().to_vec();
         for k in 0..cfg.iterations {
-            let f_from_e = camera_views(chain, setup, &q, &mut views)?;
+            // One pass through the chain gives the tool pose and eJe.
+            let f_from_e = chain.jacobian_into(&q, JacobianFrame::Tip, &mut tip_j)?;
+            camera_views(setup, &f_from_e, &mut views);
             // Visibility (field of view, occlusion by the scene in the base frame).
             let start = out.visible.len();
             for (c, view) in views.iter().enumerate() {
@@ -456,7 +456,6 @@ impl Loop<'_> {
                 out.status = Status::PointBehindCamera { iteration: k, point };
                 break;
             }
-            chain.jacobian_into(&q, JacobianFrame::Tip, &mut tip_j)?;
             stack.clear();
             let step = stack_rows(&mut stack, &current, &self.desired)
                 .map_err(Error::from)
