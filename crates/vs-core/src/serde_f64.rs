@@ -1,6 +1,6 @@
 //! Serde for `f64` values that may be `±∞` or NaN (a condition number, an unlimited velocity): JSON has no
 //! such numbers, so they are written as the strings `"inf"`, `"-inf"` and `"nan"`, finite values as numbers.
-//! Use with `#[serde(with = "crate::serde_f64")]`; [`vec6`] does the same for an optional 6-vector.
+//! Use with `#[serde(with = "crate::serde_f64")]`; [`option_vector`] does the same for an optional vector of any size.
 
 use core::fmt;
 use serde::de::{Deserializer, Visitor};
