@@ -240,7 +240,9 @@ fn normal_factor_bound_and_inverse() {
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
-    /// Random 4-point IBVS matrices: the fast path (when taken) is the SVD's solution to 1e-12 · cond/100.
+    /// Random 4-point IBVS matrices: the fast path (when taken) is the SVD's solution to the forward error of
+    /// the normal equations, `O(ε κ²)` (here `4 ε κ²`, at least 1e-12). The former `1e-12 · (κ/100)²` sat
+    /// under `ε κ²` for 70 < κ < 100 and failed on a random case (κ = 97.1: 1.14e-12 against ε κ² = 2.09e-12).
     #[test]
     fn fast_path_matches_svd(xs in prop::array::uniform8(-0.4f64..0.4), zs in prop::array::uniform4(0.3f64..2.0),
                             b in prop::array::uniform8(-1.0f64..1.0)) {
@@ -255,7 +257,8 @@ proptest! {
         prop_assert!(x.iter().all(|v| v.is_finite()));
         if info.method == Method::NormalEquations {
             let cond = info_svd.condition;
-            prop_assert!(rel(&x, &x_svd) <= 1e-12 * (cond / 100.0).powi(2).max(1.0), "cond {}", cond);
+            let bound = (4.0 * f64::EPSILON * cond * cond).max(1e-12);
+            prop_assert!(rel(&x, &x_svd) <= bound, "cond {}: {} > {}", cond, rel(&x, &x_svd), bound);
         } else {
             prop_assert_eq!(x, x_svd);
         }
