@@ -65,7 +65,7 @@ fn every_law_matches_visp_on_poses_a() {
 fn the_second_two_and_a_half_d_law_converges() {
     let r = run(Law::TwoHalfDSecond, InteractionSource::Current);
     assert_eq!(r.status, Status::Completed);
-    assert!(r.error_norm(r.len() - 1) < 1e-3);
+    assert!(r.error_norm(r.len() - 1).unwrap() < 1e-3);
     let (_, cd) = poses_a();
     assert!((r.final_pose.translation.vector - cd.translation.vector).norm() < 1e-3);
 }

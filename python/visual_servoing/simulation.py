@@ -75,7 +75,7 @@ class Result:
     final_cMo: np.ndarray  #: (4, 4), after the last step
     visible: np.ndarray  #: (N, n) whether each point is in the image
     status: str  #: "completed", "converged at iteration 12", "point 2 behind the camera at iteration 31"...
-    status_kind: str  #: "completed", "converged", "point_behind_camera" or "failed"
+    status_kind: str  #: "completed", "converged", "point_behind_camera", "point_occluded", "failed", "diverged", "cancelled"
     stop_iteration: Optional[int]  #: the iteration where the run stopped (None when it completed)
     behind_point: Optional[int] = None  #: the point that went behind the camera
     rank: Optional[np.ndarray] = None  #: rank of L̂ per iteration
@@ -599,7 +599,9 @@ class RobotResult:
 
     ``q``, ``qdot`` (N, dof); ``features``, ``error`` (N, k) with ``k = 2 · points · cameras`` (the cameras'
     points stacked); ``desired`` (k,); ``cMo`` (N, cameras, 4, 4); ``visible`` (N, cameras, points);
-    ``rank`` (N,) of ``J``; ``limits_kept``: every joint stayed within its position limits; ``final_q``;
+    ``rank`` (N,) of ``J``; ``clamped`` (N, dof): a position limit stopped joint ``j`` at row ``i`` (it ends
+    the step on its limit while the law drives it further); ``limits_kept``: no limit ever stopped a joint
+    (``clamped`` all false); ``final_q``;
     ``status`` (``"completed"``, ``"converged at iteration i"``, ``"point p behind the camera at iteration
     i"``...), ``setup`` (``"eye_in_hand"`` or ``"eye_to_hand"``)."""
 
@@ -611,6 +613,7 @@ class RobotResult:
     cMo: np.ndarray
     visible: np.ndarray
     rank: np.ndarray
+    clamped: np.ndarray
     limits_kept: bool
     final_q: np.ndarray
     status: str

@@ -8,6 +8,7 @@ mod estimation;
 mod features;
 mod geometry;
 mod hybrid;
+mod interrupt;
 mod joint_servo;
 mod moments;
 mod parts;

@@ -3,6 +3,7 @@
 
 use crate::conv::{In1, In2, out_flat, out_poses, points3, pose as read_pose, poses_in, vec_any};
 use crate::errors::{IntoPyResult, to_py};
+use crate::interrupt::watched;
 use crate::projection::PyScene;
 use crate::robot::PyRobot;
 use crate::sim::{PyCamera, controller_model, occlusion, set_status};
@@ -108,14 +109,17 @@ pub fn simulate_robot<'py>(
         noise: PixelNoise { sigma: noise, quantize },
         seed,
         occlusion: occlusion(scene),
+        cancel: vs_sim::cancel::Cancel::new(),
     };
     let cameras = setup.cameras();
-    let run = py.detach(|| sim_robot(chain, &setup, &pts, &q0, &goal, &cfg)).py()?;
+    let run = watched(py, &cfg.cancel, None, || sim_robot(chain, &setup, &pts, &q0, &goal, &cfg))?.py()?;
 
-    let n = run.q.len();
+    let n = run.len();
     let d = PyDict::new(py);
-    d.set_item("q", out_flat(py, run.q.concat(), n, dof)?)?;
-    d.set_item("qdot", out_flat(py, run.qdot.concat(), n, dof)?)?;
+    d.set_item("q", out_flat(py, run.q.clone(), n, dof)?)?;
+    d.set_item("qdot", out_flat(py, run.qdot.clone(), n, dof)?)?;
+    let clamped = Array2::from_shape_fn((n, dof), |(i, j)| run.clamped[i * dof + j]);
+    d.set_item("clamped", clamped.into_pyarray(py))?;
     d.set_item("features", out_flat(py, run.features.clone(), n, run.dim)?)?;
     d.set_item("error", out_flat(py, run.errors.clone(), n, run.dim)?)?;
     d.set_item("desired", PyArray1::from_slice(py, &run.desired))?;
@@ -126,7 +130,7 @@ pub fn simulate_robot<'py>(
     d.set_item("visible", visible.into_pyarray(py).reshape([n, cameras, pts.len()])?)?;
     d.set_item("rank", PyArray1::from_vec(py, run.rank.iter().map(|&r| r as i64).collect()))?;
     d.set_item("gain", PyArray1::from_slice(py, &run.lambda))?;
-    let v: Vec<f64> = run.camera_velocity.iter().flat_map(|v| v.as_slice().to_vec()).collect();
+    let v: Vec<f64> = run.camera_velocity.iter().flat_map(|v| v.iter().copied()).collect();
     d.set_item("camera_velocity", out_flat(py, v, run.camera_velocity.len(), 6)?)?;
     d.set_item("limits_kept", run.limits_kept)?;
     d.set_item("final_q", PyArray1::from_slice(py, &run.final_q))?;

@@ -5,6 +5,7 @@ use crate::conv::{
     In1, In2, out_flat, out_pose, out_poses, points3, pose as read_pose, poses_in, rows, vec_any, vector,
 };
 use crate::errors::{IntoPyResult, to_py};
+use crate::interrupt::{Report, watched};
 use crate::projection::PyScene;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
@@ -139,6 +140,8 @@ pub(crate) fn set_status(d: &Bound<'_, PyDict>, s: &Status) -> PyResult<()> {
         Status::PointBehindCamera { point, .. } => ("point_behind_camera", Some(*point)),
         Status::PointOccluded { point, .. } => ("point_occluded", Some(*point)),
         Status::Failed { .. } => ("failed", None),
+        Status::Diverged { .. } => ("diverged", None),
+        Status::Cancelled { .. } => ("cancelled", None),
     };
     d.set_item("status", s.describe())?;
     d.set_item("status_kind", kind)?;
@@ -231,6 +234,7 @@ fn config(
         integration: Integration::parse(o.integration, o.substeps).py()?,
         secondary: o.secondary,
         occlusion: o.occlusion,
+        cancel: vs_sim::cancel::Cancel::new(),
     };
     cfg.validate().py()?;
     Ok(cfg)
@@ -247,7 +251,7 @@ fn run_dict<'py>(
     let n = run.len();
     let d = PyDict::new(py);
     let six = |v: &[Vec6]| -> PyResult<Bound<'py, PyArray2<f64>>> {
-        out_flat(py, v.iter().flat_map(|x| x.as_slice().to_vec()).collect(), v.len(), 6)
+        out_flat(py, v.iter().flat_map(|x| x.iter().copied()).collect(), v.len(), 6)
     };
     d.set_item("velocity", six(&run.velocities)?)?;
     d.set_item("primary", six(&run.primary)?)?;
@@ -320,7 +324,7 @@ pub fn simulate_points<'py>(
         occlusion: occlusion(scene),
     };
     let cfg = config(law, interaction, gain, dt, iterations, opts)?;
-    let run = py.detach(|| sim_points(&pts, &c_from_o, &cd_from_o, &cfg)).py()?;
+    let run = watched(py, &cfg.cancel, None, || sim_points(&pts, &c_from_o, &cd_from_o, &cfg))?.py()?;
     let d = run_dict(py, &run, pts.len(), if cfg.law == Law::Ibvs { interaction } else { "current" }, dt)?;
     d.set_item("law", cfg.law.name())?;
     Ok(d)
@@ -478,11 +482,11 @@ pub fn simulate_task<'py>(
     let cfg = config("ibvs", interaction, gain, dt, iterations, opts)?;
     let (specs, callables) = specs(&features)?;
     let (run, points) = if callables.is_empty() {
-        py.detach(|| {
+        watched(py, &cfg.cancel, None, || {
             let mut m = mixed(&specs, |_, _| {})?;
             let run = simulate(&mut m, &c_from_o, &cd_from_o, &cfg)?;
             Ok::<_, vs_sim::Error>((run, m.points().to_vec()))
-        })
+        })?
         .py()?
     } else {
         let mut m = mixed(&specs, |i, m| {
@@ -508,8 +512,7 @@ pub fn simulate_task<'py>(
     Ok(d)
 }
 
-/// Runs a batch on a worker thread while this one (holding the GIL only briefly) reports progress to
-/// `callback(done, total)` and watches for Ctrl-C, which cancels the runs not yet started.
+/// Runs a batch on a worker thread, reporting progress to `callback(done, total)`; Ctrl-C cancels it.
 fn run_batch<T: Send>(
     py: Python<'_>,
     total: usize,
@@ -517,30 +520,9 @@ fn run_batch<T: Send>(
     job: impl FnOnce(&Progress) -> T + Send,
 ) -> PyResult<T> {
     let progress = Progress::new();
-    std::thread::scope(|s| {
-        let handle = s.spawn(|| job(&progress));
-        let mut last = usize::MAX;
-        while !handle.is_finished() {
-            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(20)));
-            let step = py.check_signals().and_then(|()| match callback {
-                Some(cb) if progress.done() != last => {
-                    last = progress.done();
-                    cb.call1((last, total)).map(|_| ())
-                }
-                _ => Ok(()),
-            });
-            if let Err(e) = step {
-                progress.cancel();
-                let _ = handle.join();
-                return Err(e);
-            }
-        }
-        let out = handle.join().map_err(|_| to_py("a batch worker panicked"))?;
-        if let Some(cb) = callback {
-            cb.call1((total, total))?;
-        }
-        Ok(out)
-    })
+    let done = || progress.done();
+    let report = callback.map(|callback| Report { callback, total, done: &done });
+    watched(py, progress.cancel_flag(), report, || job(&progress))
 }
 
 /// The outcomes of a batch as a dict of arrays.

@@ -2,28 +2,30 @@
 //! Monte-Carlo studies of calibration errors. Results come back in input order and, for a given seed, are
 //! the same whatever the number of threads: run `i` draws from its own RNG seeded by `(seed, i)`.
 
+use crate::cancel::Cancel;
 use crate::error::Result;
 use crate::simulator::{Config, ControllerModel, Run, Status, check_non_negative, simulate_points};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use vs_core::intrinsics::Intrinsics;
 use vs_core::math::{Pose, Vec3};
 
 /// Progress of a batch, shared with the threads that run it: read it from another thread to report
-/// progress, set [`Progress::cancel`] to stop early (runs not yet started are skipped).
+/// progress, set [`Progress::cancel`] to stop early (runs not yet started are skipped, runs under way stop
+/// with [`Status::Cancelled`]).
 #[derive(Debug, Default)]
 pub struct Progress {
     done: AtomicUsize,
-    cancelled: AtomicBool,
+    cancel: Cancel,
 }
 
 impl Progress {
     /// A fresh counter.
     pub fn new() -> Self {
-        Self::default()
+        Self { done: AtomicUsize::new(0), cancel: Cancel::new() }
     }
     /// Runs finished so far.
     pub fn done(&self) -> usize {
@@ -31,11 +33,15 @@ impl Progress {
     }
     /// Asks the batch to stop.
     pub fn cancel(&self) {
-        self.cancelled.store(true, Ordering::Relaxed);
+        self.cancel.cancel();
     }
     /// Whether the batch was asked to stop.
     pub fn is_cancelled(&self) -> bool {
-        self.cancelled.load(Ordering::Relaxed)
+        self.cancel.is_cancelled()
+    }
+    /// The flag the runs of the batch watch.
+    pub fn cancel_flag(&self) -> &Cancel {
+        &self.cancel
     }
 }
 
@@ -82,13 +88,12 @@ pub struct Outcome {
 fn outcome(run: Result<Run>, cd_from_o: &Pose, tol: f64) -> Outcome {
     match run {
         Ok(r) => {
-            let last = r.len().saturating_sub(1);
-            let final_error = if r.is_empty() { f64::INFINITY } else { r.error_norm(last) };
+            let final_error = r.len().checked_sub(1).and_then(|last| r.error_norm(last)).unwrap_or(f64::INFINITY);
             let iterations = r.first_below(tol);
             let dt = (r.final_pose.inverse().translation.vector - cd_from_o.inverse().translation.vector).norm();
             Outcome {
                 converged: iterations.is_some()
-                    && !matches!(r.status, Status::PointBehindCamera { .. } | Status::Failed { .. }),
+                    && matches!(r.status, Status::Completed | Status::Converged { .. } | Status::PointOccluded { .. }),
                 iterations,
                 final_error,
                 final_translation_error: dt,
@@ -117,7 +122,7 @@ pub fn convergence_map(
     progress: &Progress,
 ) -> Result<Vec<Option<Outcome>>> {
     check_non_negative("tol", tol)?;
-    let cfg = Config { stop_error: Some(tol), ..cfg.clone() };
+    let cfg = Config { stop_error: Some(tol), cancel: progress.cancel_flag().clone(), ..cfg.clone() };
     cfg.validate()?;
     Ok(run(initial.len(), progress, |i| {
         let cfg = Config { seed: run_seed(cfg.seed, i), ..cfg.clone() };
@@ -157,7 +162,7 @@ pub fn calibration_study(
     {
         check_non_negative(name, v)?;
     }
-    let cfg = Config { stop_error: Some(tol), ..cfg.clone() };
+    let cfg = Config { stop_error: Some(tol), cancel: progress.cancel_flag().clone(), ..cfg.clone() };
     let gauss = |sigma: f64| {
         Normal::new(0.0, sigma).map_err(|e| crate::Error::Invalid { input: "calibration error", why: e.to_string() })
     };

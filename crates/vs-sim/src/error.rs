@@ -300,6 +300,16 @@ pub enum Error {
         value: f64,
     },
 
+    /// A run whose record (features, poses, velocities… per iteration) no longer fits in memory: a smaller
+    /// `iterations` or a `stop_error` bounds it.
+    #[error("iterations: the run's record of {elements} entries at iteration {iteration} does not fit in memory")]
+    RecordTooLarge {
+        /// The iteration that could not be recorded.
+        iteration: usize,
+        /// Entries of the record that overflowed.
+        elements: usize,
+    },
+
     /// A simulator input outside its domain (image size, noise level, run settings...).
     #[error("{input} is invalid: {why}")]
     Invalid {
@@ -329,9 +339,10 @@ impl Error {
             | Error::ZeroAxis { .. }
             | Error::InvalidLimit { .. } => ErrorKind::Urdf,
             Error::NonFiniteJointValue { .. } | Error::NonFiniteInput { .. } => ErrorKind::NonFinite,
-            Error::JointCountMismatch { .. } | Error::TooFewInputs { .. } | Error::LengthMismatch { .. } => {
-                ErrorKind::Shape
-            }
+            Error::JointCountMismatch { .. }
+            | Error::TooFewInputs { .. }
+            | Error::LengthMismatch { .. }
+            | Error::RecordTooLarge { .. } => ErrorKind::Shape,
             Error::PointBehindCamera { .. } | Error::DegenerateConfiguration { .. } => ErrorKind::Degenerate,
             Error::NotConverged { .. } | Error::RansacFailed { .. } => ErrorKind::Solver,
             Error::LinkNotOnChain { .. } | Error::NoCamera | Error::InvalidOption { .. } | Error::Invalid { .. } => {

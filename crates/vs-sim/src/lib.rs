@@ -48,6 +48,7 @@
 
 pub mod batch;
 pub mod camera;
+pub mod cancel;
 pub mod dynamic;
 pub mod error;
 pub mod feature_model;

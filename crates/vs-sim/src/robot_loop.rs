@@ -17,11 +17,12 @@
 //! accuracy.
 
 use crate::camera::{Camera, PixelNoise};
+use crate::cancel::Cancel;
 use crate::dynamic::{MAX_JOINTS, check_size, row_capacity};
 use crate::error::{Error, Result};
 use crate::feature_model::{FeatureModel, Observed, Points, Rows, Sensor};
 use crate::robot::{JacobianFrame, Robot};
-use crate::simulator::{ControllerModel, Occlusion, Status, check_common, stack_rows};
+use crate::simulator::{ControllerModel, Occlusion, Status, check_common, grow, row_norm, stack_rows};
 use nalgebra::{Matrix6xX, Point3, SMatrix, SVector};
 use vs_core::gain::Gain;
 use vs_core::law::InteractionSource;
@@ -165,6 +166,8 @@ pub struct RobotConfig {
     pub seed: u64,
     /// Bodies that may hide the points (scene in the base frame).
     pub occlusion: Option<Occlusion>,
+    /// Raised by another thread to stop the run before its next iteration ([`Status::Cancelled`]).
+    pub cancel: Cancel,
 }
 
 impl Default for RobotConfig {
@@ -182,6 +185,7 @@ impl Default for RobotConfig {
             noise: PixelNoise::default(),
             seed: 0,
             occlusion: None,
+            cancel: Cancel::default(),
         }
     }
 }
@@ -202,10 +206,12 @@ impl RobotConfig {
 pub struct RobotRun {
     /// Components of `s` per row (2 per point and camera).
     pub dim: usize,
-    /// `q` per row.
-    pub q: Vec<Vec<f64>>,
-    /// `q̇` sent per row (after velocity scaling).
-    pub qdot: Vec<Vec<f64>>,
+    /// Movable joints of the chain (the width of `q`, `qdot` and `clamped`).
+    pub dof: usize,
+    /// `q` per row, `N × dof` row-major.
+    pub q: Vec<f64>,
+    /// `q̇` sent per row (after velocity scaling), `N × dof`.
+    pub qdot: Vec<f64>,
     /// `s`, `N × dim` row-major.
     pub features: Vec<f64>,
     /// `s*`.
@@ -222,7 +228,10 @@ pub struct RobotRun {
     pub lambda: Vec<f64>,
     /// The camera twist of [`RobotConfiguration::CameraVelocity`] per row (empty otherwise).
     pub camera_velocity: Vec<Vec6>,
-    /// Whether every joint stayed within its position limits on every row.
+    /// Whether a position limit stopped joint `j` on row `i` (the joint ends the step on its limit while the
+    /// law drives it further), `N × dof`.
+    pub clamped: Vec<bool>,
+    /// No position limit ever stopped a joint (`clamped` is all false): the law's motion was carried out.
     pub limits_kept: bool,
     /// `q` after the last step.
     pub final_q: Vec<f64>,
@@ -231,9 +240,54 @@ pub struct RobotRun {
 }
 
 impl RobotRun {
-    /// `‖e‖` of row `i`.
-    pub fn error_norm(&self, i: usize) -> f64 {
-        self.errors[i * self.dim..(i + 1) * self.dim].iter().map(|e| e * e).sum::<f64>().sqrt()
+    /// Number of recorded iterations.
+    pub fn len(&self) -> usize {
+        self.rank.len()
+    }
+    /// Whether nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.rank.is_empty()
+    }
+    /// `‖e‖` of row `i` (`None` past the last row).
+    pub fn error_norm(&self, i: usize) -> Option<f64> {
+        row_norm(&self.errors, self.dim, i)
+    }
+}
+
+impl RobotRun {
+    /// Appends iteration `k`'s row to every record, growing them with the run.
+    #[allow(clippy::too_many_arguments)]
+    fn record(
+        &mut self,
+        k: usize,
+        q: &[f64],
+        qdot: &[f64],
+        s: &[f64],
+        e: &[f64],
+        views: &[Pose],
+        rank: usize,
+        lambda: f64,
+        camera_velocity: Option<Vec6>,
+    ) -> Result<()> {
+        grow(&mut self.q, q.len(), k)?;
+        grow(&mut self.qdot, qdot.len(), k)?;
+        grow(&mut self.features, s.len(), k)?;
+        grow(&mut self.errors, e.len(), k)?;
+        grow(&mut self.c_from_o, views.len(), k)?;
+        grow(&mut self.rank, 1, k)?;
+        grow(&mut self.lambda, 1, k)?;
+        self.q.extend_from_slice(q);
+        self.qdot.extend_from_slice(qdot);
+        self.features.extend_from_slice(s);
+        self.errors.extend_from_slice(e);
+        self.c_from_o.extend_from_slice(views);
+        self.rank.push(rank);
+        self.lambda.push(lambda);
+        if let Some(v) = camera_velocity {
+            grow(&mut self.camera_velocity, 1, k)?;
+            self.camera_velocity.push(v);
+        }
+        Ok(())
     }
 }
 
@@ -390,6 +444,7 @@ impl Loop<'_> {
         let mut q = q0.to_vec();
         let mut out = RobotRun {
             dim: self.desired.len(),
+            dof,
             q: Vec::new(),
             qdot: Vec::new(),
             features: Vec::new(),
@@ -400,6 +455,7 @@ impl Loop<'_> {
             rank: Vec::new(),
             lambda: Vec::new(),
             camera_velocity: Vec::new(),
+            clamped: Vec::new(),
             limits_kept: true,
             final_q: q.clone(),
             status: Status::Completed,
@@ -411,6 +467,14 @@ impl Loop<'_> {
         let mut stack = Stack::<K>::new();
         let points = model.points().to_vec();
         for k in 0..cfg.iterations {
+            if cfg.cancel.is_cancelled() {
+                out.status = Status::Cancelled { iteration: k };
+                break;
+            }
+            if !q.iter().all(|x| x.is_finite()) {
+                out.status = Status::Diverged { iteration: k };
+                break;
+            }
             // One pass through the chain gives the tool pose and eJe.
             let f_from_e = chain.jacobian_into(&q, JacobianFrame::Tip, &mut tip_j)?;
             camera_views(setup, &f_from_e, &mut views);
@@ -469,20 +533,18 @@ impl Loop<'_> {
                     break;
                 }
             };
-            if let Some(v) = v_c {
-                out.camera_velocity.push(v);
-            }
             let qdot = &qdot.as_slice()[..dof];
-            out.q.push(q.clone());
-            out.qdot.push(qdot.to_vec());
-            out.features.extend_from_slice(&current.s);
-            out.errors.extend(stack.error_full().iter().take(stack.len()));
-            out.c_from_o.extend_from_slice(&views);
-            out.rank.push(rank);
-            out.lambda.push(lambda);
+            let e = &stack.error_full().as_slice()[..stack.len()];
+            out.record(k, &q, qdot, &current.s, e, &views, rank, lambda, v_c)?;
             let error_norm = stack.error_full().norm();
             chain.integrate(&mut q, qdot, cfg.dt)?;
-            out.limits_kept &= chain.within_limits(&q)?;
+            grow(&mut out.clamped, dof, k)?;
+            for ((joint, &x), &v) in chain.joints().iter().zip(&q).zip(qdot) {
+                let stopped =
+                    joint.position_limits().is_some_and(|l| (x >= l.upper && v > 0.0) || (x <= l.lower && v < 0.0));
+                out.limits_kept &= !stopped;
+                out.clamped.push(stopped);
+            }
             if cfg.stop_error.is_some_and(|tol| error_norm < tol) {
                 out.status = Status::Converged { iteration: k };
                 break;

@@ -8,6 +8,7 @@
 //! measures, stacks, records and integrates.
 
 use crate::camera::{Camera, PixelNoise};
+use crate::cancel::Cancel;
 use crate::dynamic::row_capacity;
 use crate::error::{Error, Result};
 use crate::feature_model::{FeatureModel, Observed, Points, Rows, Sensor};
@@ -163,6 +164,8 @@ pub struct Config {
     pub secondary: Option<SecondaryTask>,
     /// Bodies that may hide the feature points (scene in the object frame).
     pub occlusion: Option<Occlusion>,
+    /// Raised by another thread to stop the run before its next iteration ([`Status::Cancelled`]).
+    pub cancel: Cancel,
 }
 
 /// How the camera moves between two control instants.
@@ -176,10 +179,14 @@ pub enum Integration {
     /// idealisation: its straight-line trajectories hold to integration accuracy, whereas a zero-order hold
     /// bends them by `O(dt)`.
     Continuous {
-        /// RKMK4 steps per control period (≥ 1).
+        /// RKMK4 steps per control period, `1..=`[`MAX_SUBSTEPS`].
         substeps: usize,
     },
 }
+
+/// Most RKMK4 steps per control period of [`Integration::Continuous`] (beyond, the steps are far below the
+/// method's accuracy and a period would take seconds).
+pub const MAX_SUBSTEPS: usize = 10_000;
 
 impl Integration {
     /// `"exponential"` or `"continuous"` (with `substeps` RKMK4 steps per `dt`).
@@ -212,6 +219,7 @@ impl Default for Config {
             integration: Integration::Exponential,
             secondary: None,
             occlusion: None,
+            cancel: Cancel::default(),
         }
     }
 }
@@ -263,8 +271,13 @@ impl Config {
     /// secondary task only with IBVS on the current `L_s`.
     pub fn validate(&self) -> Result<()> {
         check_common(self.dt, &self.noise, self.stop_error, &self.model, self.interaction)?;
-        if let Integration::Continuous { substeps: 0 } = self.integration {
-            return Err(Error::Invalid { input: "substeps", why: "must be ≥ 1".into() });
+        if let Integration::Continuous { substeps } = self.integration
+            && !(1..=MAX_SUBSTEPS).contains(&substeps)
+        {
+            return Err(Error::Invalid {
+                input: "substeps",
+                why: format!("must be in 1..={MAX_SUBSTEPS}, got {substeps}"),
+            });
         }
         if let Some(t) = &self.target_twist {
             vs_core::error::check_finite("target_twist", t.as_slice())?;
@@ -313,6 +326,17 @@ pub enum Status {
         /// The law's message.
         message: String,
     },
+    /// The loop diverged: the pose (or joint vector) after the velocity of the previous iteration is no
+    /// longer finite; the run stopped before this iteration.
+    Diverged {
+        /// The iteration that could not be computed.
+        iteration: usize,
+    },
+    /// The run's [`Cancel`] flag was raised; it stopped before this iteration.
+    Cancelled {
+        /// The iteration that was not computed.
+        iteration: usize,
+    },
 }
 
 impl Status {
@@ -326,6 +350,10 @@ impl Status {
             }
             Status::PointOccluded { iteration, point } => format!("point {point} occluded at iteration {iteration}"),
             Status::Failed { iteration, message } => format!("failed at iteration {iteration}: {message}"),
+            Status::Diverged { iteration } => {
+                format!("diverged at iteration {iteration} (the pose is no longer finite)")
+            }
+            Status::Cancelled { iteration } => format!("cancelled at iteration {iteration}"),
         }
     }
 
@@ -336,7 +364,9 @@ impl Status {
             Status::Converged { iteration }
             | Status::PointBehindCamera { iteration, .. }
             | Status::PointOccluded { iteration, .. }
-            | Status::Failed { iteration, .. } => Some(*iteration),
+            | Status::Failed { iteration, .. }
+            | Status::Diverged { iteration }
+            | Status::Cancelled { iteration } => Some(*iteration),
         }
     }
 }
@@ -377,14 +407,66 @@ impl Run {
     pub fn is_empty(&self) -> bool {
         self.velocities.is_empty()
     }
-    /// `‖e‖` of row `i`.
-    pub fn error_norm(&self, i: usize) -> f64 {
-        self.errors[i * self.dim..(i + 1) * self.dim].iter().map(|e| e * e).sum::<f64>().sqrt()
+    /// `‖e‖` of row `i` (`None` past the last row).
+    pub fn error_norm(&self, i: usize) -> Option<f64> {
+        row_norm(&self.errors, self.dim, i)
     }
     /// The first iteration with `‖e‖ < tol`.
     pub fn first_below(&self, tol: f64) -> Option<usize> {
-        (0..self.len()).find(|&i| self.error_norm(i) < tol)
+        (0..self.len()).find(|&i| self.error_norm(i).is_some_and(|n| n < tol))
     }
+}
+
+impl Run {
+    /// Appends iteration `k`'s row to every record, growing them with the run.
+    #[allow(clippy::too_many_arguments)]
+    fn record(
+        &mut self,
+        k: usize,
+        s: &[f64],
+        e: &[f64],
+        v: Vec6,
+        primary: Option<Vec6>,
+        pose: Pose,
+        visible: &[bool],
+        diag: Diagnostics,
+    ) -> Result<()> {
+        grow(&mut self.features, s.len(), k)?;
+        grow(&mut self.errors, e.len(), k)?;
+        grow(&mut self.velocities, 1, k)?;
+        grow(&mut self.poses, 1, k)?;
+        grow(&mut self.visible, visible.len(), k)?;
+        grow(&mut self.diagnostics, 1, k)?;
+        self.features.extend_from_slice(s);
+        self.errors.extend_from_slice(e);
+        self.velocities.push(v);
+        if let Some(v1) = primary {
+            grow(&mut self.primary, 1, k)?;
+            self.primary.push(v1);
+        }
+        self.poses.push(pose);
+        self.visible.extend_from_slice(visible);
+        self.diagnostics.push(diag);
+        Ok(())
+    }
+}
+
+/// Whether every entry of a pose is finite (a diverging loop first shows as an infinite or NaN pose).
+pub(crate) fn is_finite_pose(pose: &Pose) -> bool {
+    pose.translation.vector.iter().chain(pose.rotation.matrix().iter()).all(|x| x.is_finite())
+}
+
+/// The Euclidean norm of row `i` of a row-major `N × dim` buffer (`None` past its end).
+pub(crate) fn row_norm(rows: &[f64], dim: usize, i: usize) -> Option<f64> {
+    let start = i.checked_mul(dim)?;
+    let row = rows.get(start..start.checked_add(dim)?)?;
+    Some(row.iter().map(|e| e * e).sum::<f64>().sqrt())
+}
+
+/// Reserves room for `extra` more elements, or [`Error::RecordTooLarge`] (the record of a run grows
+/// with it, so that a long `iterations` bound that is never reached costs nothing).
+pub(crate) fn grow<T>(v: &mut Vec<T>, extra: usize, iteration: usize) -> Result<()> {
+    v.try_reserve(extra).map_err(|_| Error::RecordTooLarge { iteration, elements: v.len().saturating_add(extra) })
 }
 
 /// Largest number of object points of an image-based run on points (64 rows).
@@ -649,24 +731,31 @@ fn run<M: FeatureModel + ?Sized>(
     c_from_o: &Pose,
     cfg: &Config,
 ) -> Result<Run> {
-    let n = cfg.iterations;
     let npts = model.points().len();
     let mut out = Run {
         dim: 0,
         features: Vec::new(),
         desired: Vec::new(),
         errors: Vec::new(),
-        velocities: Vec::with_capacity(n),
+        velocities: Vec::new(),
         primary: Vec::new(),
-        poses: Vec::with_capacity(n),
-        visible: Vec::with_capacity(n * npts),
-        diagnostics: Vec::with_capacity(n),
+        poses: Vec::new(),
+        visible: Vec::new(),
+        diagnostics: Vec::new(),
         final_pose: *c_from_o,
         status: Status::Completed,
     };
     let mut pose = *c_from_o;
     let mut visible = Vec::with_capacity(npts);
-    for k in 0..n {
+    for k in 0..cfg.iterations {
+        if cfg.cancel.is_cancelled() {
+            out.status = Status::Cancelled { iteration: k };
+            break;
+        }
+        if !is_finite_pose(&pose) {
+            out.status = Status::Diverged { iteration: k };
+            break;
+        }
         visible.clear();
         match &cfg.occlusion {
             Some(occ) => {
@@ -693,19 +782,9 @@ fn run<M: FeatureModel + ?Sized>(
         if k == 0 {
             out.dim = s.len();
             out.desired = s_star.to_vec();
-            out.features.reserve(n * s.len());
-            out.errors.reserve(n * s.len());
         }
-        out.features.extend_from_slice(s);
-        out.errors.extend_from_slice(e);
-        out.velocities.push(v);
-        if let Some(v1) = ctl.primary() {
-            out.primary.push(v1);
-        }
-        out.poses.push(pose);
-        out.visible.extend_from_slice(&visible);
-        out.diagnostics.push(diag);
-        let error_norm = out.error_norm(k);
+        out.record(k, s, e, v, ctl.primary(), pose, &visible, diag)?;
+        let error_norm = e.iter().map(|x| x * x).sum::<f64>().sqrt();
         pose = match cfg.integration {
             Integration::Exponential => {
                 let mut next = exp_se3(&v, cfg.dt).inverse() * pose;
@@ -735,6 +814,7 @@ fn run<M: FeatureModel + ?Sized>(
 enum Stop {
     Behind(usize),
     Failed(String),
+    Cancelled,
 }
 
 impl Stop {
@@ -742,6 +822,7 @@ impl Stop {
         match self {
             Stop::Behind(point) => Status::PointBehindCamera { iteration, point },
             Stop::Failed(message) => Status::Failed { iteration, message },
+            Stop::Cancelled => Status::Cancelled { iteration },
         }
     }
 }
@@ -768,6 +849,9 @@ fn continuous_step<M: FeatureModel + ?Sized>(
     let h = cfg.dt / substeps as f64;
     let mut o_from_c = c_from_o.inverse();
     for _ in 0..substeps {
+        if cfg.cancel.is_cancelled() {
+            return Err(Stop::Cancelled);
+        }
         let mut k = [Vec6::zeros(); 4];
         let mut u = Vec6::zeros();
         for stage in 0..4 {

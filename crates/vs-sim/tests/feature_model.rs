@@ -48,7 +48,7 @@ fn a_mixed_task_of_lines_and_moments_converges() {
     let run = simulate(&mut task, &c, &cd, &cfg).unwrap();
     assert_eq!(run.dim, 8 + 4);
     assert_eq!(run.visible.len(), run.len() * 8);
-    assert!(run.error_norm(run.len() - 1) < 1e-3, "{}", run.error_norm(run.len() - 1));
+    assert!(run.error_norm(run.len() - 1).unwrap() < 1e-3, "{}", run.error_norm(run.len() - 1).unwrap());
 }
 
 #[test]
@@ -65,7 +65,7 @@ fn the_sphere_hybrid_task_keeps_three_constraints_while_the_secondary_velocity_t
     let run = simulate(&mut sphere, &c, &cd, &cfg).unwrap();
     assert!(run.diagnostics.iter().all(|d| d.rank == 3));
     assert_eq!(run.primary.len(), run.len());
-    assert!(run.error_norm(run.len() - 1) < 5e-6);
+    assert!(run.error_norm(run.len() - 1).unwrap() < 5e-6);
     // The camera turned round the sphere (which stays centred at its distance).
     assert!(run.final_pose.rotation.angle() > 0.3, "{}", run.final_pose.rotation.angle());
     // A secondary task needs the current L_s.

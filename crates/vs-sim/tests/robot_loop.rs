@@ -27,9 +27,9 @@ fn eye_in_hand_on_the_6_joint_arm_reaches_the_goal_within_its_limits() {
     .unwrap();
     assert_eq!(run.status, Status::Completed);
     assert!(run.limits_kept);
-    let last = run.q.len() - 1;
-    println!("eye-in-hand: ‖e‖ {:.3e} → {:.3e}", run.error_norm(0), run.error_norm(last));
-    assert!(run.error_norm(last) < 1e-4);
+    let last = run.len() - 1;
+    println!("eye-in-hand: ‖e‖ {:.3e} → {:.3e}", run.error_norm(0).unwrap(), run.error_norm(last).unwrap());
+    assert!(run.error_norm(last).unwrap() < 1e-4);
     let dq = run.final_q.iter().zip(q_star).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     assert!(dq < 1e-3, "final joint error {dq:e}");
     assert!(run.rank.iter().all(|&r| r == 6));
@@ -71,9 +71,9 @@ fn a_stereo_pair_watching_the_7_joint_arm_stacks_both_views() {
     assert_eq!(run.status, Status::Completed);
     assert_eq!(run.dim, 16, "2 cameras × 4 points × 2");
     assert!(run.limits_kept);
-    let last = run.q.len() - 1;
-    println!("stereo eye-to-hand: ‖e‖ {:.3e} → {:.3e}", run.error_norm(0), run.error_norm(last));
-    assert!(run.error_norm(last) < 1e-4);
+    let last = run.len() - 1;
+    println!("stereo eye-to-hand: ‖e‖ {:.3e} → {:.3e}", run.error_norm(0).unwrap(), run.error_norm(last).unwrap());
+    assert!(run.error_norm(last).unwrap() < 1e-4);
     // The tool reaches its goal pose (redundancy may leave the elbow elsewhere).
     let reached = panda.fkine(&run.final_q).unwrap();
     assert!((reached.translation.vector - f_from_tool.translation.vector).norm() < 1e-4);
@@ -150,7 +150,7 @@ mod law {
         let a = simulate_robot(&ur, &setup, &square(), &q0(), &Goal::Joints(Q_STAR.to_vec()), &cfg).unwrap();
         let cd = Goal::CameraPose(Pose::translation(0.0, 0.0, 0.4));
         let b = simulate_robot(&ur, &setup, &square(), &q0(), &cd, &cfg).unwrap();
-        let d = a.qdot.concat().iter().zip(b.qdot.concat()).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        let d = a.qdot.iter().zip(&b.qdot).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
         assert!(d < 1e-12, "{d:e}");
     }
 
@@ -171,9 +171,9 @@ mod law {
                     };
                     let run =
                         simulate_robot(&ur, &setup, &square(), &q0(), &Goal::Joints(Q_STAR.to_vec()), &cfg).unwrap();
-                    let last = run.q.len() - 1;
+                    let last = run.len() - 1;
                     assert_eq!(run.status, Status::Completed, "{interaction:?} {inversion:?} {configuration:?}");
-                    assert!(run.error_norm(last) < 1e-4, "{interaction:?} {inversion:?} {configuration:?}");
+                    assert!(run.error_norm(last).unwrap() < 1e-4, "{interaction:?} {inversion:?} {configuration:?}");
                 }
             }
         }
@@ -208,11 +208,11 @@ mod law {
         })
         .collect();
         for r in &runs[1..] {
-            let d = r.qdot.concat().iter().zip(runs[0].qdot.concat()).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+            let d = r.qdot.iter().zip(&runs[0].qdot).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
             assert!(d < 1e-10, "{d:e}");
         }
         assert_eq!(runs[0].dim, 16);
-        assert!(runs[0].error_norm(runs[0].q.len() - 1) < 1e-4);
+        assert!(runs[0].error_norm(runs[0].len() - 1).unwrap() < 1e-4);
         // An eye-in-hand configuration does not fit the setup.
         let cfg = RobotConfig { configuration: Some(RobotConfiguration::EyeInHand), ..RobotConfig::default() };
         let err = simulate_robot(&ur, &setup, &square(), &q0, &Goal::Joints(Q_STAR.to_vec()), &cfg).unwrap_err();
