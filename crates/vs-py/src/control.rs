@@ -340,8 +340,8 @@ impl PyServo {
         e_dot_0: Option<In1<'py>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let mode = step_mode(de_dt, t, e_dot_0)?;
-        let s = vec_any(&s);
-        let s_star = vec_any(&s_star);
+        let s = vec_any(&s, "s")?;
+        let s_star = vec_any(&s_star, "s_star")?;
         let k = s.len();
         let l = l_rows(&L, k, "L")?;
         let l_star = L_star.map(|ls| l_rows(&ls, k, "L_star")).transpose()?;
@@ -408,7 +408,7 @@ impl PyServo {
     /// Sets the combination matrix `C` (6, k) of `inversion="user"`: `v = −λ (C L̂)⁺ C (s − s*)` [6.64].
     #[allow(non_snake_case)]
     fn set_combination(&mut self, C: In2<'_>) -> PyResult<()> {
-        let view = C.as_array();
+        let view = C.view("C")?;
         let (r, k) = view.dim();
         if r != 6 {
             return Err(to_py(format!("C: expected shape (6, k), got ({r}, {k})")));

@@ -9,8 +9,10 @@ use pyo3::prelude::*;
 use vs_core::math::{Mat4, Pose, Vec3, pose_from_matrix};
 
 /// An array-like of float64 of `D` dimensions, any dtype and layout accepted (converted once; a float64
-/// array is read in place). What cannot be read as one is a `ValueError` that says what was given.
-pub struct ArrayIn<'py, D: Dimension>(PyArrayLike<'py, f64, D, AllowTypeChange>);
+/// array is read in place). Extraction never fails: what cannot be read as one is kept as the reason, and
+/// reported when the array is read under its argument's name ([`ArrayIn::view`]), as a `ShapeError` that
+/// names the argument and says what was given.
+pub struct ArrayIn<'py, D: Dimension>(Result<PyArrayLike<'py, f64, D, AllowTypeChange>, String>);
 
 /// A 1-D array-like.
 pub type In1<'py> = ArrayIn<'py, Ix1>;
@@ -18,9 +20,12 @@ pub type In1<'py> = ArrayIn<'py, Ix1>;
 pub type In2<'py> = ArrayIn<'py, Ix2>;
 
 impl<D: Dimension> ArrayIn<'_, D> {
-    /// The array's view.
-    pub fn as_array(&self) -> ArrayView<'_, f64, D> {
-        self.0.as_array()
+    /// The array's view, or the `ShapeError` of argument `name`.
+    pub fn view(&self, name: &str) -> PyResult<ArrayView<'_, f64, D>> {
+        match &self.0 {
+            Ok(a) => Ok(a.as_array()),
+            Err(what) => Err(shape_error(format!("{name}: {what}"))),
+        }
     }
 }
 
@@ -28,43 +33,40 @@ impl<'a, 'py, D: Dimension + 'py> FromPyObject<'a, 'py> for ArrayIn<'py, D> {
     type Error = PyErr;
 
     fn extract(ob: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
-        match PyArrayLike::<f64, D, AllowTypeChange>::extract(ob) {
-            Ok(a) => Ok(Self(a)),
-            Err(_) => {
-                let ndim = D::NDIM.unwrap_or(0);
-                let what = ob
-                    .py()
-                    .import("numpy")
-                    .and_then(|np| np.call_method1("asarray", (ob,)))
-                    .and_then(|a| {
-                        Ok(format!("an array of shape {} and dtype {}", a.getattr("shape")?, a.getattr("dtype")?))
-                    })
-                    .unwrap_or_else(|e| {
-                        format!("{} ({e})", ob.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string()))
-                    });
-                Err(shape_error(format!("expected a {ndim}-D array of numbers, got {what}")))
-            }
-        }
+        Ok(Self(PyArrayLike::<f64, D, AllowTypeChange>::extract(ob).map_err(|_| {
+            let ndim = D::NDIM.unwrap_or(0);
+            let what = ob
+                .py()
+                .import("numpy")
+                .and_then(|np| np.call_method1("asarray", (ob,)))
+                .and_then(|a| {
+                    Ok(format!("an array of shape {} and dtype {}", a.getattr("shape")?, a.getattr("dtype")?))
+                })
+                .unwrap_or_else(|e| {
+                    format!("{} ({e})", ob.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string()))
+                });
+            format!("expected a {ndim}-D array of numbers, got {what}")
+        })))
     }
 }
 
 /// Reads a length-`N` vector named `name`.
 pub fn vector<const N: usize>(a: &In1<'_>, name: &str) -> PyResult<SVector<f64, N>> {
-    let view = a.as_array();
+    let view = a.view(name)?;
     if view.len() != N {
         return Err(shape_error(format!("{name}: expected shape ({N},), got ({},)", view.len())));
     }
     Ok(SVector::<f64, N>::from_fn(|i, _| view[i]))
 }
 
-/// Reads a 1-D vector of any length.
-pub fn vec_any(a: &In1<'_>) -> Vec<f64> {
-    a.as_array().iter().copied().collect()
+/// Reads a 1-D vector of any length named `name`.
+pub fn vec_any(a: &In1<'_>, name: &str) -> PyResult<Vec<f64>> {
+    Ok(a.view(name)?.iter().copied().collect())
 }
 
 /// Reads an `R × C` matrix named `name`.
 pub fn matrix<const R: usize, const C: usize>(a: &In2<'_>, name: &str) -> PyResult<SMatrix<f64, R, C>> {
-    let view = a.as_array();
+    let view = a.view(name)?;
     if view.dim() != (R, C) {
         let (r, c) = view.dim();
         return Err(shape_error(format!("{name}: expected shape ({R}, {C}), got ({r}, {c})")));
@@ -74,7 +76,7 @@ pub fn matrix<const R: usize, const C: usize>(a: &In2<'_>, name: &str) -> PyResu
 
 /// Reads an `(n, C)` array of rows named `name` (`n ≥ 0`).
 pub fn rows<const C: usize>(a: &In2<'_>, name: &str) -> PyResult<Vec<[f64; C]>> {
-    let view = a.as_array();
+    let view = a.view(name)?;
     let (n, c) = view.dim();
     if c != C {
         return Err(shape_error(format!("{name}: expected shape (n, {C}), got ({n}, {c})")));
@@ -96,7 +98,7 @@ pub fn pose(a: &In2<'_>, name: &'static str) -> PyResult<Pose> {
 /// Reads poses (N, 4, 4).
 pub fn poses_in(a: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Pose>> {
     let arr: ArrayIn<'_, Ix3> = a.extract()?;
-    let v = arr.as_array();
+    let v = arr.view(name)?;
     let (n, r, c) = v.dim();
     if (r, c) != (4, 4) {
         return Err(shape_error(format!("{name}: expected shape (N, 4, 4), got ({n}, {r}, {c})")));

@@ -47,7 +47,7 @@ pub fn interaction_from_samples<'py>(
     dR: In2<'py>,
     rank_tolerance: f64,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, usize)> {
-    let (ds, dr) = (dS.as_array(), dR.as_array());
+    let (ds, dr) = (dS.view("dS")?, dR.view("dR")?);
     let (k, m) = ds.dim();
     check_rows(k, "dS")?;
     if m == 0 || m > MAX_SAMPLES {
@@ -82,7 +82,7 @@ pub fn learn_interaction<'py>(
     let mut failure: Option<PyErr> = None;
     let mut call = |d: &Vec6| -> PyResult<SVector<f64, MAX_ROWS>> {
         let out = measure.call1((PyArray1::from_slice(py, d.as_slice()),))?;
-        let s = vec_any(&out.extract::<In1<'py>>()?);
+        let s = vec_any(&out.extract::<In1<'py>>()?, "measure's return value")?;
         match k {
             None => {
                 check_rows(s.len(), "measure")?;
@@ -150,7 +150,7 @@ impl PyOnlineInteraction {
     /// One update from the feature change `ds` (k,) caused by the camera displacement `dr = v Δt` (6,).
     /// Returns whether `L̂` was updated (False when `‖dr‖ ≤ min_motion`).
     fn update(&mut self, ds: In1<'_>, dr: In1<'_>) -> PyResult<bool> {
-        self.inner.update(&vec_any(&ds), &vec_any(&dr)).py()
+        self.inner.update(&vec_any(&ds, "ds")?, &vec_any(&dr, "dr")?).py()
     }
 
     /// The estimate `L̂` (k, 6).
@@ -226,7 +226,7 @@ impl PyDepthEstimator {
     #[new]
     #[pyo3(signature = (prior_depths, forgetting = vs_core::estimation::DEFAULT_DEPTH_FORGETTING))]
     fn new(prior_depths: In1<'_>, forgetting: f64) -> PyResult<Self> {
-        Ok(Self { inner: DynDepthEstimator::new(&vec_any(&prior_depths), forgetting).py()? })
+        Ok(Self { inner: DynDepthEstimator::new(&vec_any(&prior_depths, "prior_depths")?, forgetting).py()? })
     }
 
     /// One update from the normalized image points `previous` and `current` (n, 2), `dt` apart, and the
@@ -240,7 +240,7 @@ impl PyDepthEstimator {
         dt: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let (a, b) = (rows::<2>(&previous, "previous")?, rows::<2>(&current, "current")?);
-        Ok(PyArray1::from_slice(py, self.inner.update(&a, &b, &vec_any(&v), dt).py()?))
+        Ok(PyArray1::from_slice(py, self.inner.update(&a, &b, &vec_any(&v, "v")?, dt).py()?))
     }
 
     /// The current depth estimates `Z = 1/ρ` (n,).

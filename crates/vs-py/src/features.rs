@@ -64,9 +64,14 @@ pub fn angle_flags(angles: Option<&Bound<'_, PyAny>>, dim: usize, what: &str) ->
         return Ok(flags);
     }
     if let Ok(mask) = a.extract::<Vec<bool>>()
-        && mask.len() == dim
         && !mask.is_empty()
     {
+        if mask.len() != dim {
+            return Err(shape_error(format!(
+                "{what}: angles as a boolean mask must have one entry per component ({dim}), got {}",
+                mask.len()
+            )));
+        }
         return Ok(mask);
     }
     let idx: Vec<usize> = a.extract().map_err(|_| {
@@ -83,7 +88,7 @@ pub fn angle_flags(angles: Option<&Bound<'_, PyAny>>, dim: usize, what: &str) ->
 
 /// Reads a `(k, 6)` matrix into rows.
 pub fn l_rows(l: &In2<'_>, k: usize, what: &str) -> PyResult<Vec<[f64; 6]>> {
-    let view = l.as_array();
+    let view = l.view(what)?;
     if view.dim() != (k, 6) {
         let (r, c) = view.dim();
         return Err(shape_error(format!("{what}: expected shape ({k}, 6), got ({r}, {c})")));
@@ -99,7 +104,7 @@ impl PyFeature {
     #[pyo3(signature = (name, s, L, angles = None))]
     #[allow(non_snake_case)]
     fn new(name: String, s: In1<'_>, L: In2<'_>, angles: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let s = vec_any(&s);
+        let s = vec_any(&s, "s")?;
         let l = l_rows(&L, s.len(), &format!("feature `{name}`: L"))?;
         let angles = angle_flags(angles, s.len(), &format!("feature `{name}`"))?;
         Self::from_parts(name, s, l, angles)

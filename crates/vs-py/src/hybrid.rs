@@ -90,21 +90,21 @@ impl PySecondary {
 
     /// Move with velocity `v` (dof,) along the free degrees of freedom: the law adds `P v`.
     #[staticmethod]
-    fn velocity(v: In1<'_>) -> Self {
-        Self { kind: SecondaryKind::Velocity, a: vec_any(&v), b: Vec::new(), weight: 0.0 }
+    fn velocity(v: In1<'_>) -> PyResult<Self> {
+        Ok(Self { kind: SecondaryKind::Velocity, a: vec_any(&v, "v")?, b: Vec::new(), weight: 0.0 })
     }
 
     /// Descend a cost `h`: `e₂ = weight · ∂h/∂q`, the law adds `−λ P e₂` (`weight ≥ 0`).
     #[staticmethod]
     #[pyo3(signature = (gradient, weight = 1.0))]
-    fn gradient(gradient: In1<'_>, weight: f64) -> Self {
-        Self { kind: SecondaryKind::Gradient, a: vec_any(&gradient), b: Vec::new(), weight }
+    fn gradient(gradient: In1<'_>, weight: f64) -> PyResult<Self> {
+        Ok(Self { kind: SecondaryKind::Gradient, a: vec_any(&gradient, "gradient")?, b: Vec::new(), weight })
     }
 
     /// Any `e₂` (dof,) with its time derivative `∂e₂/∂t`: the law adds `−λ P e₂ − P ∂e₂/∂t` [6.97].
     #[staticmethod]
-    fn task(e2: In1<'_>, de2_dt: In1<'_>) -> Self {
-        Self { kind: SecondaryKind::Task, a: vec_any(&e2), b: vec_any(&de2_dt), weight: 0.0 }
+    fn task(e2: In1<'_>, de2_dt: In1<'_>) -> PyResult<Self> {
+        Ok(Self { kind: SecondaryKind::Task, a: vec_any(&e2, "e2")?, b: vec_any(&de2_dt, "de2_dt")?, weight: 0.0 })
     }
 
     /// `"none"`, `"velocity"`, `"gradient"` or `"task"`.
@@ -213,7 +213,7 @@ impl PyJointLimits {
         return_gain = DEFAULT_RETURN_GAIN
     ))]
     fn new(q_min: In1<'_>, q_max: In1<'_>, rho: f64, rho1: f64, lambda_tune: f64, return_gain: f64) -> PyResult<Self> {
-        Self::build(vec_any(&q_min), vec_any(&q_max), rho, rho1, lambda_tune, return_gain)
+        Self::build(vec_any(&q_min, "q_min")?, vec_any(&q_max, "q_max")?, rho, rho1, lambda_tune, return_gain)
     }
 
     /// The limits of a `Robot` (its URDF position limits).
@@ -256,12 +256,12 @@ impl PyJointLimits {
 
     /// The cost of [MAR 96] `h = ½ Σ (q_i − q̄_i)²/Δq_i` outside the safe zone.
     fn cost(&self, q: In1<'_>) -> PyResult<f64> {
-        self.inner.cost(&vec_any(&q)).py()
+        self.inner.cost(&vec_any(&q, "q")?).py()
     }
 
     /// `∂h/∂q` (dof,): use it as `Secondary.gradient(limits.cost_gradient(q), weight)`.
     fn cost_gradient<'py>(&self, py: Python<'py>, q: In1<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(PyArray1::from_slice(py, &self.inner.cost_gradient(&vec_any(&q)).py()?))
+        Ok(PyArray1::from_slice(py, &self.inner.cost_gradient(&vec_any(&q, "q")?).py()?))
     }
 
     /// The avoidance velocity `q̇₂` (dof,) at `q` for the primary joint velocity `qdot1` and the projector
@@ -270,13 +270,13 @@ impl PyJointLimits {
     #[allow(non_snake_case)]
     fn velocity<'py>(&self, py: Python<'py>, q: In1<'py>, qdot1: In1<'py>, P: In2<'py>) -> PyResult<LimitPy<'py>> {
         let n = self.inner.dof();
-        let pv = P.as_array();
+        let pv = P.view("P")?;
         if pv.dim() != (n, n) {
             let (r, c) = pv.dim();
             return Err(to_py(format!("P: expected shape ({n}, {n}), got ({r}, {c})")));
         }
         let p: Vec<f64> = pv.iter().copied().collect();
-        Ok(limit_out(py, self.inner.velocity(&vec_any(&q), &vec_any(&qdot1), &p).py()?))
+        Ok(limit_out(py, self.inner.velocity(&vec_any(&q, "q")?, &vec_any(&qdot1, "qdot1")?, &p).py()?))
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
@@ -377,15 +377,15 @@ impl PyHybridTask {
         secondary: Option<&Bound<'py, PyAny>>,
         de1_dt: Option<In1<'py>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let error = vec_any(&error);
+        let error = vec_any(&error, "error")?;
         let (k, dof) = (error.len(), self.inner.dof());
-        let jv = J.as_array();
+        let jv = J.view("J")?;
         if jv.dim() != (k, dof) {
             let (r, c) = jv.dim();
             return Err(to_py(format!("J: expected shape ({k}, {dof}) for an error of shape ({k},), got ({r}, {c})")));
         }
         let jacobian: Vec<f64> = jv.iter().copied().collect();
-        let de1_dt = de1_dt.map(|d| vec_any(&d));
+        let de1_dt = de1_dt.map(|d| vec_any(&d, "de1_dt")).transpose()?;
         let secondary = secondary_arg(secondary)?;
         let v = self.inner.step(&error, &jacobian, de1_dt.as_deref(), &secondary.to_dyn()).py()?;
         Ok(vec_out(py, &v))
@@ -404,7 +404,7 @@ impl PyHybridTask {
         limits: &PyJointLimits,
         q: In1<'py>,
     ) -> PyResult<LimitPy<'py>> {
-        Ok(limit_out(py, self.inner.joint_limit_avoidance(&limits.inner, &vec_any(&q)).py()?))
+        Ok(limit_out(py, self.inner.joint_limit_avoidance(&limits.inner, &vec_any(&q, "q")?).py()?))
     }
 
     /// Number of controlled velocities.

@@ -57,7 +57,7 @@ impl PyJointServo {
             .with_tolerance(tolerance)
             .py()?;
         if let Some(l) = limits {
-            inner = inner.with_limits(&vec_any(&l)).py()?;
+            inner = inner.with_limits(&vec_any(&l, "l")?).py()?;
         }
         Ok(Self { inner })
     }
@@ -97,14 +97,17 @@ impl PyJointServo {
         fVe: Option<In2<'py>>,
         fJe: Option<In2<'py>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let s = vec_any(&s);
-        let s_star = vec_any(&s_star);
+        let s = vec_any(&s, "s")?;
+        let s_star = vec_any(&s_star, "s_star")?;
         let k = s.len();
         let l = l_rows(&L, k, "L")?;
         let l_star = L_star.map(|ls| l_rows(&ls, k, "L_star")).transpose()?;
         let angles = angle_flags(angles, k, "angles")?;
         let rows = Rows { s: &s, s_star: &s_star, l: &l, l_star: l_star.as_deref(), angles: Some(&angles) };
-        let [c_v_e, e_j_e, c_v_f, f_v_e, f_j_e] = [cVe, eJe, cVf, fVe, fJe].map(|m| m.as_ref().map(row_major));
+        let [c_v_e, e_j_e, c_v_f, f_v_e, f_j_e] =
+            [(cVe, "cVe"), (eJe, "eJe"), (cVf, "cVf"), (fVe, "fVe"), (fJe, "fJe")]
+                .map(|(m, name)| m.as_ref().map(|m| row_major(m, name)).transpose());
+        let [c_v_e, e_j_e, c_v_f, f_v_e, f_j_e] = [c_v_e?, e_j_e?, c_v_f?, f_v_e?, f_j_e?];
         let matrices = ConfigurationMatrices {
             c_v_e: view(&c_v_e),
             e_j_e: view(&e_j_e),

@@ -24,9 +24,9 @@ fn frame(name: &str) -> PyResult<JacobianFrame> {
     name.parse().py()
 }
 
-/// Reads a joint vector without copying when it is already a float64 array (any layout).
-fn joints(q: &In1<'_>) -> Vec<f64> {
-    vec_any(q)
+/// Reads the joint vector argument `name`.
+fn joints(q: &In1<'_>, name: &str) -> PyResult<Vec<f64>> {
+    vec_any(q, name)
 }
 
 impl PyRobot {
@@ -151,13 +151,13 @@ impl PyRobot {
 
     /// Forward kinematics `base_from_tip` (4, 4) at `q` (dof,).
     fn fkine<'py>(&self, py: Python<'py>, q: In1<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let q = joints(&q);
+        let q = joints(&q, "q")?;
         Ok(out_pose(py, &self.chain.fkine(&q).py()?))
     }
 
     /// The pose `base_from_link` (4, 4) of any link of the chain at `q`.
     fn link_pose<'py>(&self, py: Python<'py>, q: In1<'py>, link: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let q = joints(&q);
+        let q = joints(&q, "q")?;
         Ok(out_pose(py, &self.chain.link_pose(&q, link).py()?))
     }
 
@@ -166,19 +166,19 @@ impl PyRobot {
     #[pyo3(signature = (q, frame = "base"))]
     fn jacobian<'py>(&self, py: Python<'py>, q: In1<'py>, frame: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let f = self::frame(frame)?;
-        let q = joints(&q);
+        let q = joints(&q, "q")?;
         let (buf, _) = self.jac_into(&q, f, false)?;
         out_flat(py, buf, 6, self.chain.dof())
     }
 
     /// Whether every joint is within its position limits.
     fn within_limits(&self, q: In1<'_>) -> PyResult<bool> {
-        self.chain.within_limits(&joints(&q)).py()
+        self.chain.within_limits(&joints(&q, "q")?).py()
     }
 
     /// `q` moved into the position limits.
     fn clamp<'py>(&self, py: Python<'py>, q: In1<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let mut q = joints(&q);
+        let mut q = joints(&q, "q")?;
         self.chain.clamp_to_limits(&mut q).py()?;
         Ok(PyArray1::from_vec(py, q))
     }
@@ -192,8 +192,8 @@ impl PyRobot {
         qdot: In1<'py>,
         dt: f64,
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
-        let mut q = joints(&q);
-        let s = self.chain.integrate(&mut q, &joints(&qdot), dt).py()?;
+        let mut q = joints(&q, "q")?;
+        let s = self.chain.integrate(&mut q, &joints(&qdot, "qdot")?, dt).py()?;
         Ok((PyArray1::from_vec(py, q), s))
     }
 
@@ -224,13 +224,13 @@ impl PyRobot {
 
     /// The camera pose `base_from_camera` (4, 4) at `q`.
     fn camera_pose<'py>(&self, py: Python<'py>, q: In1<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        Ok(out_pose(py, &self.chain.camera_pose(&joints(&q)).py()?))
+        Ok(out_pose(py, &self.chain.camera_pose(&joints(&q, "q")?).py()?))
     }
 
     /// `cVe · eJe` (6, dof): eye-in-hand, `J q̇` is the camera twist in the camera frame (the `v` of the
     /// interaction matrices); eye-to-hand, the tip's twist in the camera frame.
     fn camera_jacobian<'py>(&self, py: Python<'py>, q: In1<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let q = joints(&q);
+        let q = joints(&q, "q")?;
         let (buf, _) = self.jac_into(&q, JacobianFrame::Tip, true)?;
         out_flat(py, buf, 6, self.chain.dof())
     }

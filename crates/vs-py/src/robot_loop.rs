@@ -67,11 +67,11 @@ pub fn simulate_robot<'py>(
     scene: Option<PyRef<'py, PyScene>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let pts = points3(&points, "points")?;
-    let q0 = vec_any(&q0);
+    let q0 = vec_any(&q0, "q0")?;
     let chain = &robot.chain;
     let dof = chain.dof();
     let goal = match (q_star, cdMo) {
-        (Some(q), None) => Goal::Joints(vec_any(&q)),
+        (Some(q), None) => Goal::Joints(vec_any(&q, "q")?),
         (None, Some(m)) => Goal::CameraPose(read_pose(&m, "cdMo")?),
         (Some(_), Some(_)) => return Err(to_py("give q_star or cdMo, not both")),
         (None, None) => return Err(to_py("give the goal: q_star (joint positions) or cdMo (the desired camera pose)")),

@@ -98,14 +98,16 @@ impl PyCamera {
     /// Pixels (n, 2) of normalized coordinates (n, 2) (distorted if the camera has distortion).
     fn pixel<'py>(&self, py: Python<'py>, xy: In2<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let xy = rows::<2>(&xy, "xy")?;
-        let out: Vec<f64> = xy.iter().flat_map(|p| self.inner.pixel(p[0], p[1]).as_slice().to_vec()).collect();
+        let mut out = Vec::new();
+        self.inner.pixels("xy", &xy, &mut out).py()?;
         out_flat(py, out, xy.len(), 2)
     }
 
     /// Normalized coordinates (n, 2) of pixels (n, 2) (undistorted if the camera has distortion).
     fn normalized<'py>(&self, py: Python<'py>, uv: In2<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let uv = rows::<2>(&uv, "uv")?;
-        let out: Vec<f64> = uv.iter().flat_map(|p| self.inner.normalized(p[0], p[1]).as_slice().to_vec()).collect();
+        let mut out = Vec::new();
+        self.inner.normalized_all("uv", &uv, &mut out).py()?;
         out_flat(py, out, uv.len(), 2)
     }
 
@@ -408,7 +410,7 @@ fn mixed<'a>(specs: &[Spec], mut callable: impl FnMut(usize, &mut Mixed<'a>)) ->
 fn call_feature(f: &Bound<'_, PyAny>, c_from_o: &Pose, out: &mut Rows) -> PyResult<()> {
     let ret = f.call1((out_pose(f.py(), c_from_o),))?;
     let (s, l): (In1<'_>, In2<'_>) = ret.extract().map_err(|_| to_py("a feature callable must return (s, L)"))?;
-    let s = vec_any(&s);
+    let s = vec_any(&s, "s")?;
     let l = rows::<6>(&l, "L")?;
     if l.len() != s.len() {
         return Err(to_py(format!(

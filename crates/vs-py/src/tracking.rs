@@ -20,17 +20,17 @@ fn out<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
 }
 
 /// A 2-D array's entries in row-major order and its shape.
-pub(crate) fn row_major(a: &In2<'_>) -> (Vec<f64>, usize, usize) {
-    let view = a.as_array();
+pub(crate) fn row_major(a: &In2<'_>, name: &str) -> PyResult<(Vec<f64>, usize, usize)> {
+    let view = a.view(name)?;
     let (rows, cols) = view.dim();
-    (view.iter().copied().collect(), rows, cols)
+    Ok((view.iter().copied().collect(), rows, cols))
 }
 
 /// Runs one rate update of `$x` (a `DynRateEstimator` or `DynTracker`) with the Python arguments.
 macro_rules! rate_update {
     ($x:expr, $py:expr, $e:expr, $v:expr, $dt:expr, $j:expr) => {{
-        let (e, v) = (vec_any(&$e), vec_any(&$v));
-        let j = $j.as_ref().map(row_major);
+        let (e, v) = (vec_any(&$e, stringify!($e))?, vec_any(&$v, stringify!($v))?);
+        let j = $j.as_ref().map(|j| row_major(j, stringify!($j))).transpose()?;
         let j = j.as_ref().map(|(data, rows, cols)| RowMajor { data, rows: *rows, cols: *cols });
         Ok(out($py, $x.update(&e, j, &v, $dt).py()?))
     }};
@@ -57,7 +57,7 @@ impl PyIntegrator {
 
     /// `I_{k+1} = I_k + μ e_k` with the error `e` (dim,) of iteration `k`; returns `I_{k+1}` (dim,).
     fn update<'py>(&mut self, py: Python<'py>, e: In1<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(out(py, self.inner.update(&vec_any(&e)).py()?))
+        Ok(out(py, self.inner.update(&vec_any(&e, "e")?).py()?))
     }
 
     /// `I_k` (dim,), the term to use in place of `∂ê/∂t`.
@@ -218,7 +218,7 @@ impl PyKalmanFilter {
     /// Predicts over `dt` and corrects with the measurement `z` (dim,) of `p`; returns the estimate of `ṗ`
     /// (dim,). The first call only initialises `p = z` (and returns zeros).
     fn update<'py>(&mut self, py: Python<'py>, z: In1<'py>, dt: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(out(py, self.inner.update(&vec_any(&z), dt).py()?))
+        Ok(out(py, self.inner.update(&vec_any(&z, "z")?, dt).py()?))
     }
 
     /// The filtered `p` (dim,).

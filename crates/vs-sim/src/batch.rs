@@ -45,6 +45,9 @@ impl Progress {
     }
 }
 
+/// Most runs of one study ([`CalibrationStudy::runs`]): their outcomes take about 100 bytes each.
+pub const MAX_RUNS: usize = 10_000_000;
+
 /// Runs `job(i)` for `i in 0..n` on rayon's pool; `None` for the runs skipped after a cancellation.
 pub fn run<T: Send>(n: usize, progress: &Progress, job: impl Fn(usize) -> T + Sync) -> Vec<Option<T>> {
     (0..n)
@@ -134,7 +137,7 @@ pub fn convergence_map(
 /// the convergence tolerance.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CalibrationStudy {
-    /// Number of runs.
+    /// Number of runs, at most [`MAX_RUNS`].
     pub runs: usize,
     /// `‖e‖` under which a run has converged.
     pub tol: f64,
@@ -157,6 +160,9 @@ pub fn calibration_study(
     progress: &Progress,
 ) -> Result<Vec<Option<Outcome>>> {
     let (errors, n, tol) = (study, study.runs, study.tol);
+    if n > MAX_RUNS {
+        return Err(crate::Error::Invalid { input: "runs", why: format!("must be at most {MAX_RUNS}, got {n}") });
+    }
     for (name, v) in
         [("focal", study.focal), ("principal_point", study.principal_point), ("depth", study.depth), ("tol", tol)]
     {

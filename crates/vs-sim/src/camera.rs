@@ -56,14 +56,31 @@ pub struct Camera {
 impl Camera {
     /// A distortion-free camera; `px, py > 0`, a non-empty image.
     pub fn new(px: f64, py: f64, u0: f64, v0: f64, width: u32, height: u32) -> Result<Self> {
-        let intrinsics = Intrinsics::new(px, py, u0, v0)?;
-        if width == 0 || height == 0 {
+        let cam = Self { intrinsics: Intrinsics::new(px, py, u0, v0)?, width, height, distortion: None };
+        cam.validate()?;
+        Ok(cam)
+    }
+
+    /// Checks what the constructors check (finite intrinsics with `px, py > 0`, a non-empty image, finite
+    /// distortion): the fields are public, so every loop checks its camera again before it runs.
+    pub fn validate(&self) -> Result<()> {
+        let i = self.intrinsics;
+        Intrinsics::new(i.px, i.py, i.u0, i.v0)?;
+        if self.width == 0 || self.height == 0 {
             return Err(Error::Invalid {
                 input: "image size",
-                why: format!("must be non-empty, got {width}×{height}"),
+                why: format!("must be non-empty, got {}×{}", self.width, self.height),
             });
         }
-        Ok(Self { intrinsics, width, height, distortion: None })
+        if let Some(d) = self.distortion
+            && !(d.k_ud.is_finite() && d.k_du.is_finite())
+        {
+            return Err(Error::Invalid {
+                input: "distortion",
+                why: format!("must be finite, got ({}, {})", d.k_ud, d.k_du),
+            });
+        }
+        Ok(())
     }
 
     /// The scenario's camera: `px = py = 800`, `(u0, v0) = (320, 240)`, 640 × 480.
@@ -81,10 +98,8 @@ impl Camera {
 
     /// The same camera with radial distortion.
     pub fn with_distortion(mut self, k_ud: f64, k_du: f64) -> Result<Self> {
-        if !(k_ud.is_finite() && k_du.is_finite()) {
-            return Err(Error::Invalid { input: "distortion", why: format!("must be finite, got ({k_ud}, {k_du})") });
-        }
         self.distortion = Some(RadialDistortion { k_ud, k_du });
+        self.validate()?;
         Ok(self)
     }
 
@@ -99,6 +114,35 @@ impl Camera {
         let n = self.intrinsics.to_normalized(u, v);
         let k = self.distortion.map_or(1.0, |d| 1.0 + d.k_du * n.norm_squared());
         n * k
+    }
+
+    /// [`Camera::pixel`] of every row of `xy` (named `input`), appended to `out` as `u, v` pairs; a NaN or
+    /// infinite coordinate is an error naming its row.
+    pub fn pixels(&self, input: &'static str, xy: &[[f64; 2]], out: &mut Vec<f64>) -> Result<()> {
+        self.convert(input, xy, out, |c, [x, y]| c.pixel(x, y))
+    }
+
+    /// [`Camera::normalized`] of every row of `uv` (named `input`), appended to `out`; as [`Camera::pixels`].
+    pub fn normalized_all(&self, input: &'static str, uv: &[[f64; 2]], out: &mut Vec<f64>) -> Result<()> {
+        self.convert(input, uv, out, |c, [u, v]| c.normalized(u, v))
+    }
+
+    fn convert(
+        &self,
+        input: &'static str,
+        rows: &[[f64; 2]],
+        out: &mut Vec<f64>,
+        f: impl Fn(&Self, [f64; 2]) -> Vec2,
+    ) -> Result<()> {
+        out.reserve(rows.len().saturating_mul(2));
+        for (index, &row) in rows.iter().enumerate() {
+            if let Some(&value) = row.iter().find(|x| !x.is_finite()) {
+                return Err(Error::NonFiniteInput { input, index, value });
+            }
+            let p = f(self, row);
+            out.extend_from_slice(&[p.x, p.y]);
+        }
+        Ok(())
     }
 
     /// The pixel of a 3-D point in the camera frame; an error if it is not in front of the camera.

@@ -73,6 +73,7 @@ impl HandEyeOptions {
     pub const DEFAULT: Self = Self { max_iterations: 100, tolerance: 1e-12, degeneracy_tolerance: 1e-3 };
 
     fn check(&self) -> Result<()> {
+        crate::pose_estimation::check_iterations(self.max_iterations, true)?;
         for (option, value) in [("tolerance", self.tolerance), ("degeneracy_tolerance", self.degeneracy_tolerance)] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(Error::InvalidOption { option, why: "must be finite and ≥ 0", value });

@@ -22,7 +22,7 @@ use crate::dynamic::{MAX_JOINTS, check_size, row_capacity};
 use crate::error::{Error, Result};
 use crate::feature_model::{FeatureModel, Observed, Points, Rows, Sensor};
 use crate::robot::{JacobianFrame, Robot};
-use crate::simulator::{ControllerModel, Occlusion, Status, check_common, grow, row_norm, stack_rows};
+use crate::simulator::{ControllerModel, INITIAL_ROWS, Occlusion, Status, check_common, grow, row_norm, stack_rows};
 use nalgebra::{Matrix6xX, Point3, SMatrix, SVector};
 use vs_core::gain::Gain;
 use vs_core::law::InteractionSource;
@@ -194,6 +194,7 @@ impl RobotConfig {
     /// Checks every setting (as [`crate::simulator::Config::validate`], plus a damping `> 0`).
     pub fn validate(&self) -> Result<()> {
         check_common(self.dt, &self.noise, self.stop_error, &self.model, self.interaction)?;
+        self.camera.validate()?;
         if let JointInversion::DampedLeastSquares { damping } = self.inversion {
             crate::simulator::check_positive("damping", damping)?;
         }
@@ -255,6 +256,20 @@ impl RobotRun {
 }
 
 impl RobotRun {
+    /// Reserves `rows` rows of every record.
+    fn reserve(&mut self, rows: usize, cameras: usize, points: usize) -> Result<()> {
+        let (joints, wide) = (rows.saturating_mul(self.dof), rows.saturating_mul(self.dim));
+        grow(&mut self.q, joints, 0)?;
+        grow(&mut self.qdot, joints, 0)?;
+        grow(&mut self.clamped, joints, 0)?;
+        grow(&mut self.features, wide, 0)?;
+        grow(&mut self.errors, wide, 0)?;
+        grow(&mut self.c_from_o, rows.saturating_mul(cameras), 0)?;
+        grow(&mut self.visible, rows.saturating_mul(cameras).saturating_mul(points), 0)?;
+        grow(&mut self.rank, rows, 0)?;
+        grow(&mut self.lambda, rows, 0)
+    }
+
     /// Appends iteration `k`'s row to every record, growing them with the run.
     #[allow(clippy::too_many_arguments)]
     fn record(
@@ -466,6 +481,7 @@ impl Loop<'_> {
         let mut current = Rows::default();
         let mut stack = Stack::<K>::new();
         let points = model.points().to_vec();
+        out.reserve(cfg.iterations.min(INITIAL_ROWS), cameras, points.len())?;
         for k in 0..cfg.iterations {
             if cfg.cancel.is_cancelled() {
                 out.status = Status::Cancelled { iteration: k };
@@ -479,6 +495,7 @@ impl Loop<'_> {
             let f_from_e = chain.jacobian_into(&q, JacobianFrame::Tip, &mut tip_j)?;
             camera_views(setup, &f_from_e, &mut views);
             // Visibility (field of view, occlusion by the scene in the base frame).
+            grow(&mut out.visible, views.len().saturating_mul(points.len()), k)?;
             let start = out.visible.len();
             for (c, view) in views.iter().enumerate() {
                 match &cfg.occlusion {

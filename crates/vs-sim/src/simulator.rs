@@ -251,7 +251,7 @@ pub(crate) fn check_common(
     interaction: InteractionSource,
 ) -> Result<()> {
     check_positive("dt", dt)?;
-    check_non_negative("noise (pixel σ)", noise.sigma)?;
+    check_non_negative("noise", noise.sigma)?;
     if let Some(tol) = stop_error {
         check_non_negative("stop_error", tol)?;
     }
@@ -271,6 +271,7 @@ impl Config {
     /// secondary task only with IBVS on the current `L_s`.
     pub fn validate(&self) -> Result<()> {
         check_common(self.dt, &self.noise, self.stop_error, &self.model, self.interaction)?;
+        self.camera.validate()?;
         if let Integration::Continuous { substeps } = self.integration
             && !(1..=MAX_SUBSTEPS).contains(&substeps)
         {
@@ -417,7 +418,22 @@ impl Run {
     }
 }
 
+/// Rows reserved when a run starts (at most its iteration bound): one allocation per record for runs up to
+/// this long, then amortised doubling.
+pub(crate) const INITIAL_ROWS: usize = 4096;
+
 impl Run {
+    /// Reserves `rows` rows of every record (`points` visibility flags per row).
+    fn reserve(&mut self, rows: usize, points: usize) -> Result<()> {
+        let wide = rows.saturating_mul(self.dim);
+        grow(&mut self.features, wide, 0)?;
+        grow(&mut self.errors, wide, 0)?;
+        grow(&mut self.velocities, rows, 0)?;
+        grow(&mut self.poses, rows, 0)?;
+        grow(&mut self.visible, rows.saturating_mul(points), 0)?;
+        grow(&mut self.diagnostics, rows, 0)
+    }
+
     /// Appends iteration `k`'s row to every record, growing them with the run.
     #[allow(clippy::too_many_arguments)]
     fn record(
@@ -782,6 +798,7 @@ fn run<M: FeatureModel + ?Sized>(
         if k == 0 {
             out.dim = s.len();
             out.desired = s_star.to_vec();
+            out.reserve(cfg.iterations.min(INITIAL_ROWS), npts)?;
         }
         out.record(k, s, e, v, ctl.primary(), pose, &visible, diag)?;
         let error_norm = e.iter().map(|x| x * x).sum::<f64>().sqrt();

@@ -64,3 +64,24 @@ fn project_all_uses_the_pose() {
     let uv = cam.project_all(&c_from_o, &square).unwrap();
     assert_eq!(uv, vec![Vec2::new(160.0, 80.0), Vec2::new(480.0, 400.0)]);
 }
+
+#[test]
+fn non_finite_coordinates_and_tampered_fields_are_errors_that_name_them() {
+    let cam = vs_sim::camera::Camera::scenario();
+    let mut out = Vec::new();
+    let err = cam.pixels("xy", &[[0.1, 0.2], [f64::NAN, 0.0]], &mut out).unwrap_err();
+    assert_eq!(err.to_string(), "xy[1] must be finite, got NaN");
+    assert_eq!(err.kind(), vs_core::error::ErrorKind::NonFinite);
+    let err = cam.normalized_all("uv", &[[f64::INFINITY, 0.0]], &mut out).unwrap_err();
+    assert_eq!(err.to_string(), "uv[0] must be finite, got inf");
+    // The fields are public: a loop checks its camera again.
+    let mut bad = cam;
+    bad.intrinsics.px = -800.0;
+    let (c_from_o, cd_from_o) = vs_sim::scenario::poses_a();
+    let cfg = vs_sim::simulator::Config { camera: bad, ..Default::default() };
+    let err = vs_sim::simulator::simulate_points(&vs_sim::scenario::square(), &c_from_o, &cd_from_o, &cfg).unwrap_err();
+    assert!(err.to_string().contains("px"), "{err}");
+    bad = cam;
+    bad.width = 0;
+    assert!(bad.validate().unwrap_err().to_string().contains("image size"));
+}

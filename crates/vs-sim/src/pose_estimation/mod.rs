@@ -47,7 +47,7 @@ mod posit;
 mod ransac;
 mod vvs;
 
-pub use ransac::{RansacEstimate, RansacOptions, estimate_pose_ransac};
+pub use ransac::{MAX_TRIALS, RansacEstimate, RansacOptions, estimate_pose_ransac};
 
 use crate::error::{Error, Result};
 use crate::projection::{check_points, check_pose};
@@ -218,10 +218,28 @@ pub(crate) fn nearest_rotation(m: &Mat3) -> Option<Rotation3<f64>> {
     r.iter().all(|x| x.is_finite()).then(|| Rotation3::from_matrix_unchecked(r))
 }
 
+/// Most Gauss–Newton iterations an iterative refinement (pose, hand-eye) may be asked for: Gauss–Newton
+/// converges in tens; the bound keeps a mistyped count from running for hours.
+pub const MAX_ITERATIONS: usize = 100_000;
+
+/// `max_iterations` in `1..=`[`MAX_ITERATIONS`] (`0..=` when `allow_zero`), or an error naming it.
+pub(crate) fn check_iterations(max_iterations: usize, allow_zero: bool) -> Result<()> {
+    let low = usize::from(!allow_zero);
+    if (low..=MAX_ITERATIONS).contains(&max_iterations) {
+        return Ok(());
+    }
+    Err(Error::InvalidOption {
+        option: "max_iterations",
+        why: if allow_zero { "must be in 0..=100000" } else { "must be in 1..=100000" },
+        value: max_iterations as f64,
+    })
+}
+
 /// Options of the pose estimators.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PoseOptions {
-    /// Largest number of virtual-visual-servoing (Gauss–Newton) iterations per candidate.
+    /// Largest number of virtual-visual-servoing (Gauss–Newton) iterations per candidate, at most
+    /// [`MAX_ITERATIONS`].
     pub max_iterations: usize,
     /// Convergence: the norm of the last update twist `(v, ω)` (metres and radians) is below this.
     pub tolerance: f64,
@@ -240,9 +258,7 @@ impl PoseOptions {
     pub const DEFAULT: Self = Self { max_iterations: 200, tolerance: 1e-12, coplanarity_tolerance: 1e-6 };
 
     fn check(&self) -> Result<()> {
-        if self.max_iterations == 0 {
-            return Err(Error::InvalidOption { option: "max_iterations", why: "must be ≥ 1", value: 0.0 });
-        }
+        check_iterations(self.max_iterations, false)?;
         for (option, value) in [("tolerance", self.tolerance), ("coplanarity_tolerance", self.coplanarity_tolerance)] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(Error::InvalidOption { option, why: "must be finite and ≥ 0", value });

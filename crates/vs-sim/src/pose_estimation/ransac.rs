@@ -18,13 +18,17 @@ const HYPOTHESIS_ITERATIONS: usize = 20;
 /// Rounds of re-estimation on the consensus set.
 const MAX_ROUNDS: usize = 10;
 
+/// Most minimal samples RANSAC may be asked to draw (10⁵ draws an all-inlier sample of 4 with
+/// probability 0.999 down to an inlier ratio of 9 %).
+pub const MAX_TRIALS: usize = 100_000;
+
 /// Options of [`estimate_pose_ransac`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RansacOptions {
     /// A correspondence is an inlier when its reprojection error is at most this, in the input's units
     /// (pixels for [`Correspondences::pixels`]).
     pub threshold: f64,
-    /// Largest number of minimal samples drawn.
+    /// Largest number of minimal samples drawn, at most [`MAX_TRIALS`].
     pub max_trials: usize,
     /// Stop early once an all-inlier sample has been drawn with this probability (given the best inlier
     /// ratio so far); `1` never stops early.
@@ -60,8 +64,12 @@ impl RansacOptions {
                 value: self.threshold,
             });
         }
-        if self.max_trials == 0 {
-            return Err(Error::InvalidOption { option: "max_trials", why: "must be ≥ 1", value: 0.0 });
+        if !(1..=MAX_TRIALS).contains(&self.max_trials) {
+            return Err(Error::InvalidOption {
+                option: "max_trials",
+                why: "must be in 1..=100000",
+                value: self.max_trials as f64,
+            });
         }
         if !(self.confidence > 0.0 && self.confidence <= 1.0) {
             return Err(Error::InvalidOption {
