@@ -4,9 +4,10 @@ import csv
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
-pytest.importorskip("matplotlib")
+
 
 
 def test_figures_main_job(tmp_path):
@@ -18,7 +19,8 @@ def test_figures_main_job(tmp_path):
     for s in stems:
         png = tmp_path / f"{s}.png"
         assert png.exists() and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", s
-    rows = list(csv.DictReader(open(tmp_path / "summary.csv")))
+    with open(tmp_path / "summary.csv") as f:
+        rows = list(csv.DictReader(f))
     assert [r["figure"] for r in rows] == stems[:-1]
     by = {r["figure"]: r for r in rows}
     assert by["ibvs_current"]["iterations_to_1e-3"] == "314"
@@ -27,7 +29,12 @@ def test_figures_main_job(tmp_path):
     assert "ibvs_desired" in out.stdout and "wrote 10 figures" in out.stdout
 
 
-def test_plot_functions_take_axes():
+def _lines(ax):
+    """The (x, y) data of every line of an axes."""
+    return [(np.asarray(l.get_xdata(), dtype=float), np.asarray(l.get_ydata(), dtype=float)) for l in ax.get_lines()]
+
+
+def test_plot_functions_draw_the_run():
     import matplotlib
 
     matplotlib.use("Agg")
@@ -43,11 +50,38 @@ def test_plot_functions_take_axes():
     plot.image_trajectories(r, axes[0])
     plot.velocities(r, axes[1])
     plot.error_norm(r, axes[2])
+    # Image: per point, its trajectory, its initial pixel and its desired pixel, in that order.
+    uv, uv_star = r.image_points(), r.desired_image_points()
+    lines = _lines(axes[0])
+    assert len(lines) == 3 * uv.shape[1]
+    for i in range(uv.shape[1]):
+        (tx, ty), (ix, iy), (dx, dy) = lines[3 * i: 3 * i + 3]
+        np.testing.assert_array_equal(tx, uv[:, i, 0])
+        np.testing.assert_array_equal(ty, uv[:, i, 1])
+        assert (ix[0], iy[0]) == (uv[0, i, 0], uv[0, i, 1]) and (dx[0], dy[0]) == tuple(uv_star[i])
+    assert axes[0].get_xlim() == (0.0, 640.0) and axes[0].get_ylim() == (480.0, 0.0)
+    # Velocities: v in cm/s, ω in deg/s, then the zero line.
+    lines = _lines(axes[1])
+    for j in range(6):
+        k, y = lines[j]
+        np.testing.assert_array_equal(k, np.arange(len(r)))
+        want = r.velocity[:, j] * 100.0 if j < 3 else np.degrees(r.velocity[:, j])
+        np.testing.assert_allclose(y, want, rtol=0, atol=1e-12)
+    assert r.velocity[:, 2].any()
+    # ‖e‖ on a log scale with the tolerance line.
+    (k, en), (_, tol) = _lines(axes[2])[:2]
+    np.testing.assert_array_equal(en, np.linalg.norm(r.error, axis=1))
+    assert axes[2].get_yscale() == "log" and tol[0] == 1e-3
     plt.close(fig)
-    plt.close(r.plot())
+    fig = r.plot()
+    assert len(fig.axes) == 4 and fig.axes[2].name == "3d"
+    centres = r.camera_centres()
+    x, y, z = fig.axes[2].get_lines()[0].get_data_3d()
+    np.testing.assert_allclose(np.column_stack([x, y, z]), centres, rtol=0, atol=1e-12)
+    plt.close(fig)
 
 
-def test_hybrid_plot_helpers():
+def test_hybrid_plot_helpers_draw_the_run():
     import matplotlib
 
     matplotlib.use("Agg")
@@ -59,5 +93,15 @@ def test_hybrid_plot_helpers():
     run = vs.simulate_sphere_hybrid(iterations=30)
     fig, ax = plt.subplots()
     plot.feature_components(run, ax)
+    lines = _lines(ax)
+    assert len(lines) == 2 * run.features.shape[1]
+    for j in range(run.features.shape[1]):
+        (k, s), (_, star) = lines[2 * j], lines[2 * j + 1]
+        np.testing.assert_array_equal(s, run.features[:, j])
+        assert star[0] == run.desired[j]
     plt.close(fig)
-    plt.close(plot.hybrid_figure(run))
+    fig = plot.hybrid_figure(run)
+    x, z = _lines(fig.axes[2])[0]
+    centres = np.array([-(M[:3, :3].T @ M[:3, 3]) for M in run.cMo])
+    np.testing.assert_allclose(np.column_stack([x, z]), centres[:, [0, 2]], rtol=0, atol=1e-12)
+    plt.close(fig)

@@ -1,11 +1,9 @@
 """The package as installed: version, py.typed, stubs complete (mypy.stubtest), submodules importable."""
 
-import importlib.util
 import subprocess
 import sys
 from pathlib import Path
 
-import pytest
 
 import visual_servoing as vs
 
@@ -35,7 +33,6 @@ def test_public_names():
     assert issubclass(vs.VisualServoingError, ValueError)
 
 
-@pytest.mark.skipif(importlib.util.find_spec("mypy") is None, reason="mypy is not installed")
 def test_stubs_match_the_compiled_module():
     out = subprocess.run([sys.executable, "-m", "mypy.stubtest", "visual_servoing._vs"], capture_output=True,
                          text=True, timeout=300)

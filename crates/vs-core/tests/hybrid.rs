@@ -366,8 +366,18 @@ fn rank_deficient_and_bad_input() {
         stack.push(&Point::new(x + 0.01, 0.0, 0.6).unwrap(), &Point::new(x, 0.0, 0.5).unwrap(), Select::ALL).unwrap();
     }
     let mut task = HybridTask::<6, 6>::new(Gain::constant(0.5).unwrap()).unwrap();
-    let v = task.step(&stack, &Secondary::Velocity(Vec6::repeat(0.1))).unwrap();
-    assert!(v.iter().all(|x| x.is_finite()) && v.norm() < 10.0);
+    let v2 = Vec6::repeat(0.1);
+    let v = task.step(&stack, &Secondary::Velocity(v2)).unwrap();
+    // v = −λ W⁺ e + (I − W⁺W) v₂ with an independent truncated pseudo-inverse (σ ≤ 1e-6 σ_max dropped).
+    let n = stack.len();
+    let w = nalgebra::DMatrix::from_fn(n, 6, |i, j| stack.interaction_full()[(i, j)]);
+    let e = nalgebra::DVector::from_fn(n, |i, _| stack.error_full()[i]);
+    let svd = w.clone().svd(true, true);
+    let tol = 1e-6 * svd.singular_values.max();
+    let w_pinv = svd.pseudo_inverse(tol).unwrap();
+    let p = nalgebra::DMatrix::<f64>::identity(6, 6) - &w_pinv * &w;
+    let want = -0.5 * &w_pinv * e + p * nalgebra::DVector::from_column_slice(v2.as_slice());
+    assert!((0..6).all(|i| (v[i] - want[i]).abs() < 1e-12), "v = {v}, want {want}");
     assert!(task.rank() < 6);
 
     let fresh = HybridTask::<6, 6>::new(Gain::constant(0.5).unwrap()).unwrap();

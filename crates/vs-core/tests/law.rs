@@ -258,8 +258,28 @@ fn feed_forward_term() {
     assert!(matches!(servo.step_with_feedforward(&stack, &bad), Err(Error::NonFinite { .. })));
 }
 
+/// `−λ L⁺ e` with an independent pseudo-inverse (nalgebra's dynamic SVD, ViSP's `σ ≤ 1e-6 σ_max` dropped) or,
+/// with `damping = μ`, `−λ (LᵀL + μ²I)⁻¹ Lᵀ e`.
+fn reference_velocity<const K: usize>(stack: &Stack<K>, lambda: f64, damping: Option<f64>) -> Vec6 {
+    let n = stack.len();
+    let l = nalgebra::DMatrix::from_fn(n, 6, |i, j| stack.interaction_full()[(i, j)]);
+    let e = nalgebra::DVector::from_fn(n, |i, _| stack.error_full()[i]);
+    let x = match damping {
+        None => {
+            let svd = l.clone().svd(true, true);
+            let tol = 1e-6 * svd.singular_values.max();
+            svd.pseudo_inverse(tol).unwrap() * e
+        }
+        Some(mu) => {
+            let lt = l.transpose();
+            (&lt * &l + nalgebra::DMatrix::identity(6, 6) * (mu * mu)).try_inverse().unwrap() * lt * e
+        }
+    };
+    Vec6::from_fn(|i, _| -lambda * x[i])
+}
+
 #[test]
-fn rank_drops_give_bounded_velocities() {
+fn rank_drops_give_the_truncated_pseudo_inverse_velocity() {
     // Three aligned points: L (6×6) loses rank.
     let obj = [[-0.1, 0.0, 0.0], [0.0, 0.0, 0.0], [0.1, 0.0, 0.0]];
     let mut stack = Stack::<6>::new();
@@ -271,7 +291,8 @@ fn rank_drops_give_bounded_velocities() {
             .with_diagnostics(DiagnosticsLevel::Full);
         let v = servo.step(&stack).unwrap();
         let d = *servo.diagnostics();
-        assert!(v.iter().all(|x| x.is_finite()) && v.norm() < 10.0, "v = {v}");
+        let want = reference_velocity(&stack, 0.5, None);
+        assert!((v - want).amax() < 1e-12 && v.norm() > 1e-3, "v = {v}, want {want}");
         assert!(d.rank < 6 && d.rank_deficient(), "rank {}", d.rank);
         assert_eq!(d.method, Method::Svd);
         assert!(d.condition > 1e6);
@@ -284,13 +305,16 @@ fn rank_drops_give_bounded_velocities() {
     stack.push(&cur, &des, Select::ALL).unwrap();
     let mut servo = Servo::<6>::new(gain(0.5), InteractionSource::Current);
     let v = servo.step(&stack).unwrap();
-    assert!(v.iter().all(|x| x.is_finite()) && v.norm() < 10.0, "v = {v}");
+    let want = reference_velocity(&stack, 0.5, None);
+    assert!((v - want).amax() < 1e-12 && v.norm() > 1e-3, "v = {v}, want {want}");
     assert_eq!(servo.diagnostics().rank, 4);
     // Damped: also bounded, rank still reported.
     let mut servo = Servo::<6>::new(gain(0.5), InteractionSource::Current)
         .with_inversion(Inversion::DampedLeastSquares { damping: 0.1 })
         .unwrap();
-    assert!(servo.step(&stack).unwrap().norm() < 10.0);
+    let v = servo.step(&stack).unwrap();
+    let want = reference_velocity(&stack, 0.5, Some(0.1));
+    assert!((v - want).amax() < 1e-12, "v = {v}, want {want}");
     assert_eq!(servo.diagnostics().rank, 4);
     // k < 6: two points in a Stack<4>, rank 4.
     let mut stack = Stack::<4>::new();

@@ -27,6 +27,11 @@ impl<D: Dimension> ArrayIn<'_, D> {
             Err(what) => Err(shape_error(format!("{name}: {what}"))),
         }
     }
+
+    /// Whether the argument could be read as an array of `D` dimensions.
+    pub fn is_readable(&self) -> bool {
+        self.0.is_ok()
+    }
 }
 
 impl<'a, 'py, D: Dimension + 'py> FromPyObject<'a, 'py> for ArrayIn<'py, D> {

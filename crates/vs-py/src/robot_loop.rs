@@ -20,7 +20,9 @@ use vs_sim::scenario;
 
 /// Reads one pose (4, 4) or several (n, 4, 4) / a list of 4×4.
 fn one_or_many(a: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Pose>> {
-    if let Ok(m) = a.extract::<In2<'_>>() {
+    if let Ok(m) = a.extract::<In2<'_>>()
+        && m.is_readable()
+    {
         return Ok(vec![read_pose(&m, name)?]);
     }
     poses_in(a, name)
