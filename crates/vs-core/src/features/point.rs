@@ -1,7 +1,7 @@
 //! The image point: normalized `(x, y)` [6.16], in pixels [6.17]–[6.19], and the zoom column [6.20].
 
 use super::{Feature, write_rows, write_vec};
-use crate::error::{Result, check_depth, check_finite};
+use crate::error::{Error, Result, check_depth, check_finite};
 use crate::intrinsics::Intrinsics;
 use crate::math::{Interaction, Vec2, Vec3};
 
@@ -27,6 +27,14 @@ impl Point {
     pub fn new(x: f64, y: f64, z: f64) -> Result<Self> {
         check_finite("point (x, y)", &[x, y])?;
         check_depth("Z", z)?;
+        // Every entry of L [6.11] is finite: x², xy, 1 + x² and x/Z, 1/Z (a subnormal Z or a huge x overflow).
+        let m = x.abs().max(y.abs()).max(1.0);
+        if !(m * m).is_finite() {
+            return Err(Error::OutOfRange { input: "point (x, y)", why: "too large: x² overflows in L", value: m });
+        }
+        if !(m / z).is_finite() {
+            return Err(Error::OutOfRange { input: "Z", why: "too small: x/Z overflows in L", value: z });
+        }
         Ok(Self { x, y, z })
     }
 
@@ -35,7 +43,7 @@ impl Point {
     pub fn from_camera_point(p_c: &Vec3) -> Result<Self> {
         check_finite("3-D point", p_c.as_slice())?;
         check_depth("Z", p_c.z)?;
-        Ok(Self { x: p_c.x / p_c.z, y: p_c.y / p_c.z, z: p_c.z })
+        Self::new(p_c.x / p_c.z, p_c.y / p_c.z, p_c.z)
     }
 
     /// A point from a pixel measurement, converted with `cam` (ViSP's `vpFeatureBuilder::create` + `set_Z`).
