@@ -3,7 +3,7 @@
 
 use crate::conv::{In1, In2, out_flat, out_poses, points3, pose as read_pose, poses_in, vec_any};
 use crate::errors::{IntoPyResult, to_py};
-use crate::interrupt::watched;
+use crate::interrupt::signal_cancel;
 use crate::projection::PyScene;
 use crate::robot::PyRobot;
 use crate::sim::{PyCamera, controller_model, occlusion, set_status};
@@ -98,6 +98,7 @@ pub fn simulate_robot<'py>(
             None => return Err(to_py("give eMc (eye-in-hand) or fMc (eye-to-hand), or mount a camera on the robot")),
         },
     };
+    let (cancel, pending) = signal_cancel();
     let cfg = RobotConfig {
         gain: crate::control::PyGain::from_option(gain)?,
         dt,
@@ -111,10 +112,10 @@ pub fn simulate_robot<'py>(
         noise: PixelNoise { sigma: noise, quantize },
         seed,
         occlusion: occlusion(scene),
-        cancel: vs_sim::cancel::Cancel::new(),
+        cancel,
     };
     let cameras = setup.cameras();
-    let run = watched(py, &cfg.cancel, None, || sim_robot(chain, &setup, &pts, &q0, &goal, &cfg))?.py()?;
+    let run = pending.result(py.detach(|| sim_robot(chain, &setup, &pts, &q0, &goal, &cfg)))?.py()?;
 
     let n = run.len();
     let d = PyDict::new(py);

@@ -5,7 +5,7 @@ use crate::conv::{
     In1, In2, out_flat, out_pose, out_poses, points3, pose as read_pose, poses_in, rows, vec_any, vector,
 };
 use crate::errors::{IntoPyResult, to_py};
-use crate::interrupt::{Report, watched};
+use crate::interrupt::{Report, signal_cancel, watched};
 use crate::projection::PyScene;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
@@ -236,7 +236,7 @@ fn config(
         integration: Integration::parse(o.integration, o.substeps).py()?,
         secondary: o.secondary,
         occlusion: o.occlusion,
-        cancel: vs_sim::cancel::Cancel::new(),
+        cancel: vs_sim::cancel::Cancel::default(),
     };
     cfg.validate().py()?;
     Ok(cfg)
@@ -325,8 +325,10 @@ pub fn simulate_points<'py>(
         secondary: None,
         occlusion: occlusion(scene),
     };
-    let cfg = config(law, interaction, gain, dt, iterations, opts)?;
-    let run = watched(py, &cfg.cancel, None, || sim_points(&pts, &c_from_o, &cd_from_o, &cfg))?.py()?;
+    let mut cfg = config(law, interaction, gain, dt, iterations, opts)?;
+    let pending;
+    (cfg.cancel, pending) = signal_cancel();
+    let run = pending.result(py.detach(|| sim_points(&pts, &c_from_o, &cd_from_o, &cfg)))?.py()?;
     let d = run_dict(py, &run, pts.len(), if cfg.law == Law::Ibvs { interaction } else { "current" }, dt)?;
     d.set_item("law", cfg.law.name())?;
     Ok(d)
@@ -481,15 +483,18 @@ pub fn simulate_task<'py>(
         secondary,
         occlusion: occlusion(scene),
     };
-    let cfg = config("ibvs", interaction, gain, dt, iterations, opts)?;
+    let mut cfg = config("ibvs", interaction, gain, dt, iterations, opts)?;
+    let pending;
+    (cfg.cancel, pending) = signal_cancel();
     let (specs, callables) = specs(&features)?;
     let (run, points) = if callables.is_empty() {
-        watched(py, &cfg.cancel, None, || {
-            let mut m = mixed(&specs, |_, _| {})?;
-            let run = simulate(&mut m, &c_from_o, &cd_from_o, &cfg)?;
-            Ok::<_, vs_sim::Error>((run, m.points().to_vec()))
-        })?
-        .py()?
+        pending
+            .result(py.detach(|| {
+                let mut m = mixed(&specs, |_, _| {})?;
+                let run = simulate(&mut m, &c_from_o, &cd_from_o, &cfg)?;
+                Ok::<_, vs_sim::Error>((run, m.points().to_vec()))
+            }))?
+            .py()?
     } else {
         let mut m = mixed(&specs, |i, m| {
             let (f, angles) = &callables[i];
@@ -503,7 +508,7 @@ pub fn simulate_task<'py>(
             ));
         })
         .py()?;
-        let run = simulate(&mut m, &c_from_o, &cd_from_o, &cfg).py()?;
+        let run = pending.result(simulate(&mut m, &c_from_o, &cd_from_o, &cfg))?.py()?;
         let points = m.points().to_vec();
         (run, points)
     };
