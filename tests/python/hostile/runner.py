@@ -158,7 +158,7 @@ def _spec(p: Any, prelude: str) -> str:
 
 
 #: faulthandler's dump: where a crash happened in Python, not what happened.
-_DUMP = re.compile(r"^(Fatal Python error|Current thread|Thread 0x|Stack \(most recent|  File |  <no Python frame>|"
+_DUMP = re.compile(r"^(Current thread|Thread 0x|Stack \(most recent|  File |  <no Python frame>|"
                    r"Extension modules|\s*$)")
 
 
