@@ -117,9 +117,11 @@ class Result:
         Z = X[..., 2]
         with np.errstate(divide="ignore", invalid="ignore"):
             xy = X[..., :2] / Z[..., None]
-        xy[Z <= 0] = np.nan
-        uv = self.camera.pixel(xy.reshape(-1, 2)) if xy.size else xy.reshape(-1, 2)
-        return np.asarray(uv).reshape(xy.shape)
+        front = (Z > 0) & np.isfinite(xy).all(axis=-1)
+        uv = np.full(xy.shape, np.nan)
+        if front.any():
+            uv[front] = self.camera.pixel(xy[front])
+        return uv
 
     def desired_image_points(self) -> np.ndarray:
         """Pixels (n, 2) of the object points at the desired pose."""

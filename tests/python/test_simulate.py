@@ -52,7 +52,7 @@ def test_ibvs_matches_a_python_loop_over_the_bindings(scenario):
 
 def test_behind_the_camera_at_the_start_raises(scenario):
     P, _, cdMo = scenario
-    with pytest.raises(ValueError, match=r"cMo is invalid: point 0 is behind the camera"):
+    with pytest.raises(vs.DegenerateGeometryError, match=r"cMo: point 0 of the object is behind the camera there"):
         vs.simulate_points(P, vs.pose([0, 0, -0.5], [0, 0, 0]), cdMo, "ibvs")
 
 
@@ -209,3 +209,14 @@ def test_ctrl_c_cancels_a_rust_batch(scenario):
         vs.convergence_map(P, initial, cdMo, "ibvs", tol=0.0, progress=False)
     assert time.perf_counter() - t0 < 5.0
     timer.join()
+
+
+def test_image_points_are_nan_behind_the_camera(scenario):
+    P, _, cdMo = scenario
+    # IBVS with L_{s*} from a 160° rotation about the optical axis: a point passes behind the camera.
+    r = vs.simulate_points(P, vs.pose([0, 0, 0.9], np.radians([0, 0, 160])), cdMo, "ibvs", "desired")
+    assert r.status_kind == "point_behind_camera"
+    uv = r.image_points()
+    X = np.einsum("kij,nj->kni", r.poses()[:, :3, :3], P) + r.poses()[:, None, :3, 3]
+    behind = X[..., 2] <= 0
+    assert behind.any() and np.isnan(uv[behind]).all() and np.isfinite(uv[~behind]).all()

@@ -158,10 +158,14 @@ pub enum ErrorKind {
 }
 
 impl Error {
-    /// The family of this error.
+    /// The family of this error. A value refused for being outside its domain is `NonFinite` when it is
+    /// NaN or ±∞: the caller's problem is the non-finite number, whatever the domain.
     pub fn kind(&self) -> ErrorKind {
         match self {
             Error::NonFinite { .. } => ErrorKind::NonFinite,
+            Error::OutOfRange { value, .. } | Error::NonPositiveDepth { value, .. } if !value.is_finite() => {
+                ErrorKind::NonFinite
+            }
             Error::NonPositiveDepth { .. } | Error::TooFewVertices { .. } | Error::Degenerate { .. } => {
                 ErrorKind::Degenerate
             }

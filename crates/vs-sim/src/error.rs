@@ -246,6 +246,17 @@ pub enum Error {
         depth: f64,
     },
 
+    /// A run's start or goal pose that puts a point of the object behind the camera.
+    #[error("{pose}: point {index} of the object is behind the camera there (Z = {depth})")]
+    PointBehindAt {
+        /// The pose (`"cMo"`, `"cdMo"`, `"q_star"`…).
+        pose: &'static str,
+        /// Index of the point.
+        index: usize,
+        /// Its depth in the camera frame (`NaN` when unknown).
+        depth: f64,
+    },
+
     /// An input whose geometry admits no unique solution (collinear points, rotations all about one axis…).
     #[error("{input} is degenerate: {why}")]
     DegenerateConfiguration {
@@ -339,11 +350,14 @@ impl Error {
             | Error::ZeroAxis { .. }
             | Error::InvalidLimit { .. } => ErrorKind::Urdf,
             Error::NonFiniteJointValue { .. } | Error::NonFiniteInput { .. } => ErrorKind::NonFinite,
+            Error::InvalidOption { value, .. } if !value.is_finite() => ErrorKind::NonFinite,
             Error::JointCountMismatch { .. }
             | Error::TooFewInputs { .. }
             | Error::LengthMismatch { .. }
             | Error::RecordTooLarge { .. } => ErrorKind::Shape,
-            Error::PointBehindCamera { .. } | Error::DegenerateConfiguration { .. } => ErrorKind::Degenerate,
+            Error::PointBehindCamera { .. } | Error::PointBehindAt { .. } | Error::DegenerateConfiguration { .. } => {
+                ErrorKind::Degenerate
+            }
             Error::NotConverged { .. } | Error::RansacFailed { .. } => ErrorKind::Solver,
             Error::LinkNotOnChain { .. } | Error::NoCamera | Error::InvalidOption { .. } | Error::Invalid { .. } => {
                 ErrorKind::Invalid

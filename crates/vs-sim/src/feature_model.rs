@@ -245,7 +245,10 @@ impl PolygonLines {
         }
         let normal = (vertices_o[1] - vertices_o[0]).cross(&(vertices_o[2] - vertices_o[0]));
         if !(normal.norm() > 0.0) {
-            return Err(Error::Invalid { input: "polygon", why: "its first three points are collinear".into() });
+            return Err(Error::DegenerateConfiguration {
+                input: "polygon",
+                why: "its first three points are collinear",
+            });
         }
         let n1 = normal / normal.norm();
         let n = vertices_o.len();

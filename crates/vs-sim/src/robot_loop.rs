@@ -363,7 +363,7 @@ pub fn simulate_robot(
     let mut desired = Rows::default();
     for view in &views {
         if let Observed::Behind(i) = model.observe(view, &mut sensor, false, &mut desired)? {
-            return Err(Error::Invalid { input: goal_input, why: format!("point {i} is behind a camera") });
+            return Err(Error::PointBehindAt { pose: goal_input, index: i, depth: f64::NAN });
         }
     }
     let c_v_fixed = match setup {

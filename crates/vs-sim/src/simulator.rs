@@ -226,7 +226,8 @@ impl Default for Config {
 
 /// `value` finite and `> 0`, or an error naming `input`.
 pub(crate) fn check_positive(input: &'static str, value: f64) -> Result<()> {
-    if value.is_finite() && value > 0.0 {
+    vs_core::error::check_finite(input, &[value])?;
+    if value > 0.0 {
         Ok(())
     } else {
         Err(Error::Invalid { input, why: format!("must be finite and > 0, got {value}") })
@@ -235,7 +236,8 @@ pub(crate) fn check_positive(input: &'static str, value: f64) -> Result<()> {
 
 /// `value` finite and `≥ 0`, or an error naming `input`.
 pub fn check_non_negative(input: &'static str, value: f64) -> Result<()> {
-    if value.is_finite() && value >= 0.0 {
+    vs_core::error::check_finite(input, &[value])?;
+    if value >= 0.0 {
         Ok(())
     } else {
         Err(Error::Invalid { input, why: format!("must be finite and ≥ 0, got {value}") })
@@ -531,7 +533,7 @@ pub fn simulate<M: FeatureModel + ?Sized>(
     let mut sensor = Sensor::new(&cfg.camera, &cfg.model, &cfg.noise, cfg.seed);
     let mut desired = Rows::default();
     if let Observed::Behind(i) = model.observe(cd_from_o, &mut sensor, false, &mut desired)? {
-        return Err(Error::Invalid { input: "cdMo", why: format!("point {i} is behind the camera") });
+        return Err(Error::PointBehindAt { pose: "cdMo", index: i, depth: f64::NAN });
     }
     match row_capacity("features", desired.len())? {
         8 => task_run::<8, M>(model, sensor, desired, c_from_o, cfg),
@@ -565,10 +567,7 @@ fn check_start(points_o: &[Vec3], c_from_o: &Pose, cd_from_o: &Pose) -> Result<(
         for (i, p) in points_o.iter().enumerate() {
             let z = (pose * Point3::from(*p)).z;
             if !(z > 0.0) {
-                return Err(Error::Invalid {
-                    input: name,
-                    why: format!("point {i} is behind the camera (Z = {z}) at the start"),
-                });
+                return Err(Error::PointBehindAt { pose: name, index: i, depth: z });
             }
         }
     }

@@ -19,7 +19,8 @@ fn an_iteration_bound_beyond_memory_costs_nothing_when_the_run_stops_early() {
     let Status::Converged { iteration } = run.status else { panic!("{:?}", run.status) };
     assert_eq!(run.len(), iteration + 1);
     assert!(run.error_norm(iteration).unwrap() < 1e-3 && run.error_norm(iteration + 1).is_none());
-    assert!(run.velocities.capacity() < 4 * run.len(), "reserved {} rows", run.velocities.capacity());
+    // At most 4096 rows are reserved up front, whatever the bound.
+    assert!(run.velocities.capacity() <= 4096, "reserved {} rows", run.velocities.capacity());
 }
 
 #[test]

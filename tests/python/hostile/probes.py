@@ -114,7 +114,8 @@ DOMAIN = "vs.VisualServoingError"
 TYPE = "TypeError"
 #: Not an array of numbers at all (a str, a dict, None where an array is required): ShapeError or TypeError.
 NOT_ARRAY = "(vs.ShapeError, TypeError)"
-#: An integer beyond 64 bits: the domain error, or Python's own OverflowError (naming the argument).
+#: A negative count or an integer beyond 64 bits: the domain error, or Python's own OverflowError (naming the
+#: argument in its note).
 BIG_INT = "(vs.VisualServoingError, OverflowError)"
 
 # ---------------------------------------------------------------------------------------------------------
@@ -569,7 +570,7 @@ MOMENTS = [
         kind=Num("'polygon'", finite=False, n_extra=0))),
     Fn("moments.points", "vs.moments.points({points})", dict(points=Arr("TRAPEZOID", N("points"), bad_shape="x0[:, :1]"))),
     Fn("Moments.m", "MO.m({i}, {j})", dict(
-        i=Num("1", finite=False, n_extra=0, extra=(("negative", "-1", dom(N("i")), "count"),)),
+        i=Num("1", finite=False, n_extra=0, extra=(("negative", "-1", error(BIG_INT, N("i")), "count"),)),
         j=Num("0", finite=False, n_extra=0))),
     Fn("Moments.mu", "MO.mu({i}, {j})", dict(
         i=Num("2", finite=False, n_extra=0, extra=(("order_7", "7", dom(N("i")), "count"),)),
@@ -676,7 +677,7 @@ CLOSED_FORM = [
 CAMERA = [
     Fn("Camera", "vs.Camera({px}, 800.0, {u0}, 240.0, {width}, {height}, {k_ud})", dict(
         px=Num("800.0"), u0=Num("320.0", n_extra=0),
-        width=Num("640", finite=False, n_extra=0, extra=(("negative", "-640", dom(N("width")), "count"),
+        width=Num("640", finite=False, n_extra=0, extra=(("negative", "-640", error(BIG_INT, N("width")), "count"),
                                                          ("huge", "2**70", error(BIG_INT, N("width")), "count"),
                                                          ("float", "640.5", error(TYPE, N("width")), "type"))),
         height=Num("480", finite=False, n_extra=0),
@@ -698,7 +699,7 @@ SIMULATE = [
         gain=Num("0.5", N("gain", "λ"), extra=(("negative", NEG, dom(N("gain", "λ")), "domain"),)),
         dt=Num("0.04", n_extra=2, extra=(("negative", "-0.04", dom(N("dt")), "domain"),)),
         iterations=Num("20", finite=False, n_extra=0, extra=(
-            ("negative", "-1", dom(N("iterations")), "count"),
+            ("negative", "-1", error(BIG_INT, N("iterations")), "count"),
             ("float", "20.5", error(TYPE, N("iterations")), "type"),
             ("huge_int", "2**70", error(BIG_INT, N("iterations")), "count"))),
         stop_error=Num("None", optional=True, extra=(("negative", "-1.0", dom(N("stop_error")), "domain"),)))),
@@ -710,7 +711,7 @@ SIMULATE = [
         seed=Num("0", finite=False, n_extra=0, extra=(("huge", "2**64", error(BIG_INT, N("seed")), "count"),)),
         target_twist=Arr("np.zeros(6)", N("target_twist"), optional=True),
         integration=Num("'exponential'", finite=False, n_extra=0),
-        substeps=Num("4", finite=False, n_extra=0, extra=(("negative", "-4", dom(N("substeps")), "count"),)),
+        substeps=Num("4", finite=False, n_extra=0, extra=(("negative", "-4", error(BIG_INT, N("substeps")), "count"),)),
         camera=Num("cam", finite=False, optional=True, n_extra=0, extra=(("not_camera", "'camera'", error(TYPE, N("camera")), "type"),)),
         quantize=Num("False", finite=False, n_extra=0, extra=(("str", "'yes'", error(TYPE, N("quantize")), "type"),)))),
     Fn("simulate_task", "vs.simulate_task({features}, cMo, cdMo, iterations=10, secondary_velocity={secondary_velocity}, projector={projector})", dict(

@@ -116,7 +116,10 @@ def _child() -> None:
         exec(program, ns)
     except BaseException as exc:
         t1 = time.monotonic()
-        report.update(status="raised", exc_type=_exc_name(exc), message=str(exc)[:2000], seconds=t1 - t0)
+        # The message as a traceback shows it: str(exc) and its notes (PEP 678; pyo3 notes the argument it
+        # was converting, "while processing 'dt'").
+        shown = "\n".join([str(exc), *getattr(exc, "__notes__", [])])
+        report.update(status="raised", exc_type=_exc_name(exc), message=shown[:2000], seconds=t1 - t0)
         if expect.get("cls"):
             try:
                 report["class_ok"] = isinstance(exc, eval(expect["cls"], ns))
