@@ -8,17 +8,23 @@
 //! carry over to another, and `λ(x) x` — the commanded speed — is what the slope at zero is meant to shape.
 //! [`GainInput::ErrorNorm`] (`x = ‖s − s*‖₂`, the chapter's reading) is offered as an option.
 //!
+//! **Where `λ` is defined.** `λ(x)` is defined for `x ∈ [0, +∞]` (`λ(+∞) = λ∞`); a NaN or negative `x` is
+//! an error, never a gain: for `x < 0` the exponential would exceed `λ0` (or overflow), and a NaN would
+//! stand for an input that does not exist. [`Gain::evaluate`] also rejects a non-finite `e1`, whose
+//! `‖e1‖∞` would otherwise skip the NaN entries.
+//!
 //! ```
 //! # use vs_core::gain::Gain;
 //! let g = Gain::adaptive(4.0, 0.4, 30.0)?;
-//! assert!((g.value(0.0) - 4.0).abs() < 1e-15);
-//! assert!((g.value(1e9) - 0.4).abs() < 1e-15);
+//! assert!((g.value(0.0)? - 4.0).abs() < 1e-15);
+//! assert!((g.value(1e9)? - 0.4).abs() < 1e-15);
 //! // the slope at 0 is −λ'0
-//! assert!(((g.value(1e-7) - g.value(0.0)) / 1e-7 + 30.0).abs() < 1e-4);
+//! assert!(((g.value(1e-7)? - g.value(0.0)?) / 1e-7 + 30.0).abs() < 1e-4);
+//! assert!(g.value(-1.0).is_err() && g.value(f64::NAN).is_err());
 //! # Ok::<(), vs_core::Error>(())
 //! ```
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_finite};
 use nalgebra::SVector;
 
 /// ViSP's default adaptive gain at zero, `vpAdaptiveGain::DEFAULT_LAMBDA_ZERO`.
@@ -193,26 +199,35 @@ impl Gain {
         self.a == 0.0 || self.b == 0.0
     }
 
-    /// `λ(x)` (for `x ≥ 0`; a non-finite `x` gives `λ(∞)`).
+    /// `λ(x)` for `x ∈ [0, +∞]` (`λ(+∞) = λ∞`). A NaN `x` is [`Error::NonFinite`], a negative one
+    /// [`Error::OutOfRange`] (the gain is a function of a norm), both naming `x`.
     #[inline]
-    pub fn value(&self, x: f64) -> f64 {
-        if self.a == 0.0 {
-            return self.c;
+    pub fn value(&self, x: f64) -> Result<f64> {
+        check_gain_input("gain input x", x)?;
+        if self.a == 0.0 || x == f64::INFINITY {
+            return Ok(self.c);
         }
-        if !x.is_finite() {
-            return self.c;
-        }
-        self.a * libm::exp(-self.b * x) + self.c
+        Ok(self.a * libm::exp(-self.b * x) + self.c)
     }
 
     /// `λ` at this gain's input: `‖e1‖∞` of the vector `e1 = Ĵ⁺ e` the law scales
     /// ([`GainInput::VelocityInfNorm`]), or `error_norm = ‖s − s*‖` ([`GainInput::ErrorNorm`]). Every law
     /// (camera-space, joint-space, hybrid, position-based) evaluates its gain here.
+    ///
+    /// Errors: the input read is not finite and ≥ 0 (an `e1` with a NaN or ±∞ entry, whose `‖e1‖∞` would
+    /// skip the NaN; an `error_norm` that is NaN, ±∞ or negative). The other input is not read.
     #[inline]
-    pub fn evaluate<const N: usize>(&self, e1: &SVector<f64, N>, error_norm: f64) -> f64 {
+    pub fn evaluate<const N: usize>(&self, e1: &SVector<f64, N>, error_norm: f64) -> Result<f64> {
         match self.config.input {
-            GainInput::VelocityInfNorm => self.value(e1.amax()),
-            GainInput::ErrorNorm => self.value(error_norm),
+            GainInput::VelocityInfNorm => {
+                check_finite("gain input e1 = J⁺e (its ‖·‖∞)", e1.as_slice())?;
+                self.value(e1.amax())
+            }
+            GainInput::ErrorNorm => {
+                check_finite("gain input ‖s − s*‖", &[error_norm])?;
+                check_gain_input("gain input ‖s − s*‖", error_norm)?;
+                self.value(error_norm)
+            }
         }
     }
 
@@ -241,6 +256,17 @@ impl TryFrom<GainConfig> for Gain {
     fn try_from(config: GainConfig) -> Result<Self> {
         Gain::from_config(&config)
     }
+}
+
+/// A gain's input: not NaN and ≥ 0 (`+∞` is allowed: `λ(+∞) = λ∞`).
+fn check_gain_input(input: &'static str, x: f64) -> Result<()> {
+    if x.is_nan() {
+        return Err(Error::NonFinite { input, value: x });
+    }
+    if !(x >= 0.0) {
+        return Err(Error::OutOfRange { input, why: "must be ≥ 0 (the gain is evaluated at a norm)", value: x });
+    }
+    Ok(())
 }
 
 fn check_positive(input: &'static str, value: f64) -> Result<()> {

@@ -445,7 +445,7 @@ impl<const K: usize, const N: usize> HybridTask<K, N> {
                 }
             }
         };
-        let lambda = self.gain.evaluate(&w_pinv_e1, error_norm);
+        let lambda = self.gain.evaluate(&w_pinv_e1, error_norm)?;
         let primary = -lambda * w_pinv_e1 - w_pinv_de1;
         check_finite("primary velocity", primary.as_slice())?;
 

@@ -798,7 +798,7 @@ impl<const K: usize> Servo<K> {
         }
         let range_fraction = if error_norm > 0.0 { (combined.projected_norm / error_norm).min(1.0) } else { 1.0 };
 
-        let lambda = self.gain.evaluate(&combined.e1, error_norm);
+        let lambda = self.gain.evaluate(&combined.e1, error_norm)?;
 
         self.task_error = combined.e_task;
         self.e1 = combined.e1;

@@ -226,7 +226,7 @@ impl PositionBased {
                 (join(&cd_from_c.translation.vector, &tu.s()), e1_cdtc(&cd_from_c, &Vec3::zeros(), &tu))
             }
         };
-        let lambda = self.gain.evaluate(&e1, e.norm());
+        let lambda = self.gain.evaluate(&e1, e.norm())?;
         self.error = e;
         self.e1 = e1;
         self.lambda = lambda;
@@ -356,7 +356,7 @@ impl TwoHalfD {
     /// One iteration: `v = −λ e1`.
     pub fn step(&mut self, current: &Point, desired: &Point, tu: &ThetaU) -> Result<Vec6> {
         let (e, e1) = Self::e1(current, desired, tu, &ThetaU::zero(tu.kind()));
-        let lambda = self.gain.evaluate(&e1, e.norm());
+        let lambda = self.gain.evaluate(&e1, e.norm())?;
         self.error = e;
         self.e1 = e1;
         self.lambda = lambda;
@@ -453,7 +453,7 @@ impl TwoHalfDSecond {
     pub fn step(&mut self, cd_from_c: &Pose, current: &Point, desired: &Point, tu: &ThetaU) -> Result<Vec6> {
         check_pose("c*Mc", cd_from_c)?;
         let (e, e1) = Self::e1(cd_from_c, current, desired, tu);
-        let lambda = self.gain.evaluate(&e1, e.norm());
+        let lambda = self.gain.evaluate(&e1, e.norm())?;
         self.error = e;
         self.e1 = e1;
         self.lambda = lambda;

@@ -324,7 +324,7 @@ impl<const K: usize, const N: usize> JointServo<K, N> {
         };
         // ‖s − s*‖ only when the gain reads it (the default input is ‖J⁺e‖∞).
         let error_norm = if self.config.gain.input() == GainInput::ErrorNorm { e.norm() } else { 0.0 };
-        let lambda = self.config.gain.evaluate(&e1, error_norm);
+        let lambda = self.config.gain.evaluate(&e1, error_norm)?;
         let q_dot = -lambda * e1;
         check_finite("computed joint velocity", q_dot.as_slice())?;
         let (q_dot, scale) = match &self.config.limits {

@@ -192,7 +192,7 @@ fn gains_constant_and_adaptive() {
     let g = Gain::adaptive(4.0, 0.4, 30.0).unwrap();
     for x in [0.0, 0.01, 0.1, 1.0, 10.0] {
         let want = (4.0 - 0.4) * (-30.0 * x / (4.0 - 0.4f64)).exp() + 0.4;
-        assert!((g.value(x) - want).abs() < 1e-15);
+        assert!((g.value(x).unwrap() - want).abs() < 1e-15);
     }
     let visp = Gain::visp_default();
     assert!((visp.at_zero() - 1.666).abs() < 1e-15 && (visp.at_infinity() - 0.1666).abs() < 1e-15);
@@ -203,11 +203,33 @@ fn gains_constant_and_adaptive() {
     let mut servo = Servo::<8>::new(g, InteractionSource::Current);
     let v = servo.step(&stack).unwrap();
     let x = servo.e1().amax();
-    assert_eq!(servo.diagnostics().gain, g.value(x));
-    assert!((v + g.value(x) * servo.e1()).amax() < 1e-15);
+    assert_eq!(servo.diagnostics().gain, g.value(x).unwrap());
+    assert!((v + g.value(x).unwrap() * servo.e1()).amax() < 1e-15);
     let mut servo = Servo::<8>::new(g.with_input(GainInput::ErrorNorm), InteractionSource::Current);
     servo.step(&stack).unwrap();
-    assert_eq!(servo.diagnostics().gain, g.value(stack.error().norm()));
+    assert_eq!(servo.diagnostics().gain, g.value(stack.error().norm()).unwrap());
+}
+
+/// A gain is a function of a norm: a negative or NaN input is an error, not a value (it was `λ > λ(0)` for
+/// `x < 0` and `λ(∞)` for NaN), and `evaluate` does not let `‖e1‖∞` skip a NaN entry of `e1`.
+#[test]
+fn gains_refuse_negative_and_nan_inputs() {
+    let g = Gain::adaptive(4.0, 0.4, 30.0).unwrap();
+    assert_eq!(g.value(f64::INFINITY).unwrap(), 0.4, "λ(+∞) = λ∞");
+    assert!(matches!(g.value(-1e-3), Err(Error::OutOfRange { input: "gain input x", .. })));
+    assert!(matches!(g.value(f64::NAN), Err(Error::NonFinite { input: "gain input x", .. })));
+    assert!(matches!(g.value(f64::NEG_INFINITY), Err(Error::OutOfRange { .. })));
+    let constant = Gain::constant(0.5).unwrap();
+    assert!(constant.value(-1.0).is_err() && constant.value(f64::NAN).is_err(), "constant gains too");
+    let e1 = SVector::<f64, 3>::new(f64::NAN, 0.2, -0.1);
+    assert!(matches!(g.evaluate(&e1, 0.0), Err(Error::NonFinite { .. })), "‖e1‖∞ would skip the NaN");
+    let ok = SVector::<f64, 3>::new(0.3, 0.2, -0.1);
+    assert_eq!(g.evaluate(&ok, f64::NAN).unwrap(), g.value(0.3).unwrap(), "the unread input is not checked");
+    let by_error = g.with_input(GainInput::ErrorNorm);
+    assert!(matches!(by_error.evaluate(&ok, -1.0), Err(Error::OutOfRange { .. })));
+    assert!(matches!(by_error.evaluate(&ok, f64::NAN), Err(Error::NonFinite { .. })));
+    assert!(matches!(by_error.evaluate(&e1, f64::INFINITY), Err(Error::NonFinite { .. })));
+    assert_eq!(by_error.evaluate(&e1, 0.1).unwrap(), g.value(0.1).unwrap(), "e1 is not read");
 }
 
 #[test]

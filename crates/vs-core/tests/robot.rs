@@ -157,7 +157,7 @@ fn the_adaptive_gain_is_evaluated_like_the_servo() {
     let v = servo.step(&s).unwrap();
     let q = joint.step(&s, &Configuration::CameraVelocity).unwrap();
     assert!((v - q).amax() < 1e-12 * v.amax(), "{:e}", (v - q).amax());
-    assert!((joint.lambda() - g.value(joint.e1().amax())).abs() < 1e-15);
+    assert!((joint.lambda() - g.value(joint.e1().amax()).unwrap()).abs() < 1e-15);
 }
 
 #[test]

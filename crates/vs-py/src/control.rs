@@ -89,14 +89,14 @@ impl PyGain {
         Self { inner: Gain::visp_default() }
     }
 
-    /// `λ(x)`.
-    fn __call__(&self, x: f64) -> f64 {
-        self.inner.value(x)
+    /// `λ(x)` for `x ∈ [0, ∞]` (NaN: `NonFiniteError`; `x < 0`: `VisualServoingError`).
+    fn __call__(&self, x: f64) -> PyResult<f64> {
+        self.inner.value(x).py()
     }
 
-    /// `λ(x)`.
-    fn value(&self, x: f64) -> f64 {
-        self.inner.value(x)
+    /// `λ(x)` for `x ∈ [0, ∞]` (NaN: `NonFiniteError`; `x < 0`: `VisualServoingError`).
+    fn value(&self, x: f64) -> PyResult<f64> {
+        self.inner.value(x).py()
     }
 
     /// `λ(0)`.
