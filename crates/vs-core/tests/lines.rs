@@ -110,6 +110,44 @@ fn segment_closed_form() {
     assert!(a.error(&b)[3].abs() < 0.011);
 }
 
+/// A plane `1/Z = A x + B y + C` that is `≤ 0` all along the image line puts the 3-D line behind the camera
+/// (or at infinity): refused, naming the plane in the form the caller gave (they used to give features).
+#[test]
+fn lines_behind_the_camera_are_refused() {
+    let behind = |r: Result<Line, Error>| match r {
+        Err(Error::Degenerate { input, why }) if why.contains("behind the camera") => input,
+        other => panic!("expected a behind-the-camera error, got {other:?}"),
+    };
+    // A = B = 0: 1/Z = C everywhere; C < 0 is behind, C = 0 at infinity.
+    assert_eq!(behind(Line::new(0.1, 0.3, 0.0, 0.0, -1.0)), "line plane (A, B, C) of 1/Z = Ax + By + C");
+    behind(Line::new(0.1, 0.3, 0.0, 0.0, 0.0));
+    // A tilt of 1e-12 brings the line in front only beyond 1e12 from its foot: still behind.
+    behind(Line::new(0.1, 0.3, 1e-12, -1e-12, -1.0));
+    // The plane of the line x = 0.2 at Z = −1, in ViSP's form Z + 1 = 0, and as two planes.
+    assert_eq!(behind(Line::from_plane(-0.2, 0.0, &[0.0, 0.0, 1.0, 1.0])), "line plane (A, B, C, D)");
+    assert_eq!(behind(Line::from_planes(&[1.0, 0.0, 0.0, -0.2], &[0.0, 0.0, 1.0, 1.0])), "3-D line (two planes)");
+    // A line that crosses Z = 0 is in front on one side: its image is that half's, and it is kept. The
+    // line y = 0.1 on 1/Z = x − 0.5 is in front for x > 0.5; the 3-D line (t, 0.1, t) for t > 0.
+    assert!(Line::new(0.1, core::f64::consts::FRAC_PI_2, 1.0, 0.0, -0.5).is_ok());
+    assert!(Line::from_planes(&[0.0, 1.0, 0.0, -0.1], &[1.0, 0.0, -1.0, 0.0]).is_ok());
+    // In front, fronto-parallel.
+    assert!(Line::new(0.1, 0.3, 0.0, 0.0, 1.0).is_ok());
+}
+
+/// A cylinder whose limb (a generator along which the viewing rays are tangent) has `Z ≤ 0` all along has
+/// no image there: refused, naming the cylinder.
+#[test]
+fn cylinder_limbs_behind_the_camera_are_refused() {
+    let behind = |r: Result<Cylinder, Error>| matches!(r, Err(Error::Degenerate { input: "cylinder", why }) if why.contains("behind the camera"));
+    // The axis parallel to the image plane at Z = −1: both limbs behind.
+    assert!(behind(Cylinder::new(&Vec3::new(0.0, 0.0, -1.0), &Vec3::y(), 0.1)));
+    // The axis in front (Z = 0.1) but the camera beside the surface: one tangent generator is behind.
+    assert!(behind(Cylinder::new(&Vec3::new(0.3, 0.0, 0.1), &Vec3::y(), 0.2)));
+    // Tilted towards the camera, the limbs cross Z = 0 and the half in front is seen.
+    assert!(Cylinder::new(&Vec3::new(0.0, 0.0, -1.0), &Vec3::new(0.0, 1.0, 1.0), 0.1).is_ok());
+    assert!(Cylinder::new(&Vec3::new(0.0, 0.0, 1.0), &Vec3::y(), 0.1).is_ok());
+}
+
 #[test]
 fn cylinder_closed_form() {
     // Vertical cylinder, axis through (0, 0, 1), R = 0.1: limbs x = ±R/√(Z² − R²), plane of the limbs Z = 0.99.

@@ -36,7 +36,9 @@ impl Cylinder {
     /// `θi = atan2(Ni_y, Ni_x)`, `ρi = −Ni_z / √(Ni_x² + Ni_y²)`.
     ///
     /// Errors: non-finite input, `R ≤ 0`, a zero direction, a camera inside or on the cylinder, a limb through
-    /// or too close to the optical centre, a limb whose image is at infinity.
+    /// or too close to the optical centre, a limb whose image is at infinity, a limb behind the camera
+    /// ([`Error::Degenerate`] naming `"cylinder"`: the generator it is the image of has `Z ≤ 0` all along, as
+    /// for an axis parallel to the image plane behind it; ViSP does not check).
     pub fn new(point_c: &Vec3, direction_c: &Vec3, radius: f64) -> Result<Self> {
         check_finite("cylinder axis point", point_c.as_slice())?;
         check_finite("cylinder axis direction", direction_c.as_slice())?;
@@ -74,7 +76,11 @@ impl Cylinder {
                     why: "a limb lies in the plane Z = 0 through the optical centre: its image is at infinity",
                 });
             }
-            Line::from_plane(-n.z / e, libm::atan2(n.y, n.x), &plane)
+            let behind = Error::Degenerate {
+                input: "cylinder",
+                why: "a limb is behind the camera: its generator has Z ≤ 0 all along (1/Z ≤ 0 along its image line)",
+            };
+            Line::from_plane_or(-n.z / e, libm::atan2(n.y, n.x), &plane, behind)
         };
         Ok(Self { lines: [limb(p * k - w)?, limb(p * k + w)?] })
     }

@@ -15,6 +15,18 @@ use crate::math::{Interaction, Vec2, Vec3, wrap_angle};
 /// it; ViSP's `vpFeatureLine::interaction` throws below the same bound (`|D| < 1e-6`).
 const MIN_PLANE_DISTANCE: f64 = 1e-6;
 
+/// How far (in normalized image units, from the point of the image line nearest the principal point) the
+/// line is searched for a point in front of the camera; the image of a point farther out is at infinity to
+/// every camera (89.99994° off axis). The same bound limits `|ρ|` in [`Line::from_planes`].
+const FAR_IMAGE: f64 = 1e6;
+
+/// Why a plane that puts the whole 3-D line behind the camera is refused.
+const BEHIND_WHY: &str =
+    "puts the 3-D line behind the camera: 1/Z ≤ 0 all along the image line (within 1e6 of its foot)";
+
+/// The error of a plane `1/Z = A x + B y + C` that puts the whole 3-D line behind the camera.
+const BEHIND_CAMERA: Error = Error::Degenerate { input: "line plane (A, B, C) of 1/Z = Ax + By + C", why: BEHIND_WHY };
+
 /// An image line `x cos θ + y sin θ − ρ = 0` (`ρ` signed, `θ` any finite angle) with the plane
 /// `1/Z = A x + B y + C` of a 3-D line it is the image of.
 ///
@@ -37,10 +49,19 @@ pub struct Line {
 impl Line {
     /// From `(ρ, θ)` and the plane `1/Z = A x + B y + C` of the 3-D line (Chaumette's [6.31] form).
     /// Every input must be finite; `θ` is kept as given (errors are wrapped, not `θ`).
+    ///
+    /// The plane must put some of the 3-D line in front of the camera: along the image line, at the signed
+    /// distance `t` from its foot `ρ (cos θ, sin θ)`, `1/Z = −λρ + t λθ` ([`Line::interaction`]), which must be
+    /// `> 0` for some `|t| ≤ 1e6`; else [`Error::Degenerate`] (e.g. `A = B = 0`, `C ≤ 0`: the line would be
+    /// at `Z = 1/C ≤ 0`; ViSP does not check).
     pub fn new(rho: f64, theta: f64, a: f64, b: f64, c: f64) -> Result<Self> {
         check_finite("line (ρ, θ)", &[rho, theta])?;
         check_finite("line plane (A, B, C) of 1/Z = Ax + By + C", &[a, b, c])?;
-        Self { rho, theta, a, b, c }.checked()
+        let line = Self { rho, theta, a, b, c };
+        if line.behind_camera() {
+            return Err(BEHIND_CAMERA);
+        }
+        line.checked()
     }
 
     /// From `(ρ, θ)` and a plane `A' X + B' Y + C' Z + D' = 0` containing the 3-D line, in the camera frame
@@ -49,6 +70,12 @@ impl Line {
     /// The plane must not pass through the optical centre: `|D'|/‖(A', B', C')‖ ≥ 1e-6` m (ViSP checks
     /// `|D'| ≥ 1e-6` without normalising, the same for the unit normals [`Line::from_planes`] uses).
     pub fn from_plane(rho: f64, theta: f64, plane: &[f64; 4]) -> Result<Self> {
+        Self::from_plane_or(rho, theta, plane, Error::Degenerate { input: "line plane (A, B, C, D)", why: BEHIND_WHY })
+    }
+
+    /// [`Line::from_plane`] that returns `behind` when the plane puts the 3-D line behind the camera (so
+    /// that the error names what the caller gave).
+    pub(crate) fn from_plane_or(rho: f64, theta: f64, plane: &[f64; 4], behind: Error) -> Result<Self> {
         check_finite("line (ρ, θ)", &[rho, theta])?;
         let (n, d) = plane_parts("line plane (A, B, C, D)", plane)?;
         if d.abs() < MIN_PLANE_DISTANCE * n.norm() {
@@ -58,7 +85,10 @@ impl Line {
             });
         }
         let abc = -n / d;
-        Self::new(rho, theta, abc.x, abc.y, abc.z)
+        match Self::new(rho, theta, abc.x, abc.y, abc.z) {
+            Err(e) if e == BEHIND_CAMERA => Err(behind),
+            other => other,
+        }
     }
 
     /// The image of the 3-D line `P1 ∩ P2`, planes `A X + B Y + C Z + D = 0` given in the camera frame,
@@ -77,7 +107,7 @@ impl Line {
         let c = q2[2] * q1[3] - q1[2] * q2[3];
         let s = a * a + b * b;
         // s = D2² (A1² + B1²); ViSP throws for s ≤ 1e-8, we for A1² + B1² ≤ 1e-12 (|ρ| ≤ 1e6).
-        if !(q1[0] * q1[0] + q1[1] * q1[1] > 1e-12) {
+        if !(q1[0] * q1[0] + q1[1] * q1[1] > 1.0 / (FAR_IMAGE * FAR_IMAGE)) {
             return Err(Error::Degenerate {
                 input: "3-D line (two planes)",
                 why: "lies in the plane Z = 0 through the optical centre: its image is at infinity",
@@ -87,7 +117,11 @@ impl Line {
         let theta = libm::atan2(b, a);
         // vpFeatureBuilder::create: the plane with the larger |D| (|D1| > |D2| strictly picks P1).
         let plane = if q1[3].abs() > q2[3].abs() { q1 } else { q2 };
-        Self::from_plane(rho, theta, &plane)
+        let behind = Error::Degenerate {
+            input: "3-D line (two planes)",
+            why: "is behind the camera: Z ≤ 0 all along it (1/Z ≤ 0 along its image line, within 1e6 of its foot)",
+        };
+        Self::from_plane_or(rho, theta, &plane, behind)
     }
 
     /// `ρ`.
@@ -141,6 +175,16 @@ impl Line {
     #[inline]
     pub fn error(&self, desired: &Line) -> Vec2 {
         Vec2::new(self.rho - desired.rho, wrap_angle(self.theta - desired.theta))
+    }
+
+    /// Whether `1/Z = A x + B y + C ≤ 0` all along the image line within [`FAR_IMAGE`] of its foot: the
+    /// plane's inverse depth is `−λρ + t λθ` at the distance `t`, largest at `|t| = FAR_IMAGE`. An overflow
+    /// (NaN) is left to [`Line::checked`].
+    fn behind_camera(&self) -> bool {
+        let (si, co) = libm::sincos(self.theta);
+        let at_foot = self.a * self.rho * co + self.b * self.rho * si + self.c;
+        let slope = -self.a * si + self.b * co;
+        at_foot + FAR_IMAGE * slope.abs() <= 0.0
     }
 
     /// Checks that `s` and `L` are finite (they may overflow for huge finite inputs).
