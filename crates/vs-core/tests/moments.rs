@@ -223,6 +223,44 @@ fn invalid_inputs_are_typed_errors() {
     assert!(matches!(MomentCentered::new(&mo, 2, 2, &huge), Err(Error::NonFinite { .. })));
 }
 
+/// A plane `1/Z = A x + B y + C` that puts the object's centroid on or behind `Z = 0` is refused by every
+/// moment feature (the moments do not hold the vertices); `DepthPlane::check_in_front` checks the vertices.
+#[test]
+fn planes_behind_the_camera_are_refused() {
+    let tri = [[0.1, 0.0], [0.3, 0.0], [0.1, 0.2]];
+    let behind_err = |r: Result<(), Error>| matches!(r, Err(Error::Degenerate { input: "plane (A, B, C)", why }) if why.contains("behind"));
+    for kind in [MomentKind::Dense, MomentKind::Discrete] {
+        let mo = Moments::from_xy(kind, &tri).unwrap();
+        let norm = Normalization::new(1.0, mo.area()).unwrap();
+        for plane in [
+            DepthPlane::new(0.0, 0.0, -1.0).unwrap(),
+            DepthPlane::new(0.0, 0.0, 0.0).unwrap(),
+            DepthPlane::new(-10.0, 0.0, 1.0).unwrap(),
+        ] {
+            let all = [
+                MomentBasic::new(&mo, 1, 0, &plane).map(|_| ()),
+                MomentCentered::new(&mo, 2, 0, &plane).map(|_| ()),
+                MomentArea::new(&mo, &plane).map(|_| ()),
+                MomentCentroid::new(&mo, &plane).map(|_| ()),
+                MomentAlpha::new(&mo, &plane).map(|_| ()),
+                MomentAreaNormalized::new(&mo, &plane, &norm).map(|_| ()),
+                MomentCentroidNormalized::new(&mo, &plane, &norm).map(|_| ()),
+            ];
+            for (k, r) in all.into_iter().enumerate() {
+                assert!(behind_err(r), "{kind:?} feature {k} on {plane:?}");
+            }
+            assert!(behind_err(plane.check_in_front(&tri)));
+        }
+        // Tilted so that only the vertex (0.3, 0) is behind: the centroid (0.1667, 0.0667) is in front, so
+        // the features accept it and the vertex check does not.
+        let cut = DepthPlane::new(-5.0, 0.0, 1.2).unwrap();
+        assert!(MomentArea::new(&mo, &cut).is_ok());
+        assert!(behind_err(cut.check_in_front(&tri)));
+        let front = DepthPlane::new(-2.0, 1.0, 1.0).unwrap();
+        assert!(front.check_in_front(&tri).is_ok() && MomentCentroid::new(&mo, &front).is_ok());
+    }
+}
+
 #[test]
 fn features_stack_and_alpha_wraps() {
     let poly = [[0.05, -0.1], [0.3, -0.02], [0.27, 0.2], [0.12, 0.31], [-0.08, 0.1]];

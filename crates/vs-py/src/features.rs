@@ -206,8 +206,11 @@ pub mod features {
         Intrinsics::new(px, py, u0, v0).py()
     }
 
-    fn depth_plane(a: f64, b: f64, c: f64) -> PyResult<DepthPlane> {
-        DepthPlane::new(a, b, c).py()
+    /// The plane of `m`'s object, checked to put each of its vertices in front of the camera.
+    fn depth_plane(m: &PyMoments, a: f64, b: f64, c: f64) -> PyResult<DepthPlane> {
+        let plane = DepthPlane::new(a, b, c).py()?;
+        plane.check_in_front(&m.vertices).py()?;
+        Ok(plane)
     }
 
     fn normalization(m: &PyMoments, z_star: f64, a_star: Option<f64>) -> PyResult<Normalization> {
@@ -380,35 +383,35 @@ pub mod features {
     #[pyfunction]
     #[allow(non_snake_case)]
     fn moment(moments: &PyMoments, i: usize, j: usize, A: f64, B: f64, C: f64) -> Out {
-        PyFeature::of(&MomentBasic::new(&moments.inner, i, j, &depth_plane(A, B, C)?).py()?)
+        PyFeature::of(&MomentBasic::new(&moments.inner, i, j, &depth_plane(moments, A, B, C)?).py()?)
     }
 
     /// The centred moment `μ_ij` [6.38].
     #[pyfunction]
     #[allow(non_snake_case)]
     fn centered_moment(moments: &PyMoments, i: usize, j: usize, A: f64, B: f64, C: f64) -> Out {
-        PyFeature::of(&MomentCentered::new(&moments.inner, i, j, &depth_plane(A, B, C)?).py()?)
+        PyFeature::of(&MomentCentered::new(&moments.inner, i, j, &depth_plane(moments, A, B, C)?).py()?)
     }
 
     /// The area `a` [6.34].
     #[pyfunction]
     #[allow(non_snake_case)]
     fn area(moments: &PyMoments, A: f64, B: f64, C: f64) -> Out {
-        PyFeature::of(&MomentArea::new(&moments.inner, &depth_plane(A, B, C)?).py()?)
+        PyFeature::of(&MomentArea::new(&moments.inner, &depth_plane(moments, A, B, C)?).py()?)
     }
 
     /// The centroid `(xg, yg)` [6.34].
     #[pyfunction]
     #[allow(non_snake_case)]
     fn centroid(moments: &PyMoments, A: f64, B: f64, C: f64) -> Out {
-        PyFeature::of(&MomentCentroid::new(&moments.inner, &depth_plane(A, B, C)?).py()?)
+        PyFeature::of(&MomentCentroid::new(&moments.inner, &depth_plane(moments, A, B, C)?).py()?)
     }
 
     /// The orientation `α` [6.39]–[6.40] (an isotropic object has none: ValueError).
     #[pyfunction]
     #[allow(non_snake_case)]
     fn orientation(moments: &PyMoments, A: f64, B: f64, C: f64) -> Out {
-        PyFeature::of(&MomentAlpha::new(&moments.inner, &depth_plane(A, B, C)?).py()?)
+        PyFeature::of(&MomentAlpha::new(&moments.inner, &depth_plane(moments, A, B, C)?).py()?)
     }
 
     /// The normalized area `an = Z*·√(a*/a)` (Tahri & Chaumette); `a_star` defaults to this object's area.
@@ -417,7 +420,7 @@ pub mod features {
     #[allow(non_snake_case)]
     fn area_normalized(moments: &PyMoments, A: f64, B: f64, C: f64, Z_star: f64, a_star: Option<f64>) -> Out {
         let norm = normalization(moments, Z_star, a_star)?;
-        PyFeature::of(&MomentAreaNormalized::new(&moments.inner, &depth_plane(A, B, C)?, &norm).py()?)
+        PyFeature::of(&MomentAreaNormalized::new(&moments.inner, &depth_plane(moments, A, B, C)?, &norm).py()?)
     }
 
     /// The normalized centroid `(xn, yn) = an·(xg, yg)`.
@@ -426,6 +429,6 @@ pub mod features {
     #[allow(non_snake_case)]
     fn centroid_normalized(moments: &PyMoments, A: f64, B: f64, C: f64, Z_star: f64, a_star: Option<f64>) -> Out {
         let norm = normalization(moments, Z_star, a_star)?;
-        PyFeature::of(&MomentCentroidNormalized::new(&moments.inner, &depth_plane(A, B, C)?, &norm).py()?)
+        PyFeature::of(&MomentCentroidNormalized::new(&moments.inner, &depth_plane(moments, A, B, C)?, &norm).py()?)
     }
 }

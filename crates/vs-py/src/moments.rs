@@ -14,7 +14,7 @@ use vs_core::features::moments::{AlphaReference, Moments};
 #[derive(Debug, Clone)]
 pub struct PyMoments {
     pub inner: Moments,
-    vertices: Vec<[f64; 2]>,
+    pub(crate) vertices: Vec<[f64; 2]>,
 }
 
 impl PyMoments {

@@ -1,5 +1,11 @@
 //! The moment features: each is built from a [`Moments`] and the object's [`DepthPlane`], validated
 //! once, and then holds its value and interaction matrix (always finite).
+//!
+//! Every constructor refuses ([`Error::Degenerate`]) a plane that puts the object's centroid on or behind
+//! the plane `Z = 0` of the camera (`1/Z = A xg + B yg + C ≤ 0`): no object in front has that image, and
+//! the interaction matrices would be those of an object behind the camera. The moments do not hold the
+//! vertices, so a tilted plane that cuts the region elsewhere is caught by
+//! [`DepthPlane::check_in_front`] on the vertices (Python's `Moments` does it).
 
 use super::object::{AlphaReference, Moments, Normalization};
 use super::{DepthPlane, MAX_INTERACTION_ORDER, interaction};
@@ -153,6 +159,7 @@ impl MomentBasic {
     /// `m_ij` of `moments` on `plane`; `i + j ≤` [`MAX_INTERACTION_ORDER`], else [`Error::OutOfRange`].
     pub fn new(moments: &Moments, i: usize, j: usize, plane: &DepthPlane) -> Result<Self> {
         check_order(moments, i, j)?;
+        plane.check_centroid_in_front(moments)?;
         let s = moments.m(i, j).unwrap_or(0.0);
         let l = interaction::basic(moments, i, j, plane);
         finite("moment m_ij", &[s], &l)?;
@@ -190,6 +197,7 @@ impl MomentCentered {
     /// `μ_ij` of `moments` on `plane`; `i + j ≤` [`MAX_INTERACTION_ORDER`], else [`Error::OutOfRange`].
     pub fn new(moments: &Moments, i: usize, j: usize, plane: &DepthPlane) -> Result<Self> {
         check_order(moments, i, j)?;
+        plane.check_centroid_in_front(moments)?;
         let s = moments.mu(i, j).unwrap_or(0.0);
         let l = interaction::centered(moments, i, j, plane);
         finite("moment μ_ij", &[s], &l)?;
@@ -226,6 +234,7 @@ impl MomentArea {
     /// The area of `moments` on `plane`.
     pub fn new(moments: &Moments, plane: &DepthPlane) -> Result<Self> {
         check_order(moments, area_order(moments), 0)?;
+        plane.check_centroid_in_front(moments)?;
         let s = moments.area();
         let l = interaction::area(moments, plane);
         finite("moment area", &[s], &l)?;
@@ -255,6 +264,7 @@ impl MomentCentroid {
     /// The centroid of `moments` on `plane`.
     pub fn new(moments: &Moments, plane: &DepthPlane) -> Result<Self> {
         check_order(moments, 1, 0)?;
+        plane.check_centroid_in_front(moments)?;
         let s = moments.centroid();
         let l = interaction::centroid(moments, plane);
         finite("moment centroid", s.as_slice(), &l)?;
@@ -301,6 +311,7 @@ impl MomentAlpha {
 
     fn build(moments: &Moments, plane: &DepthPlane, s: f64) -> Result<Self> {
         check_order(moments, 2, 0)?;
+        plane.check_centroid_in_front(moments)?;
         let (mu20, mu11, mu02) =
             (moments.mu(2, 0).unwrap_or(0.0), moments.mu(1, 1).unwrap_or(0.0), moments.mu(0, 2).unwrap_or(0.0));
         let anisotropy = libm::hypot(mu20 - mu02, 2.0 * mu11);
@@ -340,6 +351,7 @@ impl MomentAreaNormalized {
     /// `an` of `moments` on `plane`, normalized by `norm` (`Z*`, `a*`).
     pub fn new(moments: &Moments, plane: &DepthPlane, norm: &Normalization) -> Result<Self> {
         check_order(moments, area_order(moments), 0)?;
+        plane.check_centroid_in_front(moments)?;
         let s = moments.area_normalized(norm);
         let l = interaction::area_normalized(moments, plane, s);
         finite("moment an", &[s], &l)?;
@@ -374,6 +386,7 @@ impl MomentCentroidNormalized {
     /// `(xn, yn)` of `moments` on `plane`, normalized by `norm` (`Z*`, `a*`).
     pub fn new(moments: &Moments, plane: &DepthPlane, norm: &Normalization) -> Result<Self> {
         check_order(moments, area_order(moments).max(1), 0)?;
+        plane.check_centroid_in_front(moments)?;
         let an = moments.area_normalized(norm);
         let s = moments.centroid() * an;
         let l = interaction::centroid_normalized(moments, plane, an);

@@ -135,4 +135,44 @@ impl DepthPlane {
     pub fn inverse_depth(&self, x: f64, y: f64) -> f64 {
         self.a * x + self.b * y + self.c
     }
+
+    /// Checks that the plane puts every vertex of a polygon (or point of a point set) in front of the
+    /// camera, `1/Z = A x + B y + C > 0`: `1/Z` is affine, so the whole region then is. The moment features
+    /// only see the moments and check the centroid ([`MomentArea::new`] and the others), which is exact for a
+    /// plane facing the camera (`A = B = 0`) but not for a tilted plane that cuts the region; a caller that
+    /// holds the vertices checks them here.
+    ///
+    /// Errors: [`Error::Degenerate`] naming the plane when some `1/Z ≤ 0`.
+    ///
+    /// ```
+    /// # use vs_core::features::moments::DepthPlane;
+    /// let tri = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+    /// assert!(DepthPlane::new(0.0, 0.0, 2.0)?.check_in_front(&tri).is_ok());
+    /// assert!(DepthPlane::new(-1.0, 0.0, 0.5)?.check_in_front(&tri).is_err()); // 1/Z = −0.5 at (1, 0)
+    /// # Ok::<(), vs_core::Error>(())
+    /// ```
+    pub fn check_in_front(&self, vertices: &[[f64; 2]]) -> Result<()> {
+        if vertices.iter().all(|v| self.inverse_depth(v[0], v[1]) > 0.0) {
+            Ok(())
+        } else {
+            Err(Error::Degenerate {
+                input: "plane (A, B, C)",
+                why: "puts a vertex of the object on or behind the camera's plane Z = 0 (1/Z = A x + B y + C ≤ 0 there)",
+            })
+        }
+    }
+
+    /// Checks that the plane puts the centroid of `moments` in front of the camera (a necessary condition
+    /// for the whole object to be: the centroid is inside its convex hull).
+    pub(crate) fn check_centroid_in_front(&self, moments: &Moments) -> Result<()> {
+        let g = moments.centroid();
+        if self.inverse_depth(g.x, g.y) > 0.0 {
+            Ok(())
+        } else {
+            Err(Error::Degenerate {
+                input: "plane (A, B, C)",
+                why: "puts the object's centroid on or behind the camera's plane Z = 0 (1/Z = A xg + B yg + C ≤ 0)",
+            })
+        }
+    }
 }
