@@ -69,6 +69,32 @@ pub enum Error {
         /// What makes it degenerate.
         why: &'static str,
     },
+    /// A polygon two of whose edges cross, touch or overlap: it is not simple, and its Green's-theorem
+    /// moments are not those of a region. Edge `k` joins vertex `k` to vertex `k + 1` (the last to vertex 0).
+    #[error(
+        "{input} is degenerate: edges {} and {} intersect, so it is not a simple polygon (edge k joins vertex k \
+         to vertex k + 1, the last edge to vertex 0)",
+        .edges[0], .edges[1]
+    )]
+    SelfIntersecting {
+        /// Which polygon.
+        input: &'static str,
+        /// The two edges (the lower index first).
+        edges: [usize; 2],
+    },
+    /// A polygon with a vertex given twice (the contour is closed automatically: the first vertex is not
+    /// repeated at the end).
+    #[error(
+        "{input} is degenerate: vertices {} and {} coincide, so it is not a simple polygon (give each vertex \
+         once: the contour is closed automatically)",
+        .vertices[0], .vertices[1]
+    )]
+    RepeatedVertex {
+        /// Which polygon.
+        input: &'static str,
+        /// The two vertices (the lower index first).
+        vertices: [usize; 2],
+    },
     /// More rows or elements than a fixed-capacity buffer holds.
     #[error("{input} needs {needed} entries but its capacity is {capacity}")]
     CapacityExceeded {
@@ -162,9 +188,11 @@ impl Error {
     pub fn kind(&self) -> ErrorKind {
         match self {
             Error::NonFinite { .. } => ErrorKind::NonFinite,
-            Error::NonPositiveDepth { .. } | Error::TooFewVertices { .. } | Error::Degenerate { .. } => {
-                ErrorKind::Degenerate
-            }
+            Error::NonPositiveDepth { .. }
+            | Error::TooFewVertices { .. }
+            | Error::Degenerate { .. }
+            | Error::SelfIntersecting { .. }
+            | Error::RepeatedVertex { .. } => ErrorKind::Degenerate,
             Error::CapacityExceeded { .. }
             | Error::EmptyStack
             | Error::InconsistentStack { .. }

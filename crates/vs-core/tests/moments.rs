@@ -176,15 +176,19 @@ fn vertex_order_and_start_change_nothing() {
 fn invalid_inputs_are_typed_errors() {
     assert!(matches!(Moments::from_polygon_xy(&[[0.0, 0.0], [1.0, 0.0]]), Err(Error::TooFewVertices { count: 2 })));
     assert!(matches!(Moments::from_polygon(&[]), Err(Error::TooFewVertices { count: 0 })));
-    assert!(matches!(Moments::from_polygon_xy(&[[0.0, 0.0], [0.1, 0.1], [0.3, 0.3]]), Err(Error::Degenerate { .. })));
+    // Collinear vertices: the closing edge folds back over the first.
+    assert!(matches!(
+        Moments::from_polygon_xy(&[[0.0, 0.0], [0.1, 0.1], [0.3, 0.3]]),
+        Err(Error::SelfIntersecting { edges: [0, 2], .. })
+    ));
     assert!(matches!(
         Moments::from_polygon_xy(&[[0.1, 0.1], [0.1, 0.1], [0.1, 0.1], [0.1, 0.1]]),
-        Err(Error::Degenerate { .. })
+        Err(Error::RepeatedVertex { vertices: [0, 1], .. })
     ));
-    // A figure eight encloses zero signed area.
+    // A figure eight (zero signed area) crosses itself.
     assert!(matches!(
         Moments::from_polygon_xy(&[[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]),
-        Err(Error::Degenerate { .. })
+        Err(Error::SelfIntersecting { edges: [0, 2], .. })
     ));
     assert!(matches!(
         Moments::from_polygon_xy(&[[0.0, 0.0], [f64::NAN, 0.0], [0.0, 1.0]]),
@@ -221,6 +225,48 @@ fn invalid_inputs_are_typed_errors() {
     // Huge plane coefficients overflow the matrix: an error, not ∞.
     let huge = DepthPlane::new(1e308, 1e308, 1e308).unwrap();
     assert!(matches!(MomentCentered::new(&mo, 2, 2, &huge), Err(Error::NonFinite { .. })));
+}
+
+/// A polygon that is not simple has Green's-theorem moments that are no region's (a bow-tie's lobes cancel,
+/// a doubled contour counts twice): refused, naming the two edges (or vertices). Simple polygons, collinear
+/// vertices included, in either orientation, are kept.
+#[test]
+fn non_simple_polygons_are_refused() {
+    let poly = |v: &[[f64; 2]]| Moments::from_polygon_xy(v);
+    let edges = |r: Result<Moments, Error>| match r {
+        Err(e @ Error::SelfIntersecting { input: "polygon", edges }) => {
+            assert_eq!(e.kind(), vs_core::error::ErrorKind::Degenerate);
+            edges
+        }
+        other => panic!("expected intersecting edges, got {other:?}"),
+    };
+    // An asymmetric bow-tie: its signed area is not zero, so the area test alone let it through.
+    assert_eq!(edges(poly(&[[0.0, 0.0], [2.0, 1.0], [2.0, 0.0], [0.0, 1.0]])), [0, 2]);
+    // A pentagram: every edge crosses two others; the first pair found is reported.
+    let star: Vec<[f64; 2]> =
+        (0..5).map(|k| k as f64 * 4.0 * PI / 5.0 + FRAC_PI_2).map(|t| [t.cos(), t.sin()]).collect();
+    assert_eq!(edges(poly(&star)), [0, 2]);
+    // A square traced twice round has repeated vertices.
+    let twice = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    assert!(matches!(poly(&twice), Err(Error::RepeatedVertex { vertices: [0, 4], .. })));
+    // The first vertex repeated at the end (a closed contour): the contour closes itself.
+    let closed = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 0.0]];
+    assert!(matches!(poly(&closed), Err(Error::RepeatedVertex { vertices: [0, 3], .. })));
+    // A vertex touching a non-adjacent edge, and a spike folding back along its own edge.
+    assert_eq!(edges(poly(&[[0.0, 0.0], [2.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.5, 1.0]])), [0, 2]);
+    assert_eq!(edges(poly(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [1.0, 0.5]])), [1, 2]);
+    assert_eq!(edges(poly(&[[0.5, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.0, 0.0], [0.7, 0.0]])), [0, 4]);
+    // Simple: collinear vertices on an edge, concave, either orientation and any start.
+    let square = [[0.0, 0.0], [0.5, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    assert_eq!(poly(&square).unwrap().area(), 1.0);
+    let concave = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [1.0, 0.5], [0.0, 2.0]];
+    let mut reversed = concave;
+    reversed.reverse();
+    assert_eq!(poly(&concave).unwrap(), poly(&reversed).unwrap());
+    reversed.rotate_left(2);
+    assert!(poly(&reversed).is_ok());
+    // A point set may repeat points.
+    assert!(Moments::from_points_xy(&[[0.0, 0.0], [0.0, 0.0], [1.0, 0.5]]).is_ok());
 }
 
 /// A plane `1/Z = A x + B y + C` that puts the object's centroid on or behind `Z = 0` is refused by every

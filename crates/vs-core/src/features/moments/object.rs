@@ -110,10 +110,13 @@ impl Moments {
     /// moments of the triangles `(0, P_k, P_k+1)`.
     ///
     /// Either vertex order gives the same moments with a positive area (ViSP's are signed: `m00 < 0`
-    /// for the other order). The polygon must not cross itself for the moments to be those of a region.
+    /// for the other order). The polygon must be simple for the moments to be those of a region: a vertex
+    /// given twice, or two edges that cross, touch or fold back on each other, are refused (checked in
+    /// `O(n²)` without allocating; ViSP does not check). Collinear consecutive vertices are allowed.
     ///
     /// Errors: fewer than 3 vertices ([`Error::TooFewVertices`]), a non-finite coordinate
-    /// ([`Error::NonFinite`]), zero area ([`Error::Degenerate`]).
+    /// ([`Error::NonFinite`]), a repeated vertex ([`Error::RepeatedVertex`]), intersecting edges
+    /// ([`Error::SelfIntersecting`]), zero area ([`Error::Degenerate`]).
     pub fn from_polygon(vertices: &[Vec2]) -> Result<Self> {
         Self::polygon(vertices.len(), MAX_ORDER, |k| vertices.get(k).map_or((0.0, 0.0), |v| (v.x, v.y)))
     }
@@ -165,6 +168,7 @@ impl Moments {
             let (x, y) = vertex(k);
             check_finite("polygon vertex", &[x, y])?;
         }
+        check_simple("polygon", n, &vertex)?;
         // Signed doubled area about the first vertex (well conditioned), and the rounding scale.
         let (x0, y0) = vertex(0);
         let (mut twice_area, mut scale) = (0.0, 0.0);
@@ -404,6 +408,66 @@ fn accumulate_point(t: &mut Table, x: f64, y: f64) {
             t[i][j] += px[i] * py[j];
         }
     }
+}
+
+/// Checks that the polygon `vertex(0), …, vertex(n − 1)` is simple: no vertex repeats, no two non-adjacent
+/// edges meet (cross, or touch at a point), and no two adjacent edges overlap beyond their shared vertex.
+/// Edge `k` joins vertex `k` to vertex `(k + 1) mod n`. `O(n²)` orientation tests, nothing allocated.
+fn check_simple(input: &'static str, n: usize, vertex: &impl Fn(usize) -> (f64, f64)) -> Result<()> {
+    for i in 0..n {
+        for j in i + 1..n {
+            if vertex(i) == vertex(j) {
+                return Err(Error::RepeatedVertex { input, vertices: [i, j] });
+            }
+        }
+    }
+    for i in 0..n {
+        let (a, b) = (vertex(i), vertex((i + 1) % n));
+        for j in i + 1..n {
+            let (c, d) = (vertex(j), vertex((j + 1) % n));
+            let meet = if j == i + 1 {
+                folds_back(a, b, d)
+            } else if i == 0 && j == n - 1 {
+                folds_back(c, a, b)
+            } else {
+                segments_meet(a, b, c, d)
+            };
+            if meet {
+                return Err(Error::SelfIntersecting { input, edges: [i, j] });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `(q − p) × (r − p)`: > 0 when `p, q, r` turn counter-clockwise, 0 when collinear.
+#[inline]
+fn orient(p: (f64, f64), q: (f64, f64), r: (f64, f64)) -> f64 {
+    (q.0 - p.0) * (r.1 - p.1) - (q.1 - p.1) * (r.0 - p.0)
+}
+
+/// Whether `r`, collinear with `p` and `q`, lies on the segment `[p, q]`.
+#[inline]
+fn within(p: (f64, f64), q: (f64, f64), r: (f64, f64)) -> bool {
+    p.0.min(q.0) <= r.0 && r.0 <= p.0.max(q.0) && p.1.min(q.1) <= r.1 && r.1 <= p.1.max(q.1)
+}
+
+/// Whether the segments `[a, b]` and `[c, d]` have a point in common.
+fn segments_meet(a: (f64, f64), b: (f64, f64), c: (f64, f64), d: (f64, f64)) -> bool {
+    let (d1, d2) = (orient(c, d, a), orient(c, d, b));
+    let (d3, d4) = (orient(a, b, c), orient(a, b, d));
+    let opposite = |u: f64, v: f64| (u > 0.0 && v < 0.0) || (u < 0.0 && v > 0.0);
+    (opposite(d1, d2) && opposite(d3, d4))
+        || (d1 == 0.0 && within(c, d, a))
+        || (d2 == 0.0 && within(c, d, b))
+        || (d3 == 0.0 && within(a, b, c))
+        || (d4 == 0.0 && within(a, b, d))
+}
+
+/// Whether the adjacent edges `[p, q]` and `[q, r]` overlap: collinear with `r` going back towards `p`.
+#[inline]
+fn folds_back(p: (f64, f64), q: (f64, f64), r: (f64, f64)) -> bool {
+    orient(p, q, r) == 0.0 && (q.0 - p.0) * (r.0 - q.0) + (q.1 - p.1) * (r.1 - q.1) < 0.0
 }
 
 /// Moments of the polygon `seq(0), …, seq(n − 1)` about `(ox, oy)` by Green's theorem: each edge
