@@ -373,7 +373,7 @@ impl<const K: usize> Servo<K> {
     pub fn from_parts(config: &ServoConfig, state: &ServoState<K>) -> Result<Self> {
         let mut servo = Self::from_config(config)?;
         if let Some(c) = &state.combination {
-            servo.set_combination(c, state.combination_rows).map_err(|e| state_error(e, "ServoState.combination"))?;
+            servo.store_combination(c, state.combination_rows).map_err(|e| state_error(e, "ServoState.combination"))?;
         } else if state.combination_rows != 0 {
             return Err(Error::SizeMismatch {
                 input: "ServoState.combination_rows (no C)",
@@ -537,7 +537,25 @@ impl<const K: usize> Servo<K> {
 
     /// Sets the `6 × k` combination matrix `C` of [`Inversion::UserDefined`] (its first `rows` columns; the
     /// others are ignored and stored as zero). Finite; `rows` must match the stacks.
+    ///
+    /// Only a servo built with [`Inversion::UserDefined`] takes a `C`: the other inversions form `C` from
+    /// `L̂` themselves (`L̂⁺`, `(L̂ᵀL̂ + μ²I)⁻¹L̂ᵀ`, `L̂ᵀ`), so a `C` given to them would be ignored; it is
+    /// refused with [`Error::NotSet`] instead (ViSP's `vpServo` has no user `C` at all: its laws are
+    /// these built-in ones). A `C` set under `"user"` is kept if [`Servo::set_inversion`] changes the
+    /// inversion, and used again when it changes back.
     pub fn set_combination(&mut self, c: &SMatrix<f64, 6, K>, rows: usize) -> Result<()> {
+        if self.inversion != Inversion::UserDefined {
+            return Err(Error::NotSet {
+                input: "inversion \"user\"",
+                why: "a combination matrix C applies only to it: inversions \"pinv\", \"dls\" and \"transpose\" \
+                      form C from L̂ themselves (build the servo with inversion \"user\" to use this C)",
+            });
+        }
+        self.store_combination(c, rows)
+    }
+
+    /// Stores `C` whatever the inversion (a restored state may hold one set before the inversion changed).
+    fn store_combination(&mut self, c: &SMatrix<f64, 6, K>, rows: usize) -> Result<()> {
         check_rows("combination matrix C columns", rows, K)?;
         check_finite("combination matrix C", c.as_slice())?;
         let mut m = *c;

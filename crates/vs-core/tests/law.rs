@@ -181,6 +181,48 @@ fn transpose_damped_and_user_defined() {
     assert!((cd.step(&stack).unwrap() - want).amax() < 1e-12);
 }
 
+/// A combination matrix `C` only applies to `inversion = user` (`e = C (s − s*)`, `v = −λ (C L̂)⁺ e`): the
+/// other laws form `C` from `L̂` themselves, so a `C` given to them was stored and silently ignored. It is
+/// refused, and under `user` it changes the result as [6.64] says.
+#[test]
+fn a_combination_matrix_is_applied_or_refused() {
+    let mut stack = Stack::<8>::new();
+    point_stack(&SQUARE, &start(), &mut stack);
+    let (l, e) = (*stack.interaction_full(), *stack.error_full());
+    // A C that weights the first point ten times more than the others: not L̂⁺, and it changes v.
+    let mut cm = l.transpose();
+    for i in 0..6 {
+        cm[(i, 0)] *= 10.0;
+        cm[(i, 1)] *= 10.0;
+    }
+    let want = -0.5 * (cm * l).try_inverse().unwrap() * cm * e;
+    let plain = -0.5 * pinv(&l) * e;
+    assert!((want - plain).amax() > 1e-3, "the weighting matters");
+    for inversion in [Inversion::PseudoInverse, Inversion::DampedLeastSquares { damping: 0.1 }, Inversion::Transpose] {
+        let mut servo = Servo::<8>::new(gain(0.5), InteractionSource::Current).with_inversion(inversion).unwrap();
+        let before = servo.step(&stack).unwrap();
+        let refused = servo.set_combination(&cm, 8);
+        assert!(
+            matches!(refused, Err(Error::NotSet { input: "inversion \"user\"", .. })),
+            "{inversion:?}: {refused:?}"
+        );
+        assert_eq!(servo.state().combination, None, "nothing stored");
+        assert_eq!(servo.step(&stack).unwrap(), before);
+    }
+    let mut user =
+        Servo::<8>::new(gain(0.5), InteractionSource::Current).with_inversion(Inversion::UserDefined).unwrap();
+    user.set_combination(&cm, 8).unwrap();
+    assert!((user.step(&stack).unwrap() - want).amax() < 1e-12);
+    assert!((user.task_error() - cm * e).amax() < 1e-15, "e = C (s − s*)");
+    // Kept across a change of inversion and back, and through (config, state).
+    user.set_inversion(Inversion::PseudoInverse).unwrap();
+    assert!((user.step(&stack).unwrap() - plain).amax() < 1e-12);
+    let restored = Servo::<8>::from_parts(&user.config(), &user.state()).unwrap();
+    user.set_inversion(Inversion::UserDefined).unwrap();
+    assert!((user.step(&stack).unwrap() - want).amax() < 1e-12);
+    assert_eq!(restored.state().combination, user.state().combination);
+}
+
 #[test]
 fn gains_constant_and_adaptive() {
     for bad in [0.0, -0.5, f64::NAN, f64::INFINITY] {
