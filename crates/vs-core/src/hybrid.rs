@@ -159,15 +159,37 @@ pub struct HybridState<const N: usize> {
 
 /// ViSP's switch `λ̄(‖e‖)` of the large projection operator: 0 below `e0`, 1 above `e1`, and
 /// `1 / (1 + exp(−12 (‖e‖ − e0)/(e1 − e0) + 6))` between.
+///
+/// Errors: `e0`, `e1` outside `0 ≤ e0 < e1 < ∞` (as [`HybridTask::with_projector`] checks them: `e0 = e1`
+/// gave `0/0` at `‖e‖ = e0`), a norm that is NaN or negative.
 #[inline]
-pub fn large_projection_switch(norm_e: f64, e0: f64, e1: f64) -> f64 {
-    if norm_e > e1 {
+pub fn large_projection_switch(norm_e: f64, e0: f64, e1: f64) -> Result<f64> {
+    check_large_switch(e0, e1)?;
+    if !(norm_e >= 0.0) {
+        return Err(Error::OutOfRange {
+            input: "‖e‖ of the large projector's switch",
+            why: "must be ≥ 0",
+            value: norm_e,
+        });
+    }
+    Ok(if norm_e > e1 {
         1.0
     } else if norm_e >= e0 {
         1.0 / (1.0 + libm::exp(-12.0 * ((norm_e - e0) / (e1 - e0)) + 6.0))
     } else {
         0.0
+    })
+}
+
+/// The large projector's switch thresholds: `0 ≤ e0 < e1`, both finite (`e1 − e0` finite and > 0 follows).
+fn check_large_switch(e0: f64, e1: f64) -> Result<()> {
+    if !(e0.is_finite() && e0 >= 0.0) {
+        return Err(Error::OutOfRange { input: "large projector e0", why: "must be finite and ≥ 0", value: e0 });
     }
+    if !(e1.is_finite() && e1 > e0) {
+        return Err(Error::OutOfRange { input: "large projector e1", why: "must be finite and > e0", value: e1 });
+    }
+    Ok(())
 }
 
 /// The projector `P_‖e‖ = I − Jᵀe eᵀJ / (eᵀJJᵀe)` of Marey & Chaumette 2010 (eq. 21): a motion `q̇` with
@@ -280,20 +302,7 @@ impl<const K: usize, const N: usize> HybridTask<K, N> {
     /// Chooses the projector (the large one needs `0 ≤ e0 < e1`, finite).
     pub fn with_projector(mut self, projector: Projector) -> Result<Self> {
         if let Projector::Large { e0, e1 } = projector {
-            if !(e0.is_finite() && e0 >= 0.0) {
-                return Err(Error::OutOfRange {
-                    input: "large projector e0",
-                    why: "must be finite and ≥ 0",
-                    value: e0,
-                });
-            }
-            if !(e1.is_finite() && e1 > e0) {
-                return Err(Error::OutOfRange {
-                    input: "large projector e1",
-                    why: "must be finite and > e0",
-                    value: e1,
-                });
-            }
+            check_large_switch(e0, e1)?;
         }
         self.kind = projector;
         Ok(self)
@@ -438,7 +447,7 @@ impl<const K: usize, const N: usize> HybridTask<K, N> {
         let (projector, switch) = match self.kind {
             Projector::Classic => (classic, 0.0),
             Projector::Large { e0, e1 } => {
-                let sig = large_projection_switch(error_norm, e0, e1);
+                let sig = large_projection_switch(error_norm, e0, e1)?;
                 match norm_projector(&e, &j) {
                     Some(pn) if sig > 0.0 => (pn * sig + classic * (1.0 - sig), sig),
                     _ => (classic, 0.0),
@@ -723,16 +732,25 @@ pub struct JointLimits<const N: usize> {
 
 impl<const N: usize> JointLimits<N> {
     /// Limits with ViSP's parameters `ρ = 0.1`, `ρ1 = 0.3`, `λ_tune = 0.7` and the return gain
-    /// [`DEFAULT_RETURN_GAIN`]. Every `q_min_i < q_max_i`, finite.
+    /// [`DEFAULT_RETURN_GAIN`]. Every `q_min_i < q_max_i`, finite, with a finite range `q_max_i − q_min_i`
+    /// (the thresholds are fractions of it).
     pub fn new(q_min: &SVector<f64, N>, q_max: &SVector<f64, N>) -> Result<Self> {
         check_finite("joint lower limits q_min", q_min.as_slice())?;
         check_finite("joint upper limits q_max", q_max.as_slice())?;
         for i in 0..N {
-            if !(q_max[i] > q_min[i]) {
+            let range = q_max[i] - q_min[i];
+            if !(range > 0.0) {
                 return Err(Error::OutOfRange {
                     input: "joint range q_max − q_min",
                     why: "must be > 0 for every joint",
-                    value: q_max[i] - q_min[i],
+                    value: range,
+                });
+            }
+            if !range.is_finite() {
+                return Err(Error::OutOfRange {
+                    input: "joint range q_max − q_min",
+                    why: "must be finite for every joint (the limits are too far apart to subtract)",
+                    value: range,
                 });
             }
         }
@@ -766,13 +784,14 @@ impl<const N: usize> JointLimits<N> {
         }
     }
 
-    /// Sets `ρ ∈ (0, ½)` and `ρ1 ∈ (0, 1]`.
+    /// Sets `ρ ∈ (0, ½)` (so that the safe zone `[q_min + ρΔq, q_max − ρΔq]` is not empty) and
+    /// `ρ1 ∈ (0, 1]` (so that the activation zone ends at the limit at the latest).
     pub fn with_thresholds(mut self, rho: f64, rho1: f64) -> Result<Self> {
         if !(rho > 0.0 && rho < 0.5) {
-            return Err(Error::OutOfRange { input: "joint-limit ρ", why: "must be in (0, 0.5)", value: rho });
+            return Err(Error::OutOfRange { input: "joint-limit ρ (rho)", why: "must be in (0, 0.5)", value: rho });
         }
         if !(rho1 > 0.0 && rho1 <= 1.0) {
-            return Err(Error::OutOfRange { input: "joint-limit ρ1", why: "must be in (0, 1]", value: rho1 });
+            return Err(Error::OutOfRange { input: "joint-limit ρ1 (rho1)", why: "must be in (0, 1]", value: rho1 });
         }
         self.rho = rho;
         self.rho1 = rho1;
@@ -783,7 +802,7 @@ impl<const N: usize> JointLimits<N> {
     pub fn with_lambda_tune(mut self, lambda_tune: f64) -> Result<Self> {
         if !(0.0..=1.0).contains(&lambda_tune) {
             return Err(Error::OutOfRange {
-                input: "joint-limit λ_tune",
+                input: "joint-limit λ_tune (lambda_tune)",
                 why: "must be in [0, 1]",
                 value: lambda_tune,
             });
@@ -796,7 +815,7 @@ impl<const N: usize> JointLimits<N> {
     pub fn with_return_gain(mut self, gain: f64) -> Result<Self> {
         if !(gain.is_finite() && gain >= 0.0) {
             return Err(Error::OutOfRange {
-                input: "joint-limit return gain",
+                input: "joint-limit return gain (return_gain)",
                 why: "must be finite and ≥ 0",
                 value: gain,
             });

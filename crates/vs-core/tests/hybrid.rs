@@ -242,8 +242,8 @@ fn large_projection_operator() {
     let l = stack.interaction_full();
     assert!((e.transpose() * l * dv)[0].abs() < 1e-12 * dv.norm() * (l.transpose() * e).norm());
     // Near the goal the switch falls to 0 and the large projector is the classic one.
-    assert_eq!(large_projection_switch(0.05, 0.1, 0.7), 0.0);
-    assert!((large_projection_switch(0.4, 0.1, 0.7) - 0.5).abs() < 1e-15);
+    assert_eq!(large_projection_switch(0.05, 0.1, 0.7).unwrap(), 0.0);
+    assert!((large_projection_switch(0.4, 0.1, 0.7).unwrap() - 0.5).abs() < 1e-15);
     let near = point_stack::<8>(&pose([0.001, 0.0, 0.5], [0.0; 3]), &cd_from_o, 4);
     large.step(&near, &sec).unwrap();
     assert_eq!(large.switch(), 0.0);
@@ -411,4 +411,49 @@ fn rank_deficient_and_bad_input() {
     assert!(JointLimits::new(&-one, &one).unwrap().with_lambda_tune(2.0).is_err());
     assert!(JointLimits::new(&-one, &one).unwrap().with_return_gain(f64::NAN).is_err());
     assert!(JointLimits::new(&-one, &one).unwrap().cost_gradient(&SVector::<f64, 2>::repeat(f64::NAN)).is_err());
+}
+
+/// Every parameter of the projectors and of joint-limit avoidance is checked where it is given, naming it:
+/// limits whose range overflows gave NaN thresholds (every joint "safe"), and the public switch of the large
+/// projector returned NaN for `e0 = e1` or a NaN norm.
+#[test]
+fn projector_and_joint_limit_parameters_are_checked() {
+    let range_err = |r: Result<JointLimits<2>, Error>| {
+        matches!(r, Err(Error::OutOfRange { input: "joint range q_max − q_min", .. }))
+    };
+    let huge = SVector::<f64, 2>::repeat(1e308);
+    assert!(range_err(JointLimits::new(&-huge, &huge)), "a range of 2e308 overflows");
+    let one = SVector::<f64, 2>::repeat(1.0);
+    assert!(range_err(JointLimits::new(&one, &-one)));
+    let ok = JointLimits::new(&-one, &one).unwrap();
+    for (rho, rho1, name) in [
+        (0.0, 0.3, "joint-limit ρ (rho)"),
+        (0.5, 0.3, "joint-limit ρ (rho)"),
+        (f64::NAN, 0.3, "joint-limit ρ (rho)"),
+        (0.1, 0.0, "joint-limit ρ1 (rho1)"),
+        (0.1, 1.5, "joint-limit ρ1 (rho1)"),
+        (0.1, f64::NAN, "joint-limit ρ1 (rho1)"),
+    ] {
+        let r = ok.with_thresholds(rho, rho1);
+        assert!(matches!(r, Err(Error::OutOfRange { input, .. }) if input == name), "ρ = {rho}, ρ1 = {rho1}: {r:?}");
+    }
+    assert!(ok.with_thresholds(0.49, 1.0).is_ok());
+    for bad in [-0.1, 1.1, f64::NAN] {
+        let r = ok.with_lambda_tune(bad);
+        assert!(matches!(r, Err(Error::OutOfRange { input: "joint-limit λ_tune (lambda_tune)", .. })), "{bad}");
+    }
+    for bad in [-1.0, f64::INFINITY, f64::NAN] {
+        let r = ok.with_return_gain(bad);
+        assert!(matches!(r, Err(Error::OutOfRange { input: "joint-limit return gain (return_gain)", .. })), "{bad}");
+    }
+    // The large projector's switch: its thresholds as with_projector checks them, and its norm.
+    for (e0, e1) in [(0.1, 0.1), (0.5, 0.1), (-0.1, 0.7), (0.1, f64::INFINITY), (f64::NAN, 0.7)] {
+        assert!(matches!(large_projection_switch(0.1, e0, e1), Err(Error::OutOfRange { .. })), "({e0}, {e1})");
+        let task = HybridTask::<6, 6>::new(Gain::constant(0.5).unwrap()).unwrap();
+        assert!(task.with_projector(Projector::Large { e0, e1 }).is_err(), "({e0}, {e1})");
+    }
+    for bad in [f64::NAN, -1.0] {
+        assert!(matches!(large_projection_switch(bad, 0.1, 0.7), Err(Error::OutOfRange { .. })), "‖e‖ = {bad}");
+    }
+    assert_eq!(large_projection_switch(f64::INFINITY, 0.1, 0.7).unwrap(), 1.0);
 }

@@ -122,7 +122,7 @@ fn joint_limits_restored_from_their_config() {
     ));
     let mut bad = config;
     bad.rho = 0.7;
-    assert!(matches!(JointLimits::from_config(&bad), Err(Error::OutOfRange { input: "joint-limit ρ", .. })));
+    assert!(matches!(JointLimits::from_config(&bad), Err(Error::OutOfRange { input: "joint-limit ρ (rho)", .. })));
 }
 
 #[cfg(feature = "serde")]
