@@ -486,7 +486,7 @@ impl<const K: usize, const N: usize> HybridTask<K, N> {
         if !self.ready {
             return Err(Error::NotSet {
                 input: "hybrid task projector",
-                why: "call HybridTask::primary (or a step) before the secondary task",
+                why: "step the task first: the secondary task goes through the projector of the last step",
             });
         }
         Ok(match task {
@@ -557,7 +557,7 @@ impl<const K: usize, const N: usize> HybridTask<K, N> {
         if !self.ready {
             return Err(Error::NotSet {
                 input: "hybrid task projector",
-                why: "call HybridTask::primary (or a step) before joint-limit avoidance",
+                why: "step the task first: joint-limit avoidance uses the projector of the last step",
             });
         }
         limits.velocity(q, &self.primary, &self.projector)

@@ -519,8 +519,8 @@ impl<const K: usize> Servo<K> {
     pub fn set_user_interaction(&mut self, l: &Interaction<K>, rows: usize) -> Result<()> {
         if self.source != InteractionSource::UserDefined {
             return Err(Error::NotSet {
-                input: "InteractionSource::UserDefined",
-                why: "set_user_interaction applies to a servo built with InteractionSource::UserDefined",
+                input: "interaction \"user\"",
+                why: "a user interaction matrix L̂ applies only to a servo built with interaction \"user\"",
             });
         }
         check_rows("user interaction matrix rows", rows, K)?;
@@ -727,7 +727,7 @@ impl<const K: usize> Servo<K> {
     fn user_c(&self, rows: usize) -> Result<&UserC<K>> {
         let c = self.c_user.as_ref().ok_or(Error::NotSet {
             input: "combination matrix C",
-            why: "Inversion::UserDefined needs Servo::set_combination",
+            why: "inversion \"user\" needs C: call set_combination(C) before stepping",
         })?;
         if c.rows != rows {
             return Err(Error::SizeMismatch {
@@ -762,7 +762,8 @@ impl<const K: usize> Servo<K> {
         Err(Error::SizeMismatch {
             input: match self.source {
                 InteractionSource::Desired => {
-                    "stack rows vs the desired L computed at the first iteration (call Servo::refresh_desired)"
+                    "stack rows vs the rows of L_s* taken at the first step (call refresh_desired() after changing \
+                     the features)"
                 }
                 _ => "stack rows vs the user-defined interaction matrix rows",
             },
@@ -981,7 +982,7 @@ fn mean<const K: usize>(stack: &Stack<K>) -> Interaction<K> {
 fn user_l_missing() -> Error {
     Error::NotSet {
         input: "user-defined interaction matrix",
-        why: "InteractionSource::UserDefined needs Servo::set_user_interaction",
+        why: "interaction \"user\" needs L̂: call set_interaction(L) (Rust: set_user_interaction) before stepping",
     }
 }
 

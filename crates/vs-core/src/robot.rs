@@ -65,7 +65,7 @@ impl<const N: usize> Configuration<N> {
             Configuration::CameraVelocity => {
                 if N != 6 {
                     return Err(Error::SizeMismatch {
-                        input: "Configuration::CameraVelocity controls the 6 camera velocities: N",
+                        input: "configuration camera (q̇ is the camera twist): N",
                         expected: 6,
                         got: N,
                     });
@@ -300,7 +300,7 @@ impl<const K: usize, const N: usize> JointServo<K, N> {
             InteractionSource::UserDefined => {
                 let (l, r) = self.config.user_interaction.as_ref().ok_or(Error::NotSet {
                     input: "user-defined interaction matrix",
-                    why: "InteractionSource::UserDefined needs JointServo::set_user_interaction",
+                    why: "interaction \"user\" needs L̂: call set_interaction(L) (Rust: set_user_interaction) before stepping",
                 })?;
                 check(*r, "stack rows vs the user-defined interaction matrix rows")?;
                 Ok(l * m)

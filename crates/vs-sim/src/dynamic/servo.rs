@@ -279,7 +279,7 @@ impl DynServo {
         let capacity = self.capacity();
         if rows > capacity {
             return Err(Error::CapacityExceeded {
-                input: "Servo feature rows (DynServo::reserve raises the capacity)",
+                input: "Servo feature rows (reserve(rows) raises the capacity)",
                 needed: rows,
                 capacity,
             });
