@@ -153,6 +153,28 @@ impl<const K: usize> Stack<K> {
         Ok(())
     }
 
+    /// Makes this stack a copy of `other`'s rows (of any capacity `A`): `s`, `s*`, `e` (angles already
+    /// wrapped), `L_s`, `L_{s*}`, bit for bit, the rows past them zero. Errors when `other` holds more than
+    /// `K` rows (this stack is then unchanged).
+    pub fn copy_from<const A: usize>(&mut self, other: &Stack<A>) -> Result<()> {
+        let n = other.len;
+        if n > K {
+            return Err(Error::CapacityExceeded { input: "stack", needed: n, capacity: K });
+        }
+        self.clear();
+        for r in 0..n {
+            self.s[r] = other.s[r];
+            self.s_star[r] = other.s_star[r];
+            self.e[r] = other.e[r];
+            for j in 0..6 {
+                self.l[(r, j)] = other.l[(r, j)];
+                self.l_star[(r, j)] = other.l_star[(r, j)];
+            }
+        }
+        self.len = n;
+        Ok(())
+    }
+
     /// Number of rows in use.
     #[inline]
     pub fn len(&self) -> usize {

@@ -100,3 +100,31 @@ fn theta_u_beyond_two_pi_is_refused_not_a_nan_matrix() {
     let near = ThetaU::from_theta_u(&Vec3::new(0.0, 0.0, 6.28), RotationKind::CRcd).unwrap();
     assert!(near.interaction().iter().all(|x| x.is_finite()));
 }
+
+/// `copy_from` moves a stack to another capacity bit for bit (the wrapped angle errors included), and a
+/// stack too small for the rows is an error that leaves it as it was.
+#[test]
+fn copy_from_another_capacity_is_exact() {
+    let mut small = Stack::<4>::new();
+    let a = Line::new(0.1, PI - 0.05, 0.0, 0.0, 1.0).unwrap();
+    let b = Line::new(0.1, -PI + 0.05, 0.0, 0.0, 1.0).unwrap();
+    small.push(&a, &b, Select::ALL).unwrap();
+    small.push(&Point::new(0.1, 0.2, 1.0).unwrap(), &Point::new(0.0, 0.0, 0.5).unwrap(), Select::ALL).unwrap();
+    let mut big = Stack::<16>::new();
+    big.push(&Point::new(0.3, 0.3, 2.0).unwrap(), &Point::new(0.0, 0.0, 0.5).unwrap(), Select::ALL).unwrap();
+    big.copy_from(&small).unwrap();
+    assert_eq!(big.len(), 4);
+    let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+    assert!(same(big.s().clone_owned().as_slice(), small.s().clone_owned().as_slice()));
+    assert!(same(big.s_star().clone_owned().as_slice(), small.s_star().clone_owned().as_slice()));
+    assert!(same(big.error().clone_owned().as_slice(), small.error().clone_owned().as_slice()));
+    assert!((big.error()[1] - (-0.1)).abs() < 1e-12, "the wrapped θ error");
+    assert!(same(big.interaction().clone_owned().as_slice(), small.interaction().clone_owned().as_slice()));
+    let (ld, lsd) = (big.interaction_desired().clone_owned(), small.interaction_desired().clone_owned());
+    assert!(same(ld.as_slice(), lsd.as_slice()));
+    assert!(big.s_full().as_slice()[4..].iter().all(|x| *x == 0.0), "rows past len are zero");
+    assert!(big.interaction_full().rows(4, 12).iter().all(|x| *x == 0.0));
+    let mut tiny = Stack::<2>::new();
+    assert!(matches!(tiny.copy_from(&small), Err(Error::CapacityExceeded { needed: 4, capacity: 2, .. })));
+    assert!(tiny.is_empty());
+}

@@ -117,6 +117,79 @@ fn capacity_changes_only_by_reserve_and_keeps_the_state() {
     assert_eq!(servo.capacity(), 16, "never shrinks");
 }
 
+/// A servo whose row count grows mid-run (as Python's `Servo.step` does: it reserves the rows first) keeps
+/// everything it learnt: the sequencing `e1(0)`, the iteration count, a user `C`, the desired `L̂` of the first
+/// step (whose rows then no longer match: an error saying so, until `refresh_desired`). Every step is bit for
+/// bit that of a servo built at the larger capacity from the start.
+#[test]
+fn growing_rows_keep_the_state_exactly() {
+    let (mut c, cd) = poses();
+    let five = |m: &Pose| {
+        let p = points(m);
+        let q = m * Point3::new(0.05, 0.02, 0.0);
+        [p[0], p[1], p[2], p[3], [q.x / q.z, q.y / q.z, q.z]]
+    };
+    let modes = |k: usize| match k % 3 {
+        0 => StepMode::Sequenced(k as f64 * 0.04),
+        1 => StepMode::SequencedWithRate(k as f64 * 0.04, Vec6::new(0.0, 0.01, 0.0, 0.0, 0.0, -0.02)),
+        _ => StepMode::FeedForward(Vec6::new(0.01, 0.0, 0.0, 0.0, 0.02, 0.0)),
+    };
+    for source in [InteractionSource::Current, InteractionSource::Mean, InteractionSource::Desired] {
+        let config = ServoConfig { source, mu: 3.0, ..ServoConfig::default() };
+        let mut grown = DynServo::new(&config, 8).unwrap();
+        let mut big = DynServo::new(&config, 16).unwrap();
+        for k in 0..40 {
+            let (cur, des): (Vec<[f64; 3]>, Vec<[f64; 3]>) = if k < 15 {
+                (points(&c).to_vec(), points(&cd).to_vec())
+            } else {
+                (five(&c).to_vec(), five(&cd).to_vec())
+            };
+            grown.reserve(2 * cur.len()).unwrap();
+            let (a, b) = (grown.step_points(&cur, &des, modes(k)), big.step_points(&cur, &des, modes(k)));
+            if source == InteractionSource::Desired && k == 15 {
+                // L̂ = L_{s*} of the first step has 8 rows: both say so, and continue once it is refreshed.
+                for r in [&a, &b] {
+                    assert!(matches!(r, Err(Error::SizeMismatch { expected: 8, got: 10, .. })), "{r:?}");
+                }
+                assert!(a.unwrap_err().to_string().contains("refresh_desired()"));
+                grown.refresh_desired();
+                big.refresh_desired();
+                continue;
+            }
+            let v = a.unwrap();
+            assert_eq!(v, b.unwrap(), "{source:?} step {k}");
+            assert_eq!(grown.diagnostics(), big.diagnostics(), "{source:?} step {k}");
+            c = exp_se3(&v, 0.04).inverse() * c;
+        }
+        assert_eq!(grown.capacity(), 16);
+        assert_eq!(grown.diagnostics().iteration, 39 + u64::from(source != InteractionSource::Desired));
+    }
+    // The last step's features survive the growth: its positivity reads them (it said "needs a step").
+    let config = ServoConfig::default();
+    let mut servo = DynServo::new(&config, 8).unwrap();
+    let (cur, des) = (points(&poses().0), points(&poses().1));
+    servo.step_points(&cur, &des, StepMode::Plain).unwrap();
+    let stack = stack_of(&cur, &des);
+    let l = rows_of(&stack).2;
+    let before = servo.positivity(&l).unwrap();
+    servo.reserve(10).unwrap();
+    assert_eq!(servo.capacity(), 16);
+    assert_eq!(servo.positivity(&l).unwrap(), before);
+    // A user C of 10 columns set after the growth.
+    let config = ServoConfig { inversion: vs_core::law::Inversion::UserDefined, ..ServoConfig::default() };
+    let (cur, des) = (five(&c).to_vec(), five(&poses().1).to_vec());
+    let ct: Vec<[f64; 6]> = (0..10).map(|i| core::array::from_fn(|j| if j == i % 6 { 1.0 } else { 0.05 })).collect();
+    let mut grown = DynServo::new(&config, 8).unwrap();
+    let mut big = DynServo::new(&config, 16).unwrap();
+    grown.reserve(10).unwrap();
+    grown.set_combination(&ct).unwrap();
+    big.set_combination(&ct).unwrap();
+    assert_eq!(
+        grown.step_points(&cur, &des, StepMode::Plain).unwrap(),
+        big.step_points(&cur, &des, StepMode::Plain).unwrap()
+    );
+}
+
 #[test]
 fn dyn_servo_errors_name_the_input() {
     let mut servo =

@@ -1,8 +1,10 @@
 //! [`DynServo`]: vs-core's [`Servo`] with its [`Stack`], for a number of feature rows known at run time.
 //!
 //! The stack capacity is chosen from [`ROW_CAPACITIES`] when the servo is set up and changes only when
-//! [`DynServo::reserve`] is called (keeping everything the servo has learnt); a step with more rows than
-//! the capacity is refused. Rows of `s`, `s*`, `L_s`, `L_{s*}` and the angle flags come as slices; a step
+//! [`DynServo::reserve`] is called (keeping everything the servo has learnt, exactly: a growth is never a
+//! silent reset); a step with more rows than the capacity is refused, naming `reserve`. A row count that
+//! differs from the one a stored matrix was made for (the desired `L̂` of the first step, a user `L̂` or `C`)
+//! is an error that says so, at any capacity. Rows of `s`, `s*`, `L_s`, `L_{s*}` and the angle flags come as slices; a step
 //! copies them into the stack and allocates nothing.
 //!
 //! ```
@@ -261,14 +263,19 @@ impl DynServo {
     }
 
     /// Makes room for `rows` feature rows: when they exceed the capacity, re-chooses it from the ladder and
-    /// carries the state over (the capacity never shrinks). Errors past [`MAX_ROWS`].
+    /// carries everything over exactly (the capacity never shrinks): the servo's state (sequencing `e1(0)`,
+    /// the desired or user `L̂`, a user `C`, the iteration count and last outputs) and the last step's
+    /// features, so that [`DynServo::positivity`] still reads them. Every later step is bit for bit that of a
+    /// servo built at the larger capacity. Errors past [`MAX_ROWS`].
     pub fn reserve(&mut self, rows: usize) -> Result<()> {
         let capacity = row_capacity("Servo feature rows", rows)?;
         if capacity <= self.capacity() {
             return Ok(());
         }
         let state = self.state().resized(capacity)?;
-        *self = Self::from_parts(&self.config(), &state)?;
+        let mut grown = Self::from_parts(&self.config(), &state)?;
+        with_engine!(&mut grown.engine, |_servo, stack| copy_stack(stack, &self.engine))?;
+        *self = grown;
         Ok(())
     }
 
@@ -374,6 +381,16 @@ impl DynServo {
             Engine::K32(b) => f(b.0.diagnostics(), b.0.e1(), b.0.task_error()),
             Engine::K64(b) => f(b.0.diagnostics(), b.0.e1(), b.0.task_error()),
         }
+    }
+}
+
+/// Copies the last step's features of `engine` into `stack`.
+fn copy_stack<const K: usize>(stack: &mut Stack<K>, engine: &Engine) -> Result<()> {
+    match engine {
+        Engine::K8(b) => stack.copy_from(&b.1),
+        Engine::K16(b) => stack.copy_from(&b.1),
+        Engine::K32(b) => stack.copy_from(&b.1),
+        Engine::K64(b) => stack.copy_from(&b.1),
     }
 }
 
