@@ -414,7 +414,7 @@ impl<const K: usize> OnlineInteraction<K> {
             }
         };
         check_finite("estimated interaction matrix", l.as_slice())?;
-        self.state = OnlineInteractionState { l, p, updates: self.state.updates + 1, residual };
+        self.state = OnlineInteractionState { l, p, updates: self.state.updates.saturating_add(1), residual };
         Ok(true)
     }
 

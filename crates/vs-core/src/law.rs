@@ -822,7 +822,7 @@ impl<const K: usize> Servo<K> {
         self.task_error = combined.e_task;
         self.e1 = combined.e1;
         self.diagnostics = Diagnostics {
-            iteration: self.diagnostics.iteration + 1,
+            iteration: self.diagnostics.iteration.saturating_add(1),
             rows,
             error_norm,
             task_error_norm: combined.e_task.norm(),

@@ -261,6 +261,12 @@ fn bad_input_is_a_typed_error() {
     assert!(matches!(OnlineInteraction::new(&l, 8, UpdateRule::Broyden { alpha: 1.5 }), Err(Error::OutOfRange { .. })));
     assert!(OnlineInteraction::new(&l, 8, UpdateRule::RecursiveLeastSquares { forgetting: 0.0 }).is_err());
     let mut o = OnlineInteraction::new(&l, 8, UpdateRule::Broyden { alpha: 0.5 }).unwrap();
+    // A restored update count at its maximum saturates (it overflowed, a panic in a debug build).
+    let mut state = *o.state();
+    state.updates = u64::MAX;
+    let mut at_max = OnlineInteraction::from_parts(*o.config(), state).unwrap();
+    assert!(at_max.update(&SVector::repeat(0.01), &Vec6::repeat(0.1)).unwrap());
+    assert_eq!(at_max.updates(), u64::MAX);
     assert!(!o.update(&SVector::zeros(), &Vec6::zeros()).unwrap());
     assert!(matches!(o.update(&SVector::repeat(f64::NAN), &Vec6::repeat(0.1)), Err(Error::NonFinite { .. })));
     assert!(learn_interaction(|_| Ok(SVector::<f64, 2>::zeros()), &Vec6::repeat(-1e-3), Difference::Central).is_err());

@@ -181,6 +181,13 @@ fn tampered_state_names_the_field() {
     s.combination_rows = 8;
     assert!(matches!(Servo::from_parts(&config, &s), Err(Error::NonFinite { input: "ServoState.combination", .. })));
     assert!(Servo::from_parts(&config, &state).is_ok());
+    // A restored iteration count at its maximum: the next step saturates it (it overflowed, a panic in a
+    // debug build).
+    let mut s = state.clone();
+    s.diagnostics.iteration = u64::MAX;
+    let mut at_max = Servo::from_parts(&config, &s).unwrap();
+    at_max.step(&stack).unwrap();
+    assert_eq!(at_max.diagnostics().iteration, u64::MAX);
 }
 
 #[test]
