@@ -160,3 +160,43 @@ def test_interaction_functions_are_aliases_of_the_features():
     for name in vs.interaction.__all__:
         assert callable(getattr(vs.features, name)), name
         assert f"features.{name}" in getattr(vs.interaction, name).__doc__
+
+
+def test_silently_wrong_geometry_and_settings_are_refused():
+    # Objects behind the camera: a line on 1/Z = C ≤ 0, a cylinder whose limbs are behind, a region whose
+    # plane puts its centroid or one vertex behind (they used to give features).
+    with pytest.raises(vs.DegenerateGeometryError, match=r"line plane \(A, B, C\).*behind the camera"):
+        vs.features.line(0.1, 0.3, 0, 0, -1.0)
+    with pytest.raises(vs.DegenerateGeometryError, match=r"3-D line \(two planes\).*behind the camera"):
+        vs.features.line_from_planes([1.0, 0, 0, -0.2], [0, 0, 1.0, 1.0])
+    with pytest.raises(vs.DegenerateGeometryError, match="cylinder.*limb is behind the camera"):
+        vs.features.cylinder([0, 0, -1.0], [0, 1.0, 0], 0.1)
+    tri = vs.moments.polygon([[0.1, 0.0], [0.3, 0.0], [0.1, 0.2]])
+    for f in (vs.features.area, vs.features.centroid, vs.features.orientation):
+        for A, B, C in ((0, 0, -1.0), (-5.0, 0, 1.2)):  # the second: 1/Z = −0.3 at (0.3, 0), > 0 at the centroid
+            with pytest.raises(vs.DegenerateGeometryError, match=r"plane \(A, B, C\).*a vertex of the object .*behind"):
+                f(tri, A, B, C)
+    assert vs.features.area(tri, -2.0, 1.0, 1.0).dim == 1
+    # Polygons that are not simple: the two edges (or vertices) are named.
+    with pytest.raises(vs.DegenerateGeometryError, match="edges 0 and 2 intersect"):
+        vs.moments.polygon([[0, 0], [2, 1], [2, 0], [0, 1]])
+    with pytest.raises(vs.DegenerateGeometryError, match="vertices 0 and 3 coincide"):
+        vs.moments.polygon([[0, 0], [1, 0], [1, 1], [0, 0]])
+    assert vs.moments.polygon([[0, 0], [0.5, 0], [1, 0], [1, 1], [0, 1]]).area == 1.0
+    # A gain is a function of a norm.
+    g = vs.Gain(4.0, 0.4, 30.0)
+    with pytest.raises(vs.VisualServoingError, match="gain input x"):
+        g(-1.0)
+    with pytest.raises(vs.NonFiniteError, match="gain input x"):
+        g.value(math.nan)
+    assert g(math.inf) == 0.4
+    # Joint limits too far apart to subtract gave NaN thresholds.
+    with pytest.raises(vs.VisualServoingError, match="joint range q_max − q_min.*must be finite"):
+        vs.JointLimits(np.full(6, -1e308), np.full(6, 1e308))
+    # A combination matrix only applies to inversion "user".
+    with pytest.raises(vs.VisualServoingError, match='inversion "user".*applies only to it'):
+        vs.Servo(0.5, "current", "pinv").set_combination(np.ones((6, 8)))
+    with pytest.raises(vs.VisualServoingError, match=r"call set_combination\(C\)"):
+        vs.Servo(0.5, "current", "user").step(np.ones(8), np.zeros(8), np.eye(8, 6))
+    with pytest.raises(vs.VisualServoingError, match=r"call set_interaction\(L\)"):
+        vs.Servo(0.5, "user").step(np.ones(8), np.zeros(8), np.eye(8, 6))
