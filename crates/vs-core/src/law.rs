@@ -373,7 +373,7 @@ impl<const K: usize> Servo<K> {
     pub fn from_parts(config: &ServoConfig, state: &ServoState<K>) -> Result<Self> {
         let mut servo = Self::from_config(config)?;
         if let Some(c) = &state.combination {
-            servo.set_combination(c, state.combination_rows).map_err(|e| state_error(e, "ServoState.combination"))?;
+            servo.store_combination(c, state.combination_rows).map_err(|e| state_error(e, "ServoState.combination"))?;
         } else if state.combination_rows != 0 {
             return Err(Error::SizeMismatch {
                 input: "ServoState.combination_rows (no C)",
@@ -519,8 +519,8 @@ impl<const K: usize> Servo<K> {
     pub fn set_user_interaction(&mut self, l: &Interaction<K>, rows: usize) -> Result<()> {
         if self.source != InteractionSource::UserDefined {
             return Err(Error::NotSet {
-                input: "InteractionSource::UserDefined",
-                why: "set_user_interaction applies to a servo built with InteractionSource::UserDefined",
+                input: "interaction \"user\"",
+                why: "a user interaction matrix L̂ applies only to a servo built with interaction \"user\"",
             });
         }
         check_rows("user interaction matrix rows", rows, K)?;
@@ -537,7 +537,25 @@ impl<const K: usize> Servo<K> {
 
     /// Sets the `6 × k` combination matrix `C` of [`Inversion::UserDefined`] (its first `rows` columns; the
     /// others are ignored and stored as zero). Finite; `rows` must match the stacks.
+    ///
+    /// Only a servo built with [`Inversion::UserDefined`] takes a `C`: the other inversions form `C` from
+    /// `L̂` themselves (`L̂⁺`, `(L̂ᵀL̂ + μ²I)⁻¹L̂ᵀ`, `L̂ᵀ`), so a `C` given to them would be ignored; it is
+    /// refused with [`Error::NotSet`] instead (ViSP's `vpServo` has no user `C` at all: its laws are
+    /// these built-in ones). A `C` set under `"user"` is kept if [`Servo::set_inversion`] changes the
+    /// inversion, and used again when it changes back.
     pub fn set_combination(&mut self, c: &SMatrix<f64, 6, K>, rows: usize) -> Result<()> {
+        if self.inversion != Inversion::UserDefined {
+            return Err(Error::NotSet {
+                input: "inversion \"user\"",
+                why: "a combination matrix C applies only to it: inversions \"pinv\", \"dls\" and \"transpose\" \
+                      form C from L̂ themselves (build the servo with inversion \"user\" to use this C)",
+            });
+        }
+        self.store_combination(c, rows)
+    }
+
+    /// Stores `C` whatever the inversion (a restored state may hold one set before the inversion changed).
+    fn store_combination(&mut self, c: &SMatrix<f64, 6, K>, rows: usize) -> Result<()> {
         check_rows("combination matrix C columns", rows, K)?;
         check_finite("combination matrix C", c.as_slice())?;
         let mut m = *c;
@@ -709,7 +727,7 @@ impl<const K: usize> Servo<K> {
     fn user_c(&self, rows: usize) -> Result<&UserC<K>> {
         let c = self.c_user.as_ref().ok_or(Error::NotSet {
             input: "combination matrix C",
-            why: "Inversion::UserDefined needs Servo::set_combination",
+            why: "inversion \"user\" needs C: call set_combination(C) before stepping",
         })?;
         if c.rows != rows {
             return Err(Error::SizeMismatch {
@@ -744,7 +762,8 @@ impl<const K: usize> Servo<K> {
         Err(Error::SizeMismatch {
             input: match self.source {
                 InteractionSource::Desired => {
-                    "stack rows vs the desired L computed at the first iteration (call Servo::refresh_desired)"
+                    "stack rows vs the rows of L_s* taken at the first step (call refresh_desired() after changing \
+                     the features)"
                 }
                 _ => "stack rows vs the user-defined interaction matrix rows",
             },
@@ -798,12 +817,12 @@ impl<const K: usize> Servo<K> {
         }
         let range_fraction = if error_norm > 0.0 { (combined.projected_norm / error_norm).min(1.0) } else { 1.0 };
 
-        let lambda = self.gain.evaluate(&combined.e1, error_norm);
+        let lambda = self.gain.evaluate(&combined.e1, error_norm)?;
 
         self.task_error = combined.e_task;
         self.e1 = combined.e1;
         self.diagnostics = Diagnostics {
-            iteration: self.diagnostics.iteration + 1,
+            iteration: self.diagnostics.iteration.saturating_add(1),
             rows,
             error_norm,
             task_error_norm: combined.e_task.norm(),
@@ -963,7 +982,7 @@ fn mean<const K: usize>(stack: &Stack<K>) -> Interaction<K> {
 fn user_l_missing() -> Error {
     Error::NotSet {
         input: "user-defined interaction matrix",
-        why: "InteractionSource::UserDefined needs Servo::set_user_interaction",
+        why: "interaction \"user\" needs L̂: call set_interaction(L) (Rust: set_user_interaction) before stepping",
     }
 }
 
