@@ -18,7 +18,7 @@ from typing import Any, Callable, Dict, Iterable, List, Literal, Optional, Seque
 import numpy as np
 
 from . import _vs
-from ._vs import Camera, Gain, VisualServoingError
+from ._vs import Camera, Gain, NonFiniteError, ShapeError, VisualServoingError
 from ._vs import scenario as _scenario
 
 __all__ = [
@@ -48,6 +48,10 @@ def square(side: float = _vs.scenario.SIDE) -> np.ndarray:
     """The scenario's planar square (4, 3) in the object frame, corners P1..P4: :func:`scenario.square`
     (scaled when ``side`` is not the scenario's 0.2 m)."""
     P = _vs.scenario.square()
+    if not np.isfinite(side):
+        raise NonFiniteError(f"side must be finite, got {side}")
+    if not side > 0:
+        raise VisualServoingError(f"side must be > 0, got {side}")
     return P if side == _vs.scenario.SIDE else P * (side / _vs.scenario.SIDE)
 
 
@@ -162,7 +166,7 @@ def _intrinsics(m: Optional[Sequence[float]]) -> Optional[Tuple[float, float, fl
     if m is None:
         return None
     if len(m) != 4:
-        raise VisualServoingError(f"model_intrinsics must be (px, py, u0, v0), got {len(m)} values")
+        raise ShapeError(f"model_intrinsics must be (px, py, u0, v0), got {len(m)} values")
     return (float(m[0]), float(m[1]), float(m[2]), float(m[3]))
 
 

@@ -25,7 +25,7 @@ from typing import Any, Callable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from ._vs import Feature, Servo, VisualServoingError
+from ._vs import Feature, NonFiniteError, Servo, ShapeError, VisualServoingError
 
 FeatureLike = Union[Feature, Callable[..., Any]]
 DesiredLike = Union[Feature, Callable[..., Any], Sequence[float], np.ndarray, Tuple[Any, Any], None]
@@ -58,9 +58,7 @@ def _as_rows(value: Any, where: str, need_l: bool) -> _Rows:
     if isinstance(value, tuple) and len(value) == 2:
         s_raw, l_raw = value
     elif need_l:
-        raise VisualServoingError(
-            f"{where}: expected a visual_servoing.Feature or a pair (s, L), got {type(value).__name__}"
-        )
+        raise TypeError(f"{where}: expected a visual_servoing.Feature or a pair (s, L), got {type(value).__name__}")
     else:
         s_raw, l_raw = value, None
     try:
@@ -70,9 +68,9 @@ def _as_rows(value: Any, where: str, need_l: bool) -> _Rows:
     if s.ndim == 0:
         s = s.reshape(1)
     if s.ndim != 1 or s.size == 0:
-        raise VisualServoingError(f"{where}: s must have shape (k,) with k ≥ 1, got {s.shape}")
+        raise ShapeError(f"{where}: s must have shape (k,) with k ≥ 1, got {s.shape}")
     if not np.all(np.isfinite(s)):
-        raise VisualServoingError(f"{where}: s must be finite, got {s.tolist()}")
+        raise NonFiniteError(f"{where}: s must be finite, got {s.tolist()}")
     L: Optional[np.ndarray] = None
     if l_raw is not None:
         try:
@@ -82,11 +80,9 @@ def _as_rows(value: Any, where: str, need_l: bool) -> _Rows:
         if L.ndim == 1 and s.size == 1 and L.size == 6:
             L = L.reshape(1, 6)
         if L.shape != (s.size, 6):
-            raise VisualServoingError(
-                f"{where}: L must have shape ({s.size}, 6) for s of shape ({s.size},), got {L.shape}"
-            )
+            raise ShapeError(f"{where}: L must have shape ({s.size}, 6) for s of shape ({s.size},), got {L.shape}")
         if not np.all(np.isfinite(L)):
-            raise VisualServoingError(f"{where}: L must be finite (it has NaN or inf entries)")
+            raise NonFiniteError(f"{where}: L must be finite (it has NaN or inf entries)")
     return _Rows(None, s, L, np.zeros(s.size, dtype=bool))
 
 
@@ -129,7 +125,7 @@ class Task:
         wrapped to (−π, π] (built-in features already say which of theirs are angles).
         """
         if not (isinstance(current, Feature) or callable(current)):
-            raise VisualServoingError(
+            raise TypeError(
                 f"task feature {len(self._entries)}: current must be a Feature or a callable, "
                 f"got {type(current).__name__}"
             )

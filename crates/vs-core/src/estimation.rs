@@ -127,7 +127,7 @@ pub fn interaction_from_samples<const K: usize, const M: usize>(
     dr: &SMatrix<f64, 6, M>,
     tolerance: f64,
 ) -> Result<(Interaction<K>, usize)> {
-    check_finite("feature changes ΔS", ds.as_slice())?;
+    check_finite("feature changes ΔS (dS)", ds.as_slice())?;
     check_finite("camera displacements ΔR", dr.as_slice())?;
     check_tolerance("rank tolerance", tolerance)?;
     let drt: SMatrix<f64, M, 6> = dr.transpose();

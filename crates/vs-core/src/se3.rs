@@ -29,7 +29,10 @@ pub fn try_exp_se3(v: &Vec6, dt: f64) -> Result<Pose> {
     check_finite("twist v", v.as_slice())?;
     check_finite("dt", &[dt])?;
     let u: Vec3 = v.fixed_rows::<3>(3) * dt;
-    try_rotation(&u)?;
+    check_finite("twist v (ω dt overflows)", u.as_slice())?;
+    if try_rotation(&u).is_err() {
+        return Err(Error::OutOfRange { input: "twist v", why: "‖ω dt‖ must be ≤ 1e15 rad", value: u.norm() });
+    }
     let m = exp_se3(v, dt);
     check_finite("exp_se3(v, dt) (overflow: v dt too large)", m.to_homogeneous().as_slice())?;
     Ok(m)

@@ -216,7 +216,7 @@ impl<const M: usize> RateEstimator<M> {
         dt: f64,
     ) -> Result<SVector<f64, M>> {
         check_finite("error e_k", e.as_slice())?;
-        check_finite("Jacobian Ĵ of e", jacobian.as_slice())?;
+        check_finite("Jacobian Ĵ of e (J)", jacobian.as_slice())?;
         check_finite("measured velocity v_{k−1}", v_previous.as_slice())?;
         check_dt(dt)?;
         let (rate, pseudo_position) = match self.state.previous {

@@ -2,7 +2,7 @@
 //! 64 rows) and its `Diagnostics`. Conversion and error mapping only.
 
 use crate::conv::{In1, In2, out1, rows, vec_any, vector};
-use crate::errors::{IntoPyResult, to_py};
+use crate::errors::{IntoPyResult, shape_error, to_py};
 use crate::features::{angle_flags, l_rows};
 use crate::parts::{part, reduce, to_parts};
 use numpy::{Complex64, PyArray1};
@@ -47,7 +47,7 @@ impl PyGain {
         if let Ok((a, b, c)) = obj.extract::<(f64, f64, f64)>() {
             return Ok(Self { inner: Gain::adaptive(a, b, c).py()? });
         }
-        Err(to_py(
+        Err(pyo3::exceptions::PyTypeError::new_err(
             "gain must be a number, a visual_servoing.Gain or a (lambda_zero, lambda_infinity, slope_zero) tuple",
         ))
     }
@@ -411,7 +411,7 @@ impl PyServo {
         let view = C.view("C")?;
         let (r, k) = view.dim();
         if r != 6 {
-            return Err(to_py(format!("C: expected shape (6, k), got ({r}, {k})")));
+            return Err(shape_error(format!("C: expected shape (6, k), got ({r}, {k})")));
         }
         let ct: Vec<[f64; 6]> = (0..k).map(|j| core::array::from_fn(|i| view[(i, j)])).collect();
         self.inner.reserve(k).py()?;

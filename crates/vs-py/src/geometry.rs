@@ -36,6 +36,7 @@ pub fn pose<'py>(py: Python<'py>, t: In1<'py>, theta_u: In1<'py>) -> PyResult<Bo
 #[pyfunction]
 pub fn skew<'py>(py: Python<'py>, v: In1<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let v: Vec3 = vector(&v, "v")?;
+    check_finite("v", v.as_slice()).py()?;
     Ok(out2(py, &vs_core::math::skew(&v)))
 }
 
@@ -43,7 +44,7 @@ pub fn skew<'py>(py: Python<'py>, v: In1<'py>) -> PyResult<Bound<'py, PyArray2<f
 #[pyfunction]
 #[allow(non_snake_case)]
 pub fn twist_transform<'py>(py: Python<'py>, T: In2<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = read_pose(&T, "aMb")?;
+    let p = read_pose(&T, "T")?;
     Ok(out2(py, &vs_core::twist::velocity_twist(&p)))
 }
 

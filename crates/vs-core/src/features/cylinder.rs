@@ -57,10 +57,9 @@ impl Cylinder {
         let zero = u.dot(&x0);
         let s = x0.norm_squared() - radius * radius - zero * zero;
         if !(s > 0.0) {
-            return Err(Error::OutOfRange {
-                input: "cylinder",
-                why: "the camera must be outside the cylinder: |X⊥|² − R² > 0 (the value shown)",
-                value: s,
+            return Err(Error::Degenerate {
+                input: "cylinder (point, radius)",
+                why: "the camera must be outside the cylinder (|X⊥|² − R² > 0): no limb is seen from inside",
             });
         }
         let k = radius / libm::sqrt(s);

@@ -30,10 +30,10 @@ impl Point {
         // Every entry of L [6.11] is finite: x², xy, 1 + x² and x/Z, 1/Z (a subnormal Z or a huge x overflow).
         let m = x.abs().max(y.abs()).max(1.0);
         if !(m * m).is_finite() {
-            return Err(Error::OutOfRange { input: "point (x, y)", why: "too large: x² overflows in L", value: m });
+            return Err(Error::NonFinite { input: "point (x, y): x² in L", value: m * m });
         }
         if !(m / z).is_finite() {
-            return Err(Error::OutOfRange { input: "Z", why: "too small: x/Z overflows in L", value: z });
+            return Err(Error::Degenerate { input: "Z", why: "the point is on the image plane: x/Z overflows in L" });
         }
         Ok(Self { x, y, z })
     }

@@ -41,10 +41,9 @@ impl Segment {
         let (dx, dy) = (x1 - x2, y1 - y2);
         let l = libm::sqrt(dx * dx + dy * dy);
         if !(l >= MIN_LENGTH) {
-            return Err(Error::OutOfRange {
-                input: "segment length l",
-                why: "the end points must be ≥ 1e-12 apart (α is undefined otherwise)",
-                value: l,
+            return Err(Error::Degenerate {
+                input: "segment end points",
+                why: "they must be ≥ 1e-12 apart in the image (the orientation α is undefined otherwise)",
             });
         }
         let seg = Self { xc: (x1 + x2) / 2.0, yc: (y1 + y2) / 2.0, l, alpha: libm::atan2(dy, dx), z1, z2 };
