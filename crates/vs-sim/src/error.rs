@@ -151,12 +151,34 @@ pub enum Error {
         value: f64,
     },
 
+    /// A revolute or prismatic joint on the chain without a `<limit>` element, which the URDF spec requires for
+    /// them (urdf-rs would read it as `[0, 0]`, a locked joint).
+    #[error(
+        "{joint_type} joint `{joint}` has no <limit> (required by the URDF spec for revolute and prismatic joints)"
+    )]
+    MissingLimit {
+        /// The joint.
+        joint: String,
+        /// `"revolute"` or `"prismatic"`.
+        joint_type: &'static str,
+    },
+
+    /// A `<mimic>` on the chain that cannot be followed: its joint is not declared, is not one-dimensional
+    /// (floating, planar, spherical), or the mimic tags form a cycle.
+    #[error("joint `{joint}` <mimic>: {why}")]
+    InvalidMimic {
+        /// The joint of the chain whose `<mimic>` could not be resolved.
+        joint: String,
+        /// What is wrong.
+        why: String,
+    },
+
     /// A joint vector (or a Jacobian's column count) that does not match the chain's number of joints.
-    #[error("{input}: the chain has {expected} movable joints, got {got}")]
+    #[error("{input}: the chain has {expected} degrees of freedom, got {got}")]
     JointCountMismatch {
         /// Which input (`"q"`, `"qdot"`, `"jacobian columns"`…).
         input: &'static str,
-        /// The chain's number of movable joints.
+        /// The chain's number of degrees of freedom (its movable joints but the mimic ones).
         expected: usize,
         /// The size given.
         got: usize,
@@ -337,7 +359,9 @@ impl Error {
             | Error::UnsupportedJointType { .. }
             | Error::NonFiniteValue { .. }
             | Error::ZeroAxis { .. }
-            | Error::InvalidLimit { .. } => ErrorKind::Urdf,
+            | Error::InvalidLimit { .. }
+            | Error::MissingLimit { .. }
+            | Error::InvalidMimic { .. } => ErrorKind::Urdf,
             Error::NonFiniteJointValue { .. } | Error::NonFiniteInput { .. } => ErrorKind::NonFinite,
             Error::JointCountMismatch { .. }
             | Error::TooFewInputs { .. }

@@ -1,5 +1,6 @@
-//! The joint description shared by the URDF parser and the chain: a movable [`Joint`], its [`JointType`]
-//! and its [`PositionLimits`] (URDF `<joint>`, <http://wiki.ros.org/urdf/XML/joint>).
+//! The joint description shared by the URDF parser and the chain: a movable [`Joint`], its [`JointType`],
+//! its [`PositionLimits`] and, for a joint that follows another, its [`Mimic`] (URDF `<joint>`,
+//! <http://wiki.ros.org/urdf/XML/joint>).
 //!
 //! `urdf` produces these, `chain` consumes them; neither needs the other for them.
 
@@ -42,7 +43,36 @@ impl PositionLimits {
     }
 }
 
-/// A movable joint of a [`Robot`](crate::robot::Robot).
+/// How a mimic joint follows its driver: `q = multiplier · q_driver + offset` (URDF `<mimic>`).
+///
+/// The driver is the first joint without a `<mimic>` reached by following the tags, so a mimic of a mimic
+/// is folded into one affine map (as MoveIt does).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mimic {
+    pub(crate) driver: String,
+    pub(crate) multiplier: f64,
+    pub(crate) offset: f64,
+}
+
+impl Mimic {
+    /// The driving joint: a degree of freedom of the same chain.
+    pub fn driver(&self) -> &str {
+        &self.driver
+    }
+
+    /// The multiplier (URDF default 1).
+    pub fn multiplier(&self) -> f64 {
+        self.multiplier
+    }
+
+    /// The offset (rad or m; URDF default 0).
+    pub fn offset(&self) -> f64 {
+        self.offset
+    }
+}
+
+/// A movable joint of a [`Robot`](crate::robot::Robot): a degree of freedom, or a mimic joint that moves with
+/// one ([`Joint::mimic`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Joint {
     pub(crate) name: String,
@@ -53,6 +83,7 @@ pub struct Joint {
     pub(crate) axis: Unit<Vec3>,
     pub(crate) position_limits: Option<PositionLimits>,
     pub(crate) velocity_limit: Option<f64>,
+    pub(crate) mimic: Option<Mimic>,
 }
 
 impl Joint {
@@ -76,8 +107,9 @@ impl Joint {
         &self.child_link
     }
 
-    /// The joint frame at `q = 0` in the frame of the previous movable joint's child link (or the base):
-    /// the URDF `<origin>` with the fixed joints in between folded in.
+    /// The joint frame at `q = 0` in the frame of the previous moving joint's child link (or the base): the
+    /// URDF `<origin>` with the fixed joints in between folded in (and mimic joints held still, whose driver
+    /// is off the chain).
     pub fn placement(&self) -> &Pose {
         &self.placement
     }
@@ -96,5 +128,11 @@ impl Joint {
     /// as urdf-rs reports a missing tag, or infinite).
     pub fn velocity_limit(&self) -> Option<f64> {
         self.velocity_limit
+    }
+
+    /// `Some` for a mimic joint ([`Robot::mimic_joints`](crate::robot::Robot::mimic_joints)), `None` for a
+    /// degree of freedom ([`Robot::joints`](crate::robot::Robot::joints)).
+    pub fn mimic(&self) -> Option<&Mimic> {
+        self.mimic.as_ref()
     }
 }

@@ -64,5 +64,5 @@ pub mod simulator;
 mod urdf;
 
 pub use error::{Error, Result};
-pub use joint::{Joint, JointType, PositionLimits};
+pub use joint::{Joint, JointType, Mimic, PositionLimits};
 pub use robot::{CameraMount, JacobianFrame, Robot};

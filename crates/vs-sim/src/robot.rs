@@ -6,13 +6,24 @@
 //! caller-owned output, so it allocates nothing.
 //!
 //! Conventions:
-//! - `q` holds one value per movable joint (revolute, continuous: radians; prismatic: metres), base to tip.
-//!   Kinematics never enforces limits; [`Robot::integrate`] and [`Robot::clamp_to_limits`] are the helpers
-//!   that do.
+//! - `q` holds one value per degree of freedom (revolute, continuous: radians; prismatic: metres), base to
+//!   tip: every movable joint of the chain but the `<mimic>` ones. Kinematics never enforces limits;
+//!   [`Robot::integrate`] and [`Robot::clamp_to_limits`] are the helpers that do.
+//! - A `<mimic>` joint is not a degree of freedom: `q_mimic = multiplier · q_driver + offset`. With its
+//!   driver on the chain it moves with it (its Jacobian column, times the multiplier, adds to the driver's);
+//!   with its driver off the chain (or fixed) it is held at `offset`, since a chain model holds every joint
+//!   off the chain at zero. A mimic of a mimic follows the end driver. Its own `<limit>` is validated but not
+//!   enforced (its motion is its driver's).
 //! - Poses are `a_from_b` (ViSP's `aMb`); [`Robot::fkine`] returns `base_from_tip`.
 //! - Jacobians are `6 × n`, **linear rows first** (`v`, then `ω`, pinocchio's and ViSP's order), in one of
 //!   the frames of [`JacobianFrame`].
-//! - Fixed joints are folded into the placement of the next movable joint (or into [`Robot::tip_offset`]).
+//! - Fixed joints (and held mimic joints) are folded into the placement of the next moving joint (or into
+//!   [`Robot::tip_offset`]).
+//! - A chain without any degree of freedom (only fixed joints, or `base == tip`) is legal: its `fkine` is a
+//!   constant pose and its Jacobians are `6 × 0`. The robot loop ([`crate::robot_loop`]) refuses it.
+//! - The URDF text is bounded before it is parsed: at most [`MAX_URDF_BYTES`] bytes, elements nested at most
+//!   [`MAX_URDF_DEPTH`] levels, no `<!ENTITY>` declarations; nothing in parsing or kinematics recurses, so
+//!   a chain of any length is fine.
 //!
 //! ```
 //! use vs_sim::robot::{Robot, JacobianFrame};
@@ -25,9 +36,11 @@
 //! ```
 
 use crate::error::{Error, Result};
-use crate::joint::{Joint, JointType};
+use crate::joint::{Joint, JointType, Mimic};
 use crate::urdf::{self, ChainSpec};
+pub use crate::urdf::{MAX_URDF_BYTES, MAX_URDF_DEPTH};
 use nalgebra::{Dim, Matrix, Matrix6xX, RawStorageMut, Rotation3, Translation3, U6, Unit};
+use std::collections::HashMap;
 use std::path::Path;
 use vs_core::math::{Mat3, Pose, Vec3, skew};
 
@@ -113,7 +126,16 @@ enum Motion {
     Prismatic,
 }
 
-/// Per-joint constants of the hot path: the local transform of a joint is `placement · motion(q)`.
+/// Where a moving joint's value comes from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Drive {
+    /// `q[k]`: the joint is degree of freedom `k`.
+    Free(usize),
+    /// `multiplier · q[driver] + offset`: a mimic joint of the chain.
+    Mimic { driver: usize, multiplier: f64, offset: f64 },
+}
+
+/// Per-joint constants of the hot path: the local transform of a moving joint is `placement · motion(q)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Kin {
     /// The placement rotation.
@@ -123,10 +145,11 @@ struct Kin {
     /// The axis in the parent frame: `r0 · axis`.
     axis_parent: Vec3,
     motion: Motion,
+    drive: Drive,
 }
 
 impl Kin {
-    fn new(placement: &Pose, axis: &Unit<Vec3>, joint_type: JointType) -> Self {
+    fn new(placement: &Pose, axis: &Unit<Vec3>, joint_type: JointType, drive: Drive) -> Self {
         let r0 = *placement.rotation.matrix();
         let motion = if joint_type == JointType::Prismatic {
             Motion::Prismatic
@@ -138,11 +161,21 @@ impl Kin {
             let k = skew(axis);
             Motion::Revolute { r_sin: r0 * k, r_vers: r0 * k * k }
         };
-        Self { r0, t: placement.translation.vector, axis_parent: r0 * axis.into_inner(), motion }
+        Self { r0, t: placement.translation.vector, axis_parent: r0 * axis.into_inner(), motion, drive }
     }
 }
 
-/// A link of the chain, with where its frame is: `offset` after the first `after` movable joints.
+/// The motion of a joint at value `q`, as a pose (setup only: a held mimic joint folded into a placement).
+fn motion_pose(joint_type: JointType, axis: &Unit<Vec3>, q: f64) -> Pose {
+    match joint_type {
+        JointType::Prismatic => Pose::from_parts(Translation3::from(axis.into_inner() * q), Rotation3::identity()),
+        JointType::Revolute | JointType::Continuous => {
+            Pose::from_parts(Translation3::identity(), Rotation3::from_axis_angle(axis, q))
+        }
+    }
+}
+
+/// A link of the chain, with where its frame is: `offset` after the first `after` moving joints.
 #[derive(Debug, Clone, PartialEq)]
 struct ChainLink {
     name: String,
@@ -158,7 +191,11 @@ pub struct Robot {
     robot_name: String,
     base_link: String,
     tip_link: String,
+    /// The degrees of freedom.
     joints: Vec<Joint>,
+    /// The mimic joints that move with a degree of freedom.
+    mimics: Vec<Joint>,
+    /// The moving joints (degrees of freedom and mimic joints), base to tip.
     kin: Vec<Kin>,
     links: Vec<ChainLink>,
     tip_offset: Pose,
@@ -173,8 +210,11 @@ impl Robot {
     /// twice, a joint naming an undeclared link, a cycle, a base or tip not declared or a tip not below the
     /// base, a `floating`/`planar`/`spherical` joint on the chain, a non-finite `<origin>`, `<axis>` or
     /// `<limit>` number (NaN included; only an omitted URDF ≥ 1.2 bound may be infinite) or a zero axis on the
-    /// chain, `upper < lower` or a negative velocity limit. Meshes are ignored (`package://` paths are never
-    /// resolved); a `<mimic>` joint on the chain is an independent joint (pinocchio's default).
+    /// chain, a revolute or prismatic joint without `<limit>` ([`Error::MissingLimit`]), `upper < lower` or a
+    /// negative velocity limit, a `<mimic>` that cannot be followed ([`Error::InvalidMimic`]), placements so
+    /// large that the chain's reach overflows; and a text over [`MAX_URDF_BYTES`], nested deeper than
+    /// [`MAX_URDF_DEPTH`] or declaring entities ([`Error::MalformedUrdf`]). Meshes are ignored (`package://`
+    /// paths are never resolved); a `<mimic>` joint follows its driver (see the [module docs](self)).
     ///
     /// ```
     /// # use vs_sim::robot::Robot;
@@ -184,15 +224,20 @@ impl Robot {
     /// # Ok::<(), vs_sim::Error>(())
     /// ```
     pub fn from_urdf_str(urdf: &str, base_link: &str, tip_link: &str) -> Result<Self> {
-        urdf::parse_chain(urdf, "<string>", base_link, tip_link).map(Self::from_spec)
+        Self::from_urdf_text(urdf, "<string>", base_link, tip_link)
     }
 
-    /// Builds the chain `base_link → tip_link` from a URDF file (plain URDF: xacro is not run).
-    /// See [`from_urdf_str`](Self::from_urdf_str).
+    /// [`from_urdf_str`](Self::from_urdf_str) with `origin` naming the text in error messages (the path it was
+    /// read from, say; [`read_urdf_file`] reads one).
+    pub fn from_urdf_text(urdf: &str, origin: &str, base_link: &str, tip_link: &str) -> Result<Self> {
+        urdf::parse_chain(urdf, origin, base_link, tip_link).and_then(Self::from_spec)
+    }
+
+    /// Builds the chain `base_link → tip_link` from a URDF file (plain URDF: xacro is not run): the file is
+    /// read by [`read_urdf_file`]. See [`from_urdf_str`](Self::from_urdf_str).
     pub fn from_urdf_file(path: impl AsRef<Path>, base_link: &str, tip_link: &str) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
-        urdf::parse_chain(&text, &path.display().to_string(), base_link, tip_link).map(Self::from_spec)
+        Self::from_urdf_text(&read_urdf_file(path)?, &path.display().to_string(), base_link, tip_link)
     }
 
     /// The shipped UR5e-like arm, `base_link → tool0` ([`UR5E_LIKE_URDF`]).
@@ -205,23 +250,39 @@ impl Robot {
         Self::from_urdf_str(PANDA_LIKE_URDF, "panda_link0", "panda_hand")
     }
 
-    fn from_spec(spec: ChainSpec) -> Self {
+    fn from_spec(spec: ChainSpec) -> Result<Self> {
+        // Degrees of freedom first (a mimic joint may come before its driver).
+        let mut dof_index = HashMap::new();
+        for js in &spec.joints {
+            if js.joint_type.is_some() && js.mimic.is_none() {
+                dof_index.insert(js.name.clone(), dof_index.len());
+            }
+        }
         let mut joints = Vec::new();
+        let mut mimics = Vec::new();
         let mut kin = Vec::new();
         let mut links = vec![ChainLink { name: spec.base_link.clone(), after: 0, offset: Pose::identity() }];
         let mut pending = Pose::identity();
         let mut parent_link = spec.base_link.clone();
+        // Σ‖placement translation‖ bounds ‖t‖ along the chain: if it is finite, every revolute configuration is.
+        let mut reach = 0.0_f64;
         for js in spec.joints {
-            match js.joint_type {
-                None => {
-                    pending *= js.origin;
-                    links.push(ChainLink { name: js.child.clone(), after: joints.len(), offset: pending });
-                }
-                Some(joint_type) => {
+            let drive = match (js.joint_type, &js.mimic) {
+                (None, _) => None,
+                (Some(_), None) => Some(Drive::Free(joints.len())),
+                (Some(_), Some(m)) => dof_index.get(&m.driver).map(|&driver| Drive::Mimic {
+                    driver,
+                    multiplier: m.multiplier,
+                    offset: m.offset,
+                }),
+            };
+            match (js.joint_type, drive) {
+                (Some(joint_type), Some(drive)) => {
                     let placement = pending * js.origin;
                     pending = Pose::identity();
-                    kin.push(Kin::new(&placement, &js.axis, joint_type));
-                    joints.push(Joint {
+                    reach = check_reach(&js.name, &placement, reach)?;
+                    kin.push(Kin::new(&placement, &js.axis, joint_type, drive));
+                    let joint = Joint {
                         name: js.name,
                         joint_type,
                         parent_link: parent_link.clone(),
@@ -230,22 +291,37 @@ impl Robot {
                         axis: js.axis,
                         position_limits: js.position_limits,
                         velocity_limit: js.velocity_limit,
-                    });
-                    links.push(ChainLink { name: js.child.clone(), after: joints.len(), offset: pending });
+                        mimic: js.mimic.map(|m| Mimic { driver: m.driver, multiplier: m.multiplier, offset: m.offset }),
+                    };
+                    match drive {
+                        Drive::Free(_) => joints.push(joint),
+                        Drive::Mimic { .. } => mimics.push(joint),
+                    }
+                }
+                (joint_type, _) => {
+                    // A fixed joint, or a mimic joint whose driver is not a degree of freedom of the chain (off
+                    // the chain, or fixed): held at its offset.
+                    pending *= js.origin;
+                    if let (Some(joint_type), Some(m)) = (joint_type, &js.mimic) {
+                        pending *= motion_pose(joint_type, &js.axis, m.offset);
+                    }
+                    check_reach(&js.name, &pending, reach)?;
                 }
             }
+            links.push(ChainLink { name: js.child.clone(), after: kin.len(), offset: pending });
             parent_link = js.child;
         }
-        Self {
+        Ok(Self {
             robot_name: spec.robot_name,
             base_link: spec.base_link,
             tip_link: spec.tip_link,
             joints,
+            mimics,
             kin,
             links,
             tip_offset: pending,
             camera: None,
-        }
+        })
     }
 
     /// The URDF `<robot name>`.
@@ -263,17 +339,23 @@ impl Robot {
         &self.tip_link
     }
 
-    /// The number of movable joints `n` (the length of `q`).
+    /// The number of degrees of freedom `n` (the length of `q`): the movable joints but the mimic ones.
     pub fn dof(&self) -> usize {
         self.joints.len()
     }
 
-    /// The movable joints, base to tip (column `k` of a Jacobian belongs to `joints()[k]`).
+    /// The degrees of freedom, base to tip (column `k` of a Jacobian belongs to `joints()[k]`).
     pub fn joints(&self) -> &[Joint] {
         &self.joints
     }
 
-    /// The names of the movable joints, base to tip.
+    /// The mimic joints of the chain that move with a degree of freedom, base to tip (see [`Joint::mimic`]);
+    /// mimic joints whose driver is not on the chain are held still and folded like fixed joints.
+    pub fn mimic_joints(&self) -> &[Joint] {
+        &self.mimics
+    }
+
+    /// The names of the degrees of freedom, base to tip.
     pub fn joint_names(&self) -> impl Iterator<Item = &str> {
         self.joints.iter().map(|j| j.name.as_str())
     }
@@ -300,16 +382,22 @@ impl Robot {
         }
     }
 
-    /// The forward pass over the first `n` joints: returns `base_from_(child link of joint n−1)` as
-    /// `(R, t)` and calls `column(k, v, ω)` with joint `k`'s spatial (WORLD) twist per unit `q̇_k`.
+    /// The forward pass over the first `n` moving joints: returns `base_from_(child link of moving joint
+    /// n−1)` as `(R, t)` and calls `column(k, v, ω)` with the spatial (WORLD) twist a moving joint adds per
+    /// unit `q̇_k` of its degree of freedom `k` (a mimic joint: its own twist times its multiplier).
     #[inline(always)]
     fn forward(&self, q: &[f64], n: usize, mut column: impl FnMut(usize, Vec3, Vec3)) -> (Mat3, Vec3) {
         let mut r = Mat3::identity();
         let mut t = Vec3::zeros();
-        for (k, (kin, &qk)) in self.kin[..n].iter().zip(q).enumerate() {
+        for kin in &self.kin[..n] {
+            // `q` has `dof()` entries (checked by every caller) and every index of a drive is below it.
+            let (k, qk, scale) = match kin.drive {
+                Drive::Free(k) => (k, q[k], 1.0),
+                Drive::Mimic { driver, multiplier, offset } => (driver, multiplier * q[driver] + offset, multiplier),
+            };
             // The joint origin: the axis passes through it.
             t += r * kin.t;
-            match kin.motion {
+            let (v, w) = match kin.motion {
                 Motion::RevoluteAligned { axis, sign } => {
                     let (s, c) = libm::sincos(qk);
                     let m = r * kin.r0;
@@ -320,21 +408,22 @@ impl Robot {
                     };
                     r = turned;
                     // The base-origin point moves with t × axis.
-                    column(k, t.cross(&z), z);
+                    (t.cross(&z), z)
                 }
                 Motion::Revolute { r_sin, r_vers } => {
                     let (s, c) = libm::sincos(qk);
                     let z = r * kin.axis_parent;
                     r *= kin.r0 + r_sin * s + r_vers * (1.0 - c);
-                    column(k, t.cross(&z), z);
+                    (t.cross(&z), z)
                 }
                 Motion::Prismatic => {
                     let z = r * kin.axis_parent;
                     t += z * qk;
                     r *= kin.r0;
-                    column(k, z, Vec3::zeros());
+                    (z, Vec3::zeros())
                 }
-            }
+            };
+            column(k, v * scale, w * scale);
         }
         (r, t)
     }
@@ -354,7 +443,7 @@ impl Robot {
     /// ([`Error::NonFiniteJointValue`]). Limits are not enforced.
     pub fn fkine(&self, q: &[f64]) -> Result<Pose> {
         self.check_joint_vector("q", q)?;
-        let (r, t) = self.forward(q, self.joints.len(), |_, _, _| {});
+        let (r, t) = self.forward(q, self.kin.len(), |_, _, _| {});
         Ok(Self::compose(&r, &t, &self.tip_offset))
     }
 
@@ -378,7 +467,8 @@ impl Robot {
     ///
     /// Rows 0–2 are the linear velocity, rows 3–5 the angular velocity; column `k` is joint `k`. For a
     /// revolute joint with unit axis `z_k` through `o_k` (base frame) the [`JacobianFrame::Base`] column is
-    /// `(z_k × (p_tip − o_k), z_k)`, for a prismatic one `(z_k, 0)` (Siciliano et al., *Robotics*, §3.1).
+    /// `(z_k × (p_tip − o_k), z_k)`, for a prismatic one `(z_k, 0)` (Siciliano et al., *Robotics*, §3.1);
+    /// a mimic joint's column, times its multiplier, is added to its driver's (the chain rule).
     ///
     /// Errors: as [`fkine`](Self::fkine), and [`Error::JointCountMismatch`] if `out` has not `n` columns.
     pub fn jacobian_into<C: Dim, S: RawStorageMut<f64, U6, C>>(
@@ -392,7 +482,11 @@ impl Robot {
         if out.ncols() != n {
             return Err(Error::JointCountMismatch { input: "jacobian columns", expected: n, got: out.ncols() });
         }
-        let (r, t) = self.forward(q, n, |k, v, w| write_column(out, k, &v, &w));
+        out.fill(0.0);
+        let (r, t) = self.forward(q, self.kin.len(), |k, v, w| {
+            let (v0, w0) = read_column(out, k);
+            write_column(out, k, &(v0 + v), &(w0 + w));
+        });
         let pose = Self::compose(&r, &t, &self.tip_offset);
         let p = pose.translation.vector;
         let rot = pose.rotation.matrix();
@@ -466,7 +560,8 @@ impl Robot {
     /// joints are clamped to their position limits. Continuous joints are not wrapped.
     ///
     /// Errors: wrong-sized or non-finite `q`/`qdot`; `dt` negative or not finite
-    /// ([`vs_core::Error::OutOfRange`]).
+    /// ([`vs_core::Error::OutOfRange`]); a step that overflows an unbounded joint
+    /// ([`Error::NonFiniteJointValue`] on `"q + s·qdot·dt"`, `q` left unchanged).
     pub fn integrate(&self, q: &mut [f64], qdot: &[f64], dt: f64) -> Result<f64> {
         self.check_joint_vector("q", q)?;
         self.check_joint_vector("qdot", qdot)?;
@@ -474,12 +569,19 @@ impl Robot {
             return Err(vs_core::Error::OutOfRange { input: "dt", why: "must be finite and ≥ 0", value: dt }.into());
         }
         let s = self.velocity_scale(qdot);
-        for ((j, x), &v) in self.joints.iter().zip(q.iter_mut()).zip(qdot) {
-            let next = *x + s * v * dt;
-            *x = match j.position_limits {
+        let step = |j: &Joint, x: f64, v: f64| {
+            let next = x + s * v * dt;
+            match j.position_limits {
                 Some(l) => l.clamp(next),
                 None => next,
-            };
+            }
+        };
+        let mut overflow = self.joints.iter().zip(q.iter()).zip(qdot).map(|((j, &x), &v)| step(j, x, v)).enumerate();
+        if let Some((index, value)) = overflow.find(|(_, x)| !x.is_finite()) {
+            return Err(Error::NonFiniteJointValue { input: "q + s·qdot·dt", index, value });
+        }
+        for ((j, x), &v) in self.joints.iter().zip(q.iter_mut()).zip(qdot) {
+            *x = step(j, *x, v);
         }
         Ok(s)
     }
@@ -554,6 +656,28 @@ impl Robot {
             write_column(out, k, &(r * v + p.cross(&w_c)), &w_c);
         }
         Ok(base_from_c)
+    }
+}
+
+/// Reads a URDF file, never past [`MAX_URDF_BYTES`] (a larger file, or an endless one such as `/dev/zero`,
+/// fails at once with [`Error::MalformedUrdf`]); [`Error::Io`] if it cannot be read or is not UTF-8.
+pub fn read_urdf_file(path: impl AsRef<Path>) -> Result<String> {
+    urdf::read_file(path.as_ref())
+}
+
+/// Checks that a folded placement is finite and that the chain's reach (Σ of the L1 norms of the placement
+/// translations, a bound of ‖t‖ along the chain whatever the rotations) stays finite; returns the new reach.
+fn check_reach(joint: &str, placement: &Pose, reach: f64) -> Result<f64> {
+    let t = placement.translation.vector;
+    let total = reach + t.iter().map(|v| v.abs()).sum::<f64>();
+    if total.is_finite() {
+        Ok(total)
+    } else {
+        let value = t.iter().copied().find(|v| !v.is_finite()).unwrap_or(total);
+        Err(Error::NonFiniteValue {
+            element: format!("joint `{joint}` <origin xyz> (with the placements before it along the chain)"),
+            value,
+        })
     }
 }
 

@@ -14,7 +14,8 @@
 use crate::error::{Error, Result};
 use crate::joint::{JointType, PositionLimits};
 use nalgebra::{Rotation3, Translation3, Unit};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
+use std::path::Path;
 use vs_core::math::{Pose, Vec3};
 
 /// Axes shorter than this are rejected as zero.
@@ -35,8 +36,21 @@ pub(crate) struct JointSpec {
     pub axis: Unit<Vec3>,
     /// Position limits: `None` for continuous (and fixed) joints.
     pub position_limits: Option<PositionLimits>,
-    /// Velocity limit, `None` when unspecified (missing `<limit>`, `velocity="0"` or infinite).
+    /// Velocity limit, `None` when unspecified (`velocity="0"` or infinite, or a continuous joint without
+    /// `<limit>`).
     pub velocity_limit: Option<f64>,
+    /// The `<mimic>` of a movable joint, resolved to its driver.
+    pub mimic: Option<MimicSpec>,
+}
+
+/// A movable joint's `<mimic>`, resolved: `q = multiplier · q_driver + offset`, `driver` a joint without
+/// `<mimic>` (anywhere in the file; if it is not a degree of freedom of the chain, its value is 0).
+#[derive(Debug, Clone)]
+pub(crate) struct MimicSpec {
+    /// The driver's name.
+    pub driver: String,
+    pub multiplier: f64,
+    pub offset: f64,
 }
 
 /// The validated base→tip chain of a URDF.
@@ -58,41 +72,172 @@ pub(crate) fn rotation_from_rpy(rpy: [f64; 3]) -> Rotation3<f64> {
     Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2])
 }
 
-/// Parses `text` (a URDF document; `origin` names it in messages) and extracts the chain `base → tip`.
-pub(crate) fn parse_chain(text: &str, origin: &str, base: &str, tip: &str) -> Result<ChainSpec> {
-    check_root(text).map_err(|(element, message)| Error::MalformedUrdf {
-        origin: origin.to_owned(),
-        element,
-        message,
-    })?;
-    let robot = urdf_rs::read_from_string(text).map_err(|e| {
-        let (element, message) = match locate_failure(text) {
-            Some((element, message)) => (element, message),
-            None => (None, e.to_string()),
-        };
-        Error::MalformedUrdf { origin: origin.to_owned(), element, message }
-    })?;
-    extract_chain(&robot, base, tip)
+/// The deepest element nesting accepted, the root `<robot>` being level 1. Real URDFs nest fewer than 10
+/// levels (`robot › link › visual › geometry › mesh` is 5); the bound keeps the recursive passes of urdf-rs
+/// (and of its XML readers) far from the end of the stack, which 20 000 levels overflow.
+pub const MAX_URDF_DEPTH: usize = 64;
+
+/// The largest URDF text accepted, in bytes: 64 MiB (real robot descriptions are at most a few MiB; meshes
+/// live in their own files). A file is never read past it.
+pub const MAX_URDF_BYTES: usize = 64 << 20;
+
+/// What the streaming pre-pass ([`scan`]) learnt of a document before urdf-rs reads it.
+#[derive(Debug, Default)]
+struct Scan {
+    /// The `<joint>` children of `<robot>` that have no `<limit>` child (by name).
+    without_limit: HashSet<String>,
+    /// The children of `<robot>`: `(description, start byte, end byte)`, to blame one when urdf-rs fails.
+    top: Vec<(String, usize, usize)>,
+    /// The root start tag's text (`<robot …>`).
+    root_tag: (usize, usize),
 }
 
-/// Checks that the root element is `<robot>` (urdf-rs accepts any root tag). XML errors are left to urdf-rs.
-fn check_root(text: &str) -> core::result::Result<(), (Option<String>, String)> {
-    use quick_xml::events::Event;
+/// `(element, message)` of a [`Error::MalformedUrdf`].
+type Malformed = (Option<String>, String);
+
+/// Parses `text` (a URDF document; `origin` names it in messages) and extracts the chain `base → tip`.
+pub(crate) fn parse_chain(text: &str, origin: &str, base: &str, tip: &str) -> Result<ChainSpec> {
+    let malformed =
+        |(element, message): Malformed| Error::MalformedUrdf { origin: origin.to_owned(), element, message };
+    let scan = scan(text).map_err(malformed)?;
+    let robot = urdf_rs::read_from_string(text).map_err(|e| malformed(blame(text, &scan, e.to_string())))?;
+    extract_chain(&robot, &scan, base, tip)
+}
+
+/// Reads a URDF file, never past [`MAX_URDF_BYTES`] (a huge file, or `/dev/zero`, fails at once).
+pub(crate) fn read_file(path: &Path) -> Result<String> {
+    use std::io::Read;
+    let io = |source| Error::Io { path: path.to_path_buf(), source };
+    let too_large = || Error::MalformedUrdf {
+        origin: path.display().to_string(),
+        element: None,
+        message: format!("the file is larger than the limit of {MAX_URDF_BYTES} bytes (64 MiB)"),
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    if file.metadata().map_err(io)?.len() > MAX_URDF_BYTES as u64 {
+        return Err(too_large());
+    }
+    let mut text = String::new();
+    file.take(MAX_URDF_BYTES as u64 + 1).read_to_string(&mut text).map_err(io)?;
+    if text.len() > MAX_URDF_BYTES {
+        return Err(too_large());
+    }
+    Ok(text)
+}
+
+/// The streaming pre-pass, before urdf-rs sees the text (nothing in it recurses): bounds the size
+/// ([`MAX_URDF_BYTES`]) and the nesting depth ([`MAX_URDF_DEPTH`]), rejects a DOCTYPE that declares
+/// entities (never expanded: no billion laughs, no external entities), reports XML errors with their
+/// position, checks that the root element is `<robot>` (urdf-rs accepts any root tag), and records which
+/// joints lack a `<limit>` (urdf-rs reads a missing one as `[0, 0]`).
+fn scan(text: &str) -> core::result::Result<Scan, Malformed> {
+    use quick_xml::events::{BytesStart, Event};
+
+    fn describe(e: &BytesStart<'_>) -> String {
+        let tag = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+        match e.try_get_attribute("name") {
+            Ok(Some(a)) => format!("<{tag} name=\"{}\">", String::from_utf8_lossy(&a.value)),
+            _ => format!("<{tag}>"),
+        }
+    }
+
+    if text.len() > MAX_URDF_BYTES {
+        return Err((
+            None,
+            format!("the text has {} bytes, over the limit of {MAX_URDF_BYTES} bytes (64 MiB)", text.len()),
+        ));
+    }
     let mut reader = quick_xml::Reader::from_str(text);
+    let mut scan = Scan::default();
+    let mut open: Vec<(String, usize)> = Vec::new(); // (element, start byte)
+    let mut root: Option<String> = None;
+    // The `<joint>` child of `<robot>` being read: (name, has a `<limit>` child).
+    let mut joint: Option<(String, bool)> = None;
     loop {
         let before = reader.buffer_position() as usize;
-        match reader.read_event() {
-            Ok(Event::Start(e) | Event::Empty(e)) => {
-                return if e.name().as_ref() == b"robot" {
-                    Ok(())
-                } else {
-                    let tag = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+        let event = reader.read_event().map_err(|e| {
+            let (line, col) = line_col(text, reader.error_position() as usize);
+            (None, format!("XML error at line {line}, column {col}: {e}"))
+        })?;
+        let after = reader.buffer_position() as usize;
+        match event {
+            Event::Start(ref e) | Event::Empty(ref e) => {
+                let depth = open.len() + 1;
+                if depth > MAX_URDF_DEPTH {
                     let (line, _) = line_col(text, before);
-                    Err((Some(format!("<{tag}> at line {line}")), "the root element must be <robot>".to_owned()))
-                };
+                    return Err((
+                        Some(format!("{} at line {line}", describe(e))),
+                        format!("elements nest {depth} levels deep; the limit is {MAX_URDF_DEPTH}"),
+                    ));
+                }
+                let local = e.local_name();
+                match depth {
+                    1 => {
+                        let tag = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+                        if tag != "robot" {
+                            let (line, _) = line_col(text, before);
+                            return Err((
+                                Some(format!("<{tag}> at line {line}")),
+                                "the root element must be <robot>".into(),
+                            ));
+                        }
+                        scan.root_tag = (before, after);
+                        root = Some(tag);
+                    }
+                    2 if local.as_ref() == b"joint" => {
+                        let name = match e.try_get_attribute("name") {
+                            Ok(Some(a)) => match a.decode_and_unescape_value(reader.decoder()) {
+                                Ok(v) => v.into_owned(),
+                                Err(_) => String::from_utf8_lossy(&a.value).into_owned(),
+                            },
+                            _ => String::new(),
+                        };
+                        joint = Some((name, false));
+                    }
+                    3 if local.as_ref() == b"limit" => {
+                        if let Some((_, has_limit)) = joint.as_mut() {
+                            *has_limit = true;
+                        }
+                    }
+                    _ => {}
+                }
+                if let Event::Start(_) = event {
+                    open.push((describe(e), before));
+                } else if depth == 2 {
+                    scan.top.push((describe(e), before, after));
+                    if let Some((name, false)) = joint.take() {
+                        scan.without_limit.insert(name);
+                    }
+                }
             }
-            Ok(Event::Eof) | Err(_) => return Ok(()),
-            Ok(_) => {}
+            Event::End(_) => {
+                if let Some((element, start)) = open.pop()
+                    && open.len() == 1
+                {
+                    scan.top.push((element, start, after));
+                    if let Some((name, false)) = joint.take() {
+                        scan.without_limit.insert(name);
+                    }
+                }
+            }
+            Event::DocType(e) if e.as_ref().windows(8).any(|w| w == b"<!ENTITY") => {
+                let (line, _) = line_col(text, before);
+                return Err((
+                    Some(format!("<!DOCTYPE> at line {line}")),
+                    "<!ENTITY> declarations are not supported (entities are never expanded)".into(),
+                ));
+            }
+            Event::Eof => {
+                if let Some((element, start)) = open.last() {
+                    let (line, _) = line_col(text, *start);
+                    return Err((Some(format!("{element} at line {line}")), "the element is never closed".into()));
+                }
+                if root.is_none() {
+                    return Err((None, "the root element must be <robot>, found no element".into()));
+                }
+                return Ok(scan);
+            }
+            _ => {}
         }
     }
 }
@@ -105,92 +250,27 @@ fn line_col(text: &str, pos: usize) -> (usize, usize) {
     (line, col)
 }
 
-/// After urdf-rs rejected `text`, finds what to blame (error path only, best effort): an XML error with its
-/// position, or the first top-level `<link>`/`<joint>`/`<material>` that urdf-rs rejects on its own.
-/// Returns `(element, message)`, or `None` to keep urdf-rs's message.
-fn locate_failure(text: &str) -> Option<(Option<String>, String)> {
-    use quick_xml::events::{BytesStart, Event};
-
-    fn describe(e: &BytesStart<'_>) -> String {
-        let tag = String::from_utf8_lossy(e.name().as_ref()).into_owned();
-        match e.try_get_attribute("name") {
-            Ok(Some(a)) => format!("<{tag} name=\"{}\">", String::from_utf8_lossy(&a.value)),
-            _ => format!("<{tag}>"),
-        }
-    }
-
-    let mut reader = quick_xml::Reader::from_str(text);
-    reader.config_mut().check_end_names = true;
-    let mut open: Vec<(String, usize)> = Vec::new(); // (element, start byte)
-    let mut root_tag: Option<&str> = None;
-    let mut root_name = String::new();
-    let mut top: Vec<(String, usize, usize)> = Vec::new(); // (element, start, end) of <robot>'s children
-    loop {
-        let before = reader.buffer_position() as usize;
-        let event = match reader.read_event() {
-            Ok(event) => event,
-            Err(e) => {
-                let (line, col) = line_col(text, reader.error_position() as usize);
-                return Some((None, format!("XML error at line {line}, column {col}: {e}")));
-            }
-        };
-        let after = reader.buffer_position() as usize;
-        match event {
-            Event::Start(e) => {
-                if open.is_empty() {
-                    root_tag = text.get(before..after);
-                    root_name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
-                }
-                open.push((describe(&e), before));
-            }
-            Event::Empty(e) => {
-                if open.is_empty() {
-                    root_name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
-                } else if open.len() == 1 {
-                    top.push((describe(&e), before, after));
-                }
-            }
-            Event::End(_) => {
-                if let Some((element, start)) = open.pop()
-                    && open.len() == 1
-                {
-                    top.push((element, start, after));
-                }
-            }
-            Event::Eof => {
-                if let Some((element, start)) = open.last() {
-                    let (line, _) = line_col(text, *start);
-                    return Some((Some(format!("{element} at line {line}")), "the element is never closed".into()));
-                }
-                break;
-            }
-            _ => {}
-        }
-    }
-    if root_name != "robot" {
-        let found = if root_name.is_empty() { "no element".to_owned() } else { format!("<{root_name}>") };
-        return Some((None, format!("the root element must be <robot>, found {found}")));
-    }
-    let root_tag = root_tag?;
-    for (element, start, end) in top {
+/// After urdf-rs rejected `text` (which [`scan`] accepted) with `message`, finds what to blame (error path
+/// only, best effort): the first top-level `<link>`/`<joint>`/`<material>` that urdf-rs rejects on its own.
+fn blame(text: &str, scan: &Scan, message: String) -> Malformed {
+    let Some(root_tag) = text.get(scan.root_tag.0..scan.root_tag.1) else { return (None, message) };
+    for (element, start, end) in &scan.top {
         let is_urdf = ["<link", "<joint", "<material"].iter().any(|t| element.starts_with(t));
-        if !is_urdf {
-            continue;
-        }
-        let single = format!("{root_tag}{}</robot>", text.get(start..end)?);
-        if let Err(e) = urdf_rs::read_from_string(&single) {
-            let (line, _) = line_col(text, start);
+        let Some(body) = text.get(*start..*end).filter(|_| is_urdf) else { continue };
+        // A self-closing root has no children to blame, so `root_tag` here is a start tag.
+        if let Err(e) = urdf_rs::read_from_string(&format!("{root_tag}{body}</robot>")) {
+            let (line, _) = line_col(text, *start);
             let message = e.to_string();
             let message = message.strip_prefix("custom: ").unwrap_or(&message).to_owned();
-            return Some((Some(format!("{element} at line {line}")), message));
+            return (Some(format!("{element} at line {line}")), message);
         }
     }
-    None
+    (None, message)
 }
 
 /// Validates the tree of `robot` and extracts the chain `base → tip`.
-fn extract_chain(robot: &urdf_rs::Robot, base: &str, tip: &str) -> Result<ChainSpec> {
-    let parent_of = check_tree(robot)?;
+fn extract_chain(robot: &urdf_rs::Robot, scan: &Scan, base: &str, tip: &str) -> Result<ChainSpec> {
+    let tree = check_tree(robot)?;
 
     for (role, link) in [("base", base), ("tip", tip)] {
         if !robot.links.iter().any(|l| l.name == link) {
@@ -202,7 +282,7 @@ fn extract_chain(robot: &urdf_rs::Robot, base: &str, tip: &str) -> Result<ChainS
     let mut on_chain: Vec<&urdf_rs::Joint> = Vec::new();
     let mut link = tip;
     while link != base {
-        match parent_of.get(link) {
+        match tree.parent_of.get(link) {
             Some(&j) => {
                 let joint = &robot.joints[j];
                 on_chain.push(joint);
@@ -219,27 +299,36 @@ fn extract_chain(robot: &urdf_rs::Robot, base: &str, tip: &str) -> Result<ChainS
     }
     on_chain.reverse();
 
-    let joints = on_chain.into_iter().map(joint_spec).collect::<Result<Vec<_>>>()?;
+    let mut mimics = MimicResolver { robot, joint_index: &tree.joint_index, memo: HashMap::new() };
+    let joints = on_chain.into_iter().map(|j| joint_spec(j, scan, &mut mimics)).collect::<Result<Vec<_>>>()?;
     Ok(ChainSpec { robot_name: robot.name.clone(), base_link: base.to_owned(), tip_link: tip.to_owned(), joints })
 }
 
+/// The maps [`check_tree`] builds.
+struct Tree<'a> {
+    /// Child link → index of its parent joint.
+    parent_of: HashMap<&'a str, usize>,
+    /// Joint name → index.
+    joint_index: HashMap<&'a str, usize>,
+}
+
 /// Checks the whole file: unique link and joint names, declared parent/child links, one parent per link,
-/// no cycle. Returns the map child link → index of its parent joint.
-fn check_tree(robot: &urdf_rs::Robot) -> Result<HashMap<&str, usize>> {
-    let mut links: HashMap<&str, ()> = HashMap::with_capacity(robot.links.len());
+/// no cycle.
+fn check_tree(robot: &urdf_rs::Robot) -> Result<Tree<'_>> {
+    let mut links: HashSet<&str> = HashSet::with_capacity(robot.links.len());
     for link in &robot.links {
-        if links.insert(&link.name, ()).is_some() {
+        if !links.insert(&link.name) {
             return Err(Error::DuplicateLink { link: link.name.clone() });
         }
     }
-    let mut joint_names: HashMap<&str, ()> = HashMap::with_capacity(robot.joints.len());
+    let mut joint_index: HashMap<&str, usize> = HashMap::with_capacity(robot.joints.len());
     let mut parent_of: HashMap<&str, usize> = HashMap::with_capacity(robot.joints.len());
     for (i, joint) in robot.joints.iter().enumerate() {
-        if joint_names.insert(&joint.name, ()).is_some() {
+        if joint_index.insert(&joint.name, i).is_some() {
             return Err(Error::DuplicateJoint { joint: joint.name.clone() });
         }
         for (role, link) in [("parent", &joint.parent.link), ("child", &joint.child.link)] {
-            if !links.contains_key(link.as_str()) {
+            if !links.contains(link.as_str()) {
                 return Err(Error::MissingLink { joint: joint.name.clone(), role, link: link.clone() });
             }
         }
@@ -288,7 +377,112 @@ fn check_tree(robot: &urdf_rs::Robot) -> Result<HashMap<&str, usize>> {
             mark.insert(l, Mark::Done);
         }
     }
-    Ok(parent_of)
+    Ok(Tree { parent_of, joint_index })
+}
+
+/// A joint's value in terms of a joint without `<mimic>`: `q = multiplier · q_root + offset`.
+#[derive(Debug, Clone, Copy)]
+struct Follows {
+    /// Index of the root joint (a joint with no `<mimic>`, or a fixed one: its value is 0).
+    root: usize,
+    multiplier: f64,
+    offset: f64,
+}
+
+/// Follows `<mimic>` tags to the joint that drives them, folding the affine maps; memoised, so that every
+/// joint of the file is visited at most once however the tags chain.
+struct MimicResolver<'a> {
+    robot: &'a urdf_rs::Robot,
+    joint_index: &'a HashMap<&'a str, usize>,
+    memo: HashMap<usize, Follows>,
+}
+
+impl MimicResolver<'_> {
+    /// The `<mimic>` of a joint that has one and moves (a mimic on a fixed joint is meaningless and ignored,
+    /// as TALOS's grippers write it), with its multiplier and offset (defaults 1 and 0) checked finite.
+    fn tag(joint: &urdf_rs::Joint) -> Result<Option<(&str, f64, f64)>> {
+        let Some(m) = joint.mimic.as_ref().filter(|_| joint.joint_type != urdf_rs::JointType::Fixed) else {
+            return Ok(None);
+        };
+        let (multiplier, offset) = (m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0));
+        check_finite(&joint.name, "<mimic multiplier>", &[multiplier])?;
+        check_finite(&joint.name, "<mimic offset>", &[offset])?;
+        Ok(Some((m.joint.as_str(), multiplier, offset)))
+    }
+
+    /// How the chain joint `start` (which has a `<mimic>`) follows its root driver.
+    fn resolve(&mut self, start: &urdf_rs::Joint) -> Result<Follows> {
+        let invalid = |why: String| Error::InvalidMimic { joint: start.name.clone(), why };
+        // Walk the tags from `start` until a known joint or a root; `path` holds (joint, multiplier, offset).
+        let mut path: Vec<(usize, f64, f64)> = Vec::new();
+        let mut on_path: HashSet<usize> = HashSet::new();
+        let mut j =
+            self.joint_index.get(start.name.as_str()).copied().ok_or_else(|| invalid("not in the file".into()))?;
+        let mut found = loop {
+            if let Some(&f) = self.memo.get(&j) {
+                break f;
+            }
+            let joint = &self.robot.joints[j];
+            let Some((driver, multiplier, offset)) = Self::tag(joint)? else {
+                if !path.is_empty() && !is_one_dimensional(&joint.joint_type) {
+                    return Err(invalid(format!(
+                        "follows `{}`, a {} joint ({} -> {}): a mimic joint follows a revolute, continuous, \
+                         prismatic or fixed joint",
+                        joint.name,
+                        type_name(&joint.joint_type),
+                        self.names(&path),
+                        joint.name
+                    )));
+                }
+                break Follows { root: j, multiplier: 1.0, offset: 0.0 };
+            };
+            if !on_path.insert(j) {
+                return Err(invalid(format!("the mimic tags form a cycle: {} -> {}", self.names(&path), joint.name)));
+            }
+            path.push((j, multiplier, offset));
+            j = *self.joint_index.get(driver).ok_or_else(|| {
+                invalid(format!(
+                    "follows `{driver}`, which is not declared by any <joint> ({} -> {driver})",
+                    self.names(&path)
+                ))
+            })?;
+        };
+        // q_k = m_k · q_next + o_k, so q_k = (m_k m) · q_root + (m_k o + o_k), from the root back to `start`.
+        for &(k, multiplier, offset) in path.iter().rev() {
+            found = Follows {
+                root: found.root,
+                multiplier: multiplier * found.multiplier,
+                offset: multiplier * found.offset + offset,
+            };
+            self.memo.insert(k, found);
+        }
+        Ok(found)
+    }
+
+    /// The joints of a walk, `a -> b -> c`.
+    fn names(&self, path: &[(usize, f64, f64)]) -> String {
+        path.iter().map(|&(k, _, _)| self.robot.joints[k].name.as_str()).collect::<Vec<_>>().join(" -> ")
+    }
+}
+
+/// Revolute, continuous, prismatic or fixed: a joint with (at most) one value.
+fn is_one_dimensional(t: &urdf_rs::JointType) -> bool {
+    use urdf_rs::JointType as T;
+    matches!(t, T::Revolute | T::Continuous | T::Prismatic | T::Fixed)
+}
+
+/// The URDF `type` attribute of a joint type.
+fn type_name(t: &urdf_rs::JointType) -> &'static str {
+    use urdf_rs::JointType as T;
+    match t {
+        T::Revolute => "revolute",
+        T::Continuous => "continuous",
+        T::Prismatic => "prismatic",
+        T::Fixed => "fixed",
+        T::Floating => "floating",
+        T::Planar => "planar",
+        T::Spherical => "spherical",
+    }
 }
 
 /// Checks that every value is finite, naming the element otherwise.
@@ -300,7 +494,7 @@ fn check_finite(joint: &str, element: &str, values: &[f64]) -> Result<()> {
 }
 
 /// Validates one joint of the chain and converts it.
-fn joint_spec(joint: &urdf_rs::Joint) -> Result<JointSpec> {
+fn joint_spec(joint: &urdf_rs::Joint, scan: &Scan, mimics: &mut MimicResolver<'_>) -> Result<JointSpec> {
     let name = joint.name.as_str();
     let joint_type = match joint.joint_type {
         urdf_rs::JointType::Fixed => None,
@@ -320,14 +514,18 @@ fn joint_spec(joint: &urdf_rs::Joint) -> Result<JointSpec> {
 
     let axis_xyz = joint.axis.xyz.0;
     check_finite(name, "<axis xyz>", &axis_xyz)?;
-    let axis_v = Vec3::new(axis_xyz[0], axis_xyz[1], axis_xyz[2]);
     let axis = match joint_type {
         // A fixed joint's axis is unused (exporters often write `0 0 0`).
         None => Vec3::x_axis(),
-        Some(_) => Unit::try_new(axis_v, MIN_AXIS_NORM)
-            .ok_or_else(|| Error::ZeroAxis { joint: name.to_owned(), axis: axis_xyz })?,
+        Some(_) => unit_axis(axis_xyz).ok_or_else(|| Error::ZeroAxis { joint: name.to_owned(), axis: axis_xyz })?,
     };
 
+    if let Some(t @ (JointType::Revolute | JointType::Prismatic)) = joint_type
+        && scan.without_limit.contains(name)
+    {
+        let joint_type = if t == JointType::Revolute { "revolute" } else { "prismatic" };
+        return Err(Error::MissingLimit { joint: name.to_owned(), joint_type });
+    }
     let limit = &joint.limit;
     for (attribute, value) in
         [("lower", limit.lower), ("upper", limit.upper), ("velocity", limit.velocity), ("effort", limit.effort)]
@@ -359,9 +557,21 @@ fn joint_spec(joint: &urdf_rs::Joint) -> Result<JointSpec> {
             if limit.velocity < 0.0 {
                 return Err(invalid_limit(name, "velocity", "must be ≥ 0", limit.velocity));
             }
-            // 0 is what urdf-rs reports for a missing <limit>; like MoveIt, read 0 (and +inf) as "no bound".
+            // 0 (also what urdf-rs reports for a continuous joint without <limit>) and +inf: no bound, as
+            // MoveIt reads them.
             (limit.velocity > 0.0 && limit.velocity.is_finite()).then_some(limit.velocity)
         }
+    };
+    let mimic = match joint_type {
+        Some(_) if joint.mimic.is_some() => {
+            let follows = mimics.resolve(joint)?;
+            Some(MimicSpec {
+                driver: mimics.robot.joints[follows.root].name.clone(),
+                multiplier: follows.multiplier,
+                offset: follows.offset,
+            })
+        }
+        _ => None,
     };
 
     Ok(JointSpec {
@@ -372,7 +582,21 @@ fn joint_spec(joint: &urdf_rs::Joint) -> Result<JointSpec> {
         axis,
         position_limits,
         velocity_limit,
+        mimic,
     })
+}
+
+/// The unit vector along `xyz`, or `None` if it is shorter than [`MIN_AXIS_NORM`]. Scaled by its largest
+/// component first, so that neither `1e300 1e300 0` (whose squared norm overflows) nor `1e-200 0 0` (whose
+/// squared norm underflows) is mistaken for a zero axis.
+fn unit_axis(xyz: [f64; 3]) -> Option<Unit<Vec3>> {
+    let v = Vec3::new(xyz[0], xyz[1], xyz[2]);
+    let scale = v.amax();
+    if !(scale > 0.0) {
+        return None;
+    }
+    let w = v / scale;
+    (scale * w.norm() >= MIN_AXIS_NORM).then(|| Unit::new_normalize(w))
 }
 
 fn unsupported(joint: &str, joint_type: &str) -> Error {

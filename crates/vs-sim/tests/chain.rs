@@ -330,7 +330,7 @@ fn wrong_joint_vectors_are_typed_errors() {
     let chain = Robot::panda_like().unwrap();
     let err = chain.fkine(&[0.0; 6]).unwrap_err();
     assert!(matches!(err, Error::JointCountMismatch { input: "q", expected: 7, got: 6 }), "{err}");
-    assert_eq!(err.to_string(), "q: the chain has 7 movable joints, got 6");
+    assert_eq!(err.to_string(), "q: the chain has 7 degrees of freedom, got 6");
     let mut q = [0.0; 7];
     q[3] = f64::NAN;
     let err = chain.fkine(&q).unwrap_err();
