@@ -584,7 +584,8 @@ def calibration_study(
 
 @final
 class Robot:
-    """A serial chain of a URDF robot."""
+    """A serial chain of a URDF robot. Frozen: ``set_camera`` swaps in a changed model, so a run going on in
+    another thread keeps the model it started with."""
 
     def __new__(cls, urdf: str, base_link: str, tip_link: str) -> "Robot": ...
     @staticmethod
@@ -601,6 +602,8 @@ class Robot:
     def joint_names(self) -> list[str]: ...
     @property
     def joint_types(self) -> list[str]: ...
+    @property
+    def mimic_joints(self) -> list[Tuple[str, str, float, float]]: ...
     @property
     def link_names(self) -> list[str]: ...
     @property

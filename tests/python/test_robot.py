@@ -77,7 +77,7 @@ def test_limits_and_integration():
 
 def test_robot_errors(tmp_path):
     r = vs.Robot.ur5e_like()
-    with pytest.raises(ValueError, match="q: the chain has 6 movable joints, got 5"):
+    with pytest.raises(ValueError, match="q: the chain has 6 degrees of freedom, got 5"):
         r.fkine(np.zeros(5))
     with pytest.raises(ValueError, match="must be finite|NaN|not finite"):
         r.jacobian([0, 0, np.nan, 0, 0, 0])
@@ -91,3 +91,62 @@ def test_robot_errors(tmp_path):
     bad.write_text("<robot name='x'><link name='a'/>")
     with pytest.raises(ValueError):
         vs.Robot.from_urdf(str(bad), "a", "a")
+
+
+CHAIN = """<robot name="r">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="tip"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0.3"/>
+    <axis xyz="0 0 1"/>{limit}</joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0.2 0 0"/>
+    <axis xyz="0 1 0"/><limit lower="-2" upper="2" velocity="1"/>{mimic}</joint>
+  <joint name="t" type="fixed"><parent link="l2"/><child link="tip"/><origin xyz="0 0 0.1"/></joint>
+</robot>"""
+LIMIT = '<limit lower="-2" upper="2" velocity="1"/>'
+
+
+def test_bad_urdf_is_a_urdf_error_not_a_crash():
+    with pytest.raises(vs.UrdfError, match=r"revolute joint `j1` has no <limit> \(required by the URDF spec"):
+        vs.Robot(CHAIN.format(limit="", mimic=""), "base", "tip")
+    deep = CHAIN.format(limit=LIMIT, mimic="").replace("</robot>", "<a>" * 20000 + "</a>" * 20000 + "</robot>")
+    with pytest.raises(vs.UrdfError, match="elements nest 65 levels deep; the limit is 64"):
+        vs.Robot(deep, "base", "tip")
+    laughs = '<?xml version="1.0"?><!DOCTYPE r [<!ENTITY a "aaaa"><!ENTITY b "&a;&a;&a;&a;">]>' + CHAIN.format(
+        limit=LIMIT, mimic="").replace('name="r"', 'name="&b;"')
+    with pytest.raises(vs.UrdfError, match="ENTITY"):
+        vs.Robot(laughs, "base", "tip")
+
+
+def test_mimic_joints_follow_their_driver():
+    r = vs.Robot(CHAIN.format(limit=LIMIT, mimic='<mimic joint="j1" multiplier="-0.5" offset="0.2"/>'), "base", "tip")
+    assert r.dof == 1 and r.joint_names == ["j1"]
+    assert r.mimic_joints == [("j2", "j1", -0.5, 0.2)]
+    free = vs.Robot(CHAIN.format(limit=LIMIT, mimic=""), "base", "tip")
+    q = np.array([0.7])
+    np.testing.assert_allclose(r.fkine(q), free.fkine([0.7, -0.5 * 0.7 + 0.2]), atol=1e-15)
+    J = free.jacobian([0.7, -0.15])
+    np.testing.assert_allclose(r.jacobian(q), J[:, :1] - 0.5 * J[:, 1:], atol=1e-15)
+    np.testing.assert_allclose(r.jacobian(q)[:, 0], _twist_fd(r, q, 0), atol=1e-6)
+
+
+def test_a_chain_without_degrees_of_freedom():
+    # Only fixed joints: a constant pose, (6, 0) Jacobians; the robot loop refuses it with a typed error.
+    r = vs.Robot(CHAIN.format(limit=LIMIT, mimic=""), "l2", "tip")
+    assert r.dof == 0
+    np.testing.assert_allclose(r.fkine([])[:3, 3], [0, 0, 0.1])
+    assert r.jacobian([]).shape == (6, 0) and r.jacobian(np.zeros(0), "tip").shape == (6, 0)
+    r.set_camera(eMc=np.eye(4))
+    assert r.camera_jacobian([]).shape == (6, 0)
+    with pytest.raises(vs.ShapeError, match="q: the chain has 0 degrees of freedom, got 1"):
+        r.jacobian([0.0])
+    with pytest.raises(vs.VisualServoingError, match="robot joints"):
+        vs.simulate_robot(r, vs.scenario.square(), [], [], fMo=vs.pose([0, 0, 1.0], [0, 0, 0]))
+
+
+def test_integration_overflow_is_an_error():
+    # A continuous joint has no position limit to clamp an overflowing step to.
+    r = vs.Robot(CHAIN.format(limit="", mimic="").replace('"revolute"', '"continuous"', 1), "base", "tip")
+    with pytest.raises(vs.NonFiniteError, match=r"q \+ s·qdot·dt\[0\] must be finite, got inf"):
+        r.integrate([0.0, 0.0], [1e308, 0.0], 1e300)
+    q, s = r.integrate([0.0, 0.0], [1.0, 1.0], 0.5)
+    np.testing.assert_allclose(q, [0.5, 0.5])
+    assert s == 1.0

@@ -93,3 +93,35 @@ def test_errors():
         vs.simulate_robot(robot, SQUARE, q0, Q_STAR, fMo=fMo @ vs.pose([0, 0, -1.0], [0, 0, 0]))
     with pytest.raises(vs.VisualServoingError, match="fMc"):
         vs.simulate_robot(robot, SQUARE, q0, Q_STAR, fMc=np.zeros((2, 4, 4)), eMo=np.eye(4))
+
+
+def test_the_robot_can_change_while_another_thread_runs_with_it():
+    # The run releases the GIL; set_camera from this thread meanwhile used to raise "Already borrowed". Now
+    # the run works on the model it started with, and the change applies to the next run.
+    import threading
+
+    robot, fMo, q0 = setup_eye_in_hand()
+    kwargs = dict(fMo=fMo, gain=0.8, iterations=20000)
+    reference = vs.simulate_robot(robot, SQUARE, q0, Q_STAR, **kwargs)
+    out, errors = {}, []
+
+    def run():
+        try:
+            out["run"] = vs.simulate_robot(robot, SQUARE, q0, Q_STAR, **kwargs)
+        except Exception as e:  # noqa: BLE001 - reported below
+            errors.append(e)
+
+    other = vs.pose([0.0, 0.02, 0.05], [0.0, 0.0, 0.3])
+    thread = threading.Thread(target=run)
+    thread.start()
+    changes = 0
+    while thread.is_alive():
+        robot.set_camera(eMc=other if changes % 2 == 0 else np.eye(4))
+        changes += 1
+    thread.join()
+    assert not errors, errors
+    assert changes > 0
+    np.testing.assert_array_equal(out["run"].q, reference.q)
+    robot.set_camera(eMc=other)
+    assert robot.camera[0] == "eye_in_hand"
+    np.testing.assert_array_equal(robot.camera[1], other)

@@ -1,22 +1,27 @@
 //! `visual_servoing.Robot`: a serial chain of a URDF (vs_sim::Robot) — forward kinematics, Jacobians, limits
 //! and a camera mount.
+//!
+//! The Python object is frozen: it holds the model behind an `Arc`, and the one mutation (the camera mount)
+//! swaps in a changed copy. A run that released the GIL works on the snapshot it took, so changing the robot
+//! from another thread meanwhile neither fails ("Already borrowed") nor changes that run.
 
 use crate::conv::{In1, In2, out_flat, out_pose, pose as read_pose, vec_any};
 use crate::errors::{IntoPyResult, to_py};
-use nalgebra::MatrixViewMut6xX;
+use nalgebra::{Dim, Matrix, Matrix6xX, MatrixViewMut6xX, RawStorageMut, U6};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use vs_core::math::Pose;
+use std::sync::{Arc, Mutex, PoisonError};
 use vs_sim::robot::{PANDA_LIKE_URDF, UR5E_LIKE_URDF};
 use vs_sim::{CameraMount, JacobianFrame, JointType, Robot};
 
 /// A serial chain from `base_link` to `tip_link` of a URDF robot. Poses are `base_from_tip` (4, 4);
 /// Jacobians (6, dof) have the linear rows first.
-#[pyclass(module = "visual_servoing", name = "Robot")]
-#[derive(Debug, Clone)]
+#[pyclass(module = "visual_servoing", name = "Robot", frozen)]
+#[derive(Debug)]
 pub struct PyRobot {
-    pub(crate) chain: Robot,
+    /// The model; replaced (never changed in place while shared) by `set_camera`.
+    model: Mutex<Arc<Robot>>,
     urdf: String,
 }
 
@@ -29,23 +34,58 @@ fn joints(q: &In1<'_>, name: &str) -> PyResult<Vec<f64>> {
     vec_any(q, name)
 }
 
+/// The tip Jacobian in `frame`, or the camera Jacobian, into `out`.
+fn jacobian_into<C: Dim, S: RawStorageMut<f64, U6, C>>(
+    chain: &Robot,
+    q: &[f64],
+    frame: JacobianFrame,
+    camera: bool,
+    out: &mut Matrix<f64, U6, C, S>,
+) -> PyResult<()> {
+    if camera {
+        chain.camera_jacobian_into(q, out).py()?;
+    } else {
+        chain.jacobian_into(q, frame, out).py()?;
+    }
+    Ok(())
+}
+
 impl PyRobot {
-    fn build(urdf: String, base_link: &str, tip_link: &str) -> PyResult<Self> {
-        let chain = Robot::from_urdf_str(&urdf, base_link, tip_link).py()?;
-        Ok(Self { chain, urdf })
+    fn new_model(chain: Robot, urdf: String) -> Self {
+        Self { model: Mutex::new(Arc::new(chain)), urdf }
     }
 
-    fn jac_into(&self, q: &[f64], f: JacobianFrame, camera: bool) -> PyResult<(Vec<f64>, Pose)> {
-        let n = self.chain.dof();
+    fn build(urdf: String, base_link: &str, tip_link: &str) -> PyResult<Self> {
+        let chain = Robot::from_urdf_str(&urdf, base_link, tip_link).py()?;
+        Ok(Self::new_model(chain, urdf))
+    }
+
+    /// The model as it is now: a snapshot that later `set_camera` calls do not change.
+    pub(crate) fn chain(&self) -> Arc<Robot> {
+        // The lock is only held to clone or swap the `Arc`, which cannot panic: a poisoned lock is still sound.
+        Arc::clone(&self.model.lock().unwrap_or_else(PoisonError::into_inner))
+    }
+
+    /// Applies `change` to the model: in place if no run holds it, else on a copy that replaces it.
+    fn change(&self, change: impl FnOnce(&mut Robot) -> vs_sim::Result<()>) -> PyResult<()> {
+        let mut model = self.model.lock().unwrap_or_else(PoisonError::into_inner);
+        change(Arc::make_mut(&mut model)).py()
+    }
+
+    /// The (6, dof) Jacobian, row-major.
+    fn jac_into(&self, q: &[f64], f: JacobianFrame, camera: bool) -> PyResult<Vec<f64>> {
+        let chain = self.chain();
+        let n = chain.dof();
         let mut buf = vec![0.0; 6 * n];
-        // A row-major (6, n) view of the buffer: element (i, j) at i·n + j.
-        let mut view = MatrixViewMut6xX::from_slice_with_strides_mut(&mut buf, n, n.max(1), 1);
-        let pose = if camera {
-            self.chain.camera_jacobian_into(q, &mut view).py()?
+        if n == 0 {
+            // nalgebra's strided view needs a non-empty buffer; a 6 × 0 matrix checks `q` the same way.
+            jacobian_into(&chain, q, f, camera, &mut Matrix6xX::zeros(0))?;
         } else {
-            self.chain.jacobian_into(q, f, &mut view).py()?
-        };
-        Ok((buf, pose))
+            // A row-major (6, n) view of the buffer: element (i, j) at i·n + j.
+            let mut view = MatrixViewMut6xX::from_slice_with_strides_mut(&mut buf, n, n, 1);
+            jacobian_into(&chain, q, f, camera, &mut view)?;
+        }
+        Ok(buf)
     }
 }
 
@@ -61,9 +101,10 @@ impl PyRobot {
     #[staticmethod]
     fn from_urdf(path: std::path::PathBuf, base_link: &str, tip_link: &str) -> PyResult<Self> {
         // The file reader's errors name the path; the text is kept for pickling.
-        let chain = Robot::from_urdf_file(&path, base_link, tip_link).py()?;
-        let urdf = std::fs::read_to_string(&path).map_err(|e| to_py(format!("{}: {e}", path.display())))?;
-        Ok(Self { chain, urdf })
+        // Read once (bounded by MAX_URDF_BYTES): the text kept for pickling is the text of the model.
+        let urdf = vs_sim::robot::read_urdf_file(&path).py()?;
+        let chain = Robot::from_urdf_text(&urdf, &path.display().to_string(), base_link, tip_link).py()?;
+        Ok(Self::new_model(chain, urdf))
     }
 
     /// A robot from URDF text.
@@ -86,20 +127,20 @@ impl PyRobot {
         Self::build(PANDA_LIKE_URDF.to_string(), "panda_link0", tip_link)
     }
 
-    /// Number of movable joints.
+    /// Number of degrees of freedom (movable joints but the mimic ones).
     #[getter]
     fn dof(&self) -> usize {
-        self.chain.dof()
+        self.chain().dof()
     }
-    /// Names of the movable joints, base to tip.
+    /// Names of the degrees of freedom, base to tip.
     #[getter]
     fn joint_names(&self) -> Vec<String> {
-        self.chain.joint_names().map(str::to_string).collect()
+        self.chain().joint_names().map(str::to_string).collect()
     }
-    /// Types of the movable joints (`"revolute"`, `"continuous"`, `"prismatic"`).
+    /// Types of the degrees of freedom (`"revolute"`, `"continuous"`, `"prismatic"`).
     #[getter]
     fn joint_types(&self) -> Vec<&'static str> {
-        self.chain
+        self.chain()
             .joints()
             .iter()
             .map(|j| match j.joint_type() {
@@ -109,23 +150,34 @@ impl PyRobot {
             })
             .collect()
     }
+    /// The mimic joints of the chain that move with a degree of freedom, base to tip:
+    /// `(name, driver, multiplier, offset)` with `q = multiplier · q[driver] + offset`.
+    #[getter]
+    fn mimic_joints(&self) -> Vec<(String, String, f64, f64)> {
+        let chain = self.chain();
+        chain
+            .mimic_joints()
+            .iter()
+            .filter_map(|j| j.mimic().map(|m| (j.name().to_owned(), m.driver().to_owned(), m.multiplier(), m.offset())))
+            .collect()
+    }
     /// Links of the chain, base to tip.
     #[getter]
     fn link_names(&self) -> Vec<String> {
-        self.chain.link_names().map(str::to_string).collect()
+        self.chain().link_names().map(str::to_string).collect()
     }
     #[getter]
-    fn base_link(&self) -> &str {
-        self.chain.base_link()
+    fn base_link(&self) -> String {
+        self.chain().base_link().to_owned()
     }
     #[getter]
-    fn tip_link(&self) -> &str {
-        self.chain.tip_link()
+    fn tip_link(&self) -> String {
+        self.chain().tip_link().to_owned()
     }
     /// The URDF `<robot name>`.
     #[getter]
-    fn name(&self) -> &str {
-        self.chain.robot_name()
+    fn name(&self) -> String {
+        self.chain().robot_name().to_owned()
     }
     /// The URDF text the robot was built from.
     #[getter]
@@ -135,7 +187,8 @@ impl PyRobot {
     /// Position limits (dof, 2) `[lower, upper]` (±inf for continuous joints).
     #[getter]
     fn joint_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let j = self.chain.joints();
+        let chain = self.chain();
+        let j = chain.joints();
         let v: Vec<f64> = j
             .iter()
             .flat_map(|j| j.position_limits().map_or([f64::NEG_INFINITY, f64::INFINITY], |l| [l.lower, l.upper]))
@@ -145,20 +198,20 @@ impl PyRobot {
     /// Velocity limits (dof,) (inf where the URDF gives none).
     #[getter]
     fn velocity_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let v: Vec<f64> = self.chain.joints().iter().map(|j| j.velocity_limit().unwrap_or(f64::INFINITY)).collect();
+        let v: Vec<f64> = self.chain().joints().iter().map(|j| j.velocity_limit().unwrap_or(f64::INFINITY)).collect();
         PyArray1::from_vec(py, v)
     }
 
     /// Forward kinematics `base_from_tip` (4, 4) at `q` (dof,).
     fn fkine<'py>(&self, py: Python<'py>, q: In1<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let q = joints(&q, "q")?;
-        Ok(out_pose(py, &self.chain.fkine(&q).py()?))
+        Ok(out_pose(py, &self.chain().fkine(&q).py()?))
     }
 
     /// The pose `base_from_link` (4, 4) of any link of the chain at `q`.
     fn link_pose<'py>(&self, py: Python<'py>, q: In1<'py>, link: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let q = joints(&q, "q")?;
-        Ok(out_pose(py, &self.chain.link_pose(&q, link).py()?))
+        Ok(out_pose(py, &self.chain().link_pose(&q, link).py()?))
     }
 
     /// The (6, dof) Jacobian of the tip: `frame="base"` (tip origin's velocity and ω in base axes, the
@@ -166,20 +219,20 @@ impl PyRobot {
     #[pyo3(signature = (q, frame = "base"))]
     fn jacobian<'py>(&self, py: Python<'py>, q: In1<'py>, frame: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let f = self::frame(frame)?;
-        let q = joints(&q, "q")?;
-        let (buf, _) = self.jac_into(&q, f, false)?;
-        out_flat(py, buf, 6, self.chain.dof())
+        let buf = self.jac_into(&joints(&q, "q")?, f, false)?;
+        let n = buf.len() / 6;
+        out_flat(py, buf, 6, n)
     }
 
     /// Whether every joint is within its position limits.
     fn within_limits(&self, q: In1<'_>) -> PyResult<bool> {
-        self.chain.within_limits(&joints(&q, "q")?).py()
+        self.chain().within_limits(&joints(&q, "q")?).py()
     }
 
     /// `q` moved into the position limits.
     fn clamp<'py>(&self, py: Python<'py>, q: In1<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let mut q = joints(&q, "q")?;
-        self.chain.clamp_to_limits(&mut q).py()?;
+        self.chain().clamp_to_limits(&mut q).py()?;
         Ok(PyArray1::from_vec(py, q))
     }
 
@@ -193,30 +246,36 @@ impl PyRobot {
         dt: f64,
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
         let mut q = joints(&q, "q")?;
-        let s = self.chain.integrate(&mut q, &joints(&qdot, "qdot")?, dt).py()?;
+        let s = self.chain().integrate(&mut q, &joints(&qdot, "qdot")?, dt).py()?;
         Ok((PyArray1::from_vec(py, q), s))
     }
 
     /// Mounts a camera: `eMc` (4, 4) on the tip (eye-in-hand) or `fMc` fixed in the base frame
-    /// (eye-to-hand); exactly one. `None` for both removes it.
+    /// (eye-to-hand); exactly one. `None` for both removes it. A run already going on (another thread) keeps
+    /// the mount it started with.
     #[pyo3(signature = (eMc = None, fMc = None))]
     #[allow(non_snake_case)]
-    fn set_camera(&mut self, eMc: Option<In2<'_>>, fMc: Option<In2<'_>>) -> PyResult<()> {
-        match (eMc, fMc) {
-            (Some(e), None) => self.chain.set_camera(CameraMount::OnTip { e_from_c: read_pose(&e, "eMc")? }).py(),
-            (None, Some(f)) => self.chain.set_camera(CameraMount::Fixed { f_from_c: read_pose(&f, "fMc")? }).py(),
-            (None, None) => {
-                self.chain.clear_camera();
+    fn set_camera(&self, eMc: Option<In2<'_>>, fMc: Option<In2<'_>>) -> PyResult<()> {
+        let mount = match (eMc, fMc) {
+            (Some(e), None) => Some(CameraMount::OnTip { e_from_c: read_pose(&e, "eMc")? }),
+            (None, Some(f)) => Some(CameraMount::Fixed { f_from_c: read_pose(&f, "fMc")? }),
+            (None, None) => None,
+            (Some(_), Some(_)) => return Err(to_py("give eMc (eye-in-hand) or fMc (eye-to-hand), not both")),
+        };
+        self.change(|chain| match mount {
+            Some(mount) => chain.set_camera(mount),
+            None => {
+                chain.clear_camera();
                 Ok(())
             }
-            (Some(_), Some(_)) => Err(to_py("give eMc (eye-in-hand) or fMc (eye-to-hand), not both")),
-        }
+        })
     }
 
     /// `"eye_in_hand"`, `"eye_to_hand"` or None, and the mount pose (eMc or fMc).
     #[getter]
     fn camera<'py>(&self, py: Python<'py>) -> Option<(&'static str, Bound<'py, PyArray2<f64>>)> {
-        self.chain.camera().map(|m| match m {
+        let chain = self.chain();
+        chain.camera().map(|m| match m {
             CameraMount::OnTip { e_from_c } => ("eye_in_hand", out_pose(py, e_from_c)),
             CameraMount::Fixed { f_from_c } => ("eye_to_hand", out_pose(py, f_from_c)),
         })
@@ -224,44 +283,42 @@ impl PyRobot {
 
     /// The camera pose `base_from_camera` (4, 4) at `q`.
     fn camera_pose<'py>(&self, py: Python<'py>, q: In1<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        Ok(out_pose(py, &self.chain.camera_pose(&joints(&q, "q")?).py()?))
+        Ok(out_pose(py, &self.chain().camera_pose(&joints(&q, "q")?).py()?))
     }
 
     /// `cVe · eJe` (6, dof): eye-in-hand, `J q̇` is the camera twist in the camera frame (the `v` of the
     /// interaction matrices); eye-to-hand, the tip's twist in the camera frame.
     fn camera_jacobian<'py>(&self, py: Python<'py>, q: In1<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let q = joints(&q, "q")?;
-        let (buf, _) = self.jac_into(&q, JacobianFrame::Tip, true)?;
-        out_flat(py, buf, 6, self.chain.dof())
+        let buf = self.jac_into(&joints(&q, "q")?, JacobianFrame::Tip, true)?;
+        let n = buf.len() / 6;
+        out_flat(py, buf, 6, n)
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let py = slf.py();
-        let me = slf.borrow();
-        let args = (me.urdf.clone(), me.chain.base_link().to_string(), me.chain.tip_link().to_string());
+        let me = slf.get();
+        let args = (me.urdf.clone(), me.base_link(), me.tip_link());
         let state = me.camera(py);
         (slf.get_type(), args, state).into_pyobject(py)
     }
 
     /// Restores the camera mount after unpickling.
-    fn __setstate__(&mut self, state: Option<(String, In2<'_>)>) -> PyResult<()> {
+    fn __setstate__(&self, state: Option<(String, In2<'_>)>) -> PyResult<()> {
         match state {
-            None => {
-                self.chain.clear_camera();
-                Ok(())
-            }
+            None => self.set_camera(None, None),
             Some((kind, m)) if kind == "eye_in_hand" => self.set_camera(Some(m), None),
             Some((_, m)) => self.set_camera(None, Some(m)),
         }
     }
 
     fn __repr__(&self) -> String {
+        let chain = self.chain();
         format!(
             "Robot({:?}, base_link={:?}, tip_link={:?}, dof={})",
-            self.chain.robot_name(),
-            self.chain.base_link(),
-            self.chain.tip_link(),
-            self.chain.dof()
+            chain.robot_name(),
+            chain.base_link(),
+            chain.tip_link(),
+            chain.dof()
         )
     }
 }

@@ -70,7 +70,8 @@ pub fn simulate_robot<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let pts = points3(&points, "points")?;
     let q0 = vec_any(&q0, "q0")?;
-    let chain = &robot.chain;
+    // A snapshot of the model: another thread may change the robot (its camera) while this run is detached.
+    let chain = robot.chain();
     let dof = chain.dof();
     let goal = match (q_star, cdMo) {
         (Some(q), None) => Goal::Joints(vec_any(&q, "q")?),
@@ -114,7 +115,8 @@ pub fn simulate_robot<'py>(
         cancel: vs_sim::cancel::Cancel::new(),
     };
     let cameras = setup.cameras();
-    let run = watched(py, &cfg.cancel, None, || sim_robot(chain, &setup, &pts, &q0, &goal, &cfg))?.py()?;
+    drop(robot);
+    let run = watched(py, &cfg.cancel, None, || sim_robot(&chain, &setup, &pts, &q0, &goal, &cfg))?.py()?;
 
     let n = run.len();
     let d = PyDict::new(py);
