@@ -100,7 +100,7 @@ fn segment_closed_form() {
     let n = NormalizedSegment::from_segment(&s).unwrap();
     assert!(close(n.s()[2], 5.0) && n.s()[0] == 0.0);
     // Errors.
-    assert!(matches!(Segment::new(0.1, 0.1, 1.0, 0.1, 0.1, 2.0), Err(Error::OutOfRange { .. })));
+    assert!(matches!(Segment::new(0.1, 0.1, 1.0, 0.1, 0.1, 2.0), Err(Error::Degenerate { .. })));
     assert!(matches!(Segment::new(0.1, 0.1, -1.0, 0.2, 0.1, 2.0), Err(Error::NonPositiveDepth { .. })));
     assert!(matches!(Segment::new(f64::NAN, 0.1, 1.0, 0.2, 0.1, 2.0), Err(Error::NonFinite { .. })));
     let pi = core::f64::consts::PI;
@@ -169,7 +169,7 @@ fn cylinder_closed_form() {
     assert!(close(rate[0].abs(), want) && close(rate[2].abs(), want), "{rate}");
     assert!(c.is_angle(1) && c.is_angle(3) && !c.is_angle(0) && !c.is_angle(2));
     // Camera inside, zero radius, zero direction.
-    assert!(matches!(Cylinder::new(&Vec3::new(0.0, 0.0, 0.05), &Vec3::y(), 0.1), Err(Error::OutOfRange { .. })));
+    assert!(matches!(Cylinder::new(&Vec3::new(0.0, 0.0, 0.05), &Vec3::y(), 0.1), Err(Error::Degenerate { .. })));
     assert!(matches!(Cylinder::new(&Vec3::new(0.0, 0.0, 1.0), &Vec3::y(), 0.0), Err(Error::OutOfRange { .. })));
     assert!(matches!(Cylinder::new(&Vec3::new(0.0, 0.0, 1.0), &Vec3::zeros(), 0.1), Err(Error::Degenerate { .. })));
 }
