@@ -651,7 +651,7 @@ impl<const K: usize> Servo<K> {
     /// Continuous sequencing (ViSP's `computeControlLaw(t)`): `v = −λ e1 + λ e1(0) exp(−μ t)`. `e1(0)` is
     /// stored at the first sequenced call and whenever `|t| < ε`; `t` is the time since the task started.
     pub fn step_sequenced(&mut self, stack: &Stack<K>, t: f64) -> Result<Vec6> {
-        check_finite("sequencing time t", &[t])?;
+        check_sequencing_time(t)?;
         let (e1, lambda) = self.compute(stack)?;
         let e1_0 = self.initial_e1(&e1, t);
         self.output(-lambda * e1 + lambda * e1_0 * libm::exp(-self.mu * t))
@@ -660,7 +660,7 @@ impl<const K: usize> Servo<K> {
     /// Continuous sequencing with the initial task derivative (ViSP's `computeControlLaw(t, ė(0))`):
     /// `v = −λ e1 + (ė(0) + λ e1(0)) exp(−μ t)`.
     pub fn step_sequenced_with_rate(&mut self, stack: &Stack<K>, t: f64, e_dot_0: &Vec6) -> Result<Vec6> {
-        check_finite("sequencing time t", &[t])?;
+        check_sequencing_time(t)?;
         check_finite("initial task derivative ė(0)", e_dot_0.as_slice())?;
         let (e1, lambda) = self.compute(stack)?;
         let e1_0 = self.initial_e1(&e1, t);
@@ -1001,6 +1001,20 @@ fn check_rows(input: &'static str, rows: usize, capacity: usize) -> Result<()> {
     }
     if rows > capacity {
         return Err(Error::CapacityExceeded { input, needed: rows, capacity });
+    }
+    Ok(())
+}
+
+/// The time since the task started, for sequencing: finite and `≥ 0` (`exp(−μ t)` grows without bound
+/// before the start).
+fn check_sequencing_time(t: f64) -> Result<()> {
+    check_finite("sequencing time t", &[t])?;
+    if t < 0.0 {
+        return Err(Error::OutOfRange {
+            input: "sequencing time t",
+            why: "must be ≥ 0 (the time since the task started)",
+            value: t,
+        });
     }
     Ok(())
 }

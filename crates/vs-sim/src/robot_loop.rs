@@ -554,7 +554,16 @@ impl Loop<'_> {
             let e = &stack.error_full().as_slice()[..stack.len()];
             out.record(k, &q, qdot, &current.s, e, &views, rank, lambda, v_c)?;
             let error_norm = stack.error_full().norm();
-            chain.integrate(&mut q, qdot, cfg.dt)?;
+            // A step too large to integrate ends the run on the last joint vector it could reach.
+            match chain.integrate(&mut q, qdot, cfg.dt) {
+                Err(e) if e.kind() == vs_core::error::ErrorKind::NonFinite => {
+                    grow(&mut out.clamped, dof, k)?;
+                    out.clamped.extend(core::iter::repeat_n(false, dof));
+                    out.status = Status::Diverged { iteration: k + 1 };
+                    break;
+                }
+                other => other.map(|_| ())?,
+            }
             grow(&mut out.clamped, dof, k)?;
             for ((joint, &x), &v) in chain.joints().iter().zip(&q).zip(qdot) {
                 let stopped =

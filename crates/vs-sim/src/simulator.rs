@@ -329,8 +329,8 @@ pub enum Status {
         /// The law's message.
         message: String,
     },
-    /// The loop diverged: the pose (or joint vector) after the velocity of the previous iteration is no
-    /// longer finite; the run stopped before this iteration.
+    /// The loop diverged: the pose (or joint vector) after the velocity of the previous iteration would no
+    /// longer be finite; the run stopped before this iteration, on the last finite pose.
     Diverged {
         /// The iteration that could not be computed.
         iteration: usize,
@@ -767,10 +767,6 @@ fn run<M: FeatureModel + ?Sized>(
             out.status = Status::Cancelled { iteration: k };
             break;
         }
-        if !is_finite_pose(&pose) {
-            out.status = Status::Diverged { iteration: k };
-            break;
-        }
         visible.clear();
         match &cfg.occlusion {
             Some(occ) => {
@@ -801,7 +797,7 @@ fn run<M: FeatureModel + ?Sized>(
         }
         out.record(k, s, e, v, ctl.primary(), pose, &visible, diag)?;
         let error_norm = e.iter().map(|x| x * x).sum::<f64>().sqrt();
-        pose = match cfg.integration {
+        let next = match cfg.integration {
             Integration::Exponential => {
                 let mut next = exp_se3(&v, cfg.dt).inverse() * pose;
                 if let Some(w) = cfg.target_twist {
@@ -817,6 +813,12 @@ fn run<M: FeatureModel + ?Sized>(
                 }
             },
         };
+        // A velocity too large to integrate: the run stops on the last pose it could reach.
+        if !is_finite_pose(&next) {
+            out.status = Status::Diverged { iteration: k + 1 };
+            break;
+        }
+        pose = next;
         if cfg.stop_error.is_some_and(|tol| error_norm < tol) {
             out.status = Status::Converged { iteration: k };
             break;

@@ -30,6 +30,7 @@ fn a_loop_that_overflows_is_reported_as_diverged_not_as_a_point_behind_the_camer
     let run = simulate_points(&square(), &c_from_o, &cd_from_o, &cfg).unwrap();
     assert!(matches!(run.status, Status::Diverged { iteration: 1 }), "{:?}", run.status);
     assert_eq!(run.len(), 1);
+    assert!(run.final_pose.translation.vector.iter().all(|x| x.is_finite()) && run.final_pose == c_from_o);
 }
 
 #[test]
