@@ -231,7 +231,7 @@ fn bad_input_is_a_typed_error() {
     assert!(matches!(refine_pose(&points, &truth, &nan_tol), Err(Error::InvalidOption { option: "tolerance", .. })));
     let ransac = RansacOptions::new(-1.0);
     let err = estimate_pose_ransac(&points, &PoseOptions::default(), &ransac).unwrap_err();
-    assert!(matches!(err, Error::InvalidOption { option: "threshold", .. }), "{err}");
+    assert!(matches!(err, Error::InvalidOption { option: "threshold (ransac)", .. }), "{err}");
     let mut bad_rotation = truth;
     bad_rotation.rotation = nalgebra::Rotation3::from_matrix_unchecked(vs_core::math::Mat3::identity() * 2.0);
     assert!(matches!(refine_pose(&points, &bad_rotation, &PoseOptions::default()), Err(Error::Core(_))));

@@ -59,7 +59,7 @@ impl RansacOptions {
     fn check(&self) -> Result<()> {
         if !(self.threshold.is_finite() && self.threshold > 0.0) {
             return Err(Error::InvalidOption {
-                option: "threshold",
+                option: "threshold (ransac)",
                 why: "must be finite and > 0",
                 value: self.threshold,
             });
@@ -116,6 +116,13 @@ pub fn estimate_pose_ransac(
     options.check()?;
     ransac.check()?;
     let n = points.len();
+    if ransac.min_inliers > n {
+        return Err(Error::InvalidOption {
+            option: "min_inliers",
+            why: "must be at most the number of correspondences",
+            value: ransac.min_inliers as f64,
+        });
+    }
     let mut rng = ChaCha8Rng::seed_from_u64(ransac.seed);
     let mut best: Option<(usize, f64, Pose)> = None;
     let mut needed_trials = ransac.max_trials;
