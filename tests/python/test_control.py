@@ -92,7 +92,7 @@ def test_servo_errors_name_the_problem():
         vs.Servo(0.5, inversion="dls")
     with pytest.raises(ValueError, match="gain λ is out of range"):
         vs.Servo(-1.0)
-    with pytest.raises(ValueError, match="gain must be a number"):
+    with pytest.raises(TypeError, match="gain must be a number"):
         vs.Servo("fast")
     servo = vs.Servo(0.5, "desired")
     with pytest.raises(ValueError, match="needs L_star"):
@@ -160,10 +160,11 @@ def test_task_bad_returns_raise_clear_value_errors():
     for f, msg in (
         (wrong_shape, r"wrong_shape\): L must have shape \(2, 6\) for s of shape \(2,\), got \(2, 5\)"),
         (with_nan, r"with_nan\): s must be finite"),
-        (not_a_pair, r"expected a visual_servoing.Feature or a pair \(s, L\), got int"),
     ):
         with pytest.raises(ValueError, match=msg):
             vs.Task().add(f).step()
+    with pytest.raises(TypeError, match=r"expected a visual_servoing.Feature or a pair \(s, L\), got int"):
+        vs.Task().add(not_a_pair).step()
     with pytest.raises(ValueError, match="current has 2 components but desired has 3"):
         vs.Task().add(lambda: vs.features.point(0, 0, 1), np.zeros(3)).step()
     with pytest.raises(ValueError, match="does not match desired feature `line`"):
@@ -174,7 +175,7 @@ def test_task_bad_returns_raise_clear_value_errors():
         vs.Task().add(vs.features.point(0, 0, 1), select=[5]).step()
     with pytest.raises(ValueError, match="the task is empty"):
         vs.Task().step()
-    with pytest.raises(ValueError, match="must be a Feature or a callable"):
+    with pytest.raises(TypeError, match="must be a Feature or a callable"):
         vs.Task().add(42)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match=r"feature `mine`: L: expected shape \(1, 6\), got \(2, 6\)"):
         vs.Feature("mine", [1.0], np.zeros((2, 6)))

@@ -64,7 +64,7 @@ def test_huge_or_non_finite_rotations_and_twists_are_errors_not_nan():
             vs.pose([0, 0, 0], tu)
     with pytest.raises(vs.NonFiniteError, match="θu must be finite"):
         vs.rotation([np.nan, 0, 0])
-    with pytest.raises(vs.NonFiniteError, match="θu must be finite"):  # ω dt overflows to ∞
+    with pytest.raises(vs.NonFiniteError, match=r"twist v \(ω dt overflows\) must be finite"):
         vs.exp_se3([1e308, 0, 0, 0, 0, 1e308], 10.0)
     with pytest.raises(vs.VisualServoingError, match="dt is out of range: must be finite and > 0"):
         vs.log_se3(np.eye(4), -1.0)

@@ -142,15 +142,15 @@ def test_batch_progress_bar_counts_every_run(scenario, capsys):
 def test_invalid_settings_are_rejected_with_their_name(scenario):
     P, cMo, cdMo = scenario
     for kw, msg in ((dict(noise=-1.0), "noise is invalid: must be finite and ≥ 0, got -1"),
-                    (dict(noise=np.nan), "noise is invalid: must be finite"),
-                    (dict(stop_error=np.nan), "stop_error is invalid: must be finite and ≥ 0"),
+                    (dict(noise=np.nan), "noise must be finite, got NaN"),
+                    (dict(stop_error=np.nan), "stop_error must be finite, got NaN"),
                     (dict(integration="rk45"), "integration is invalid: must be"),
                     (dict(integration="continuous", substeps=0), r"substeps is invalid: must be in 1\.\.=10000, got 0")):
         with pytest.raises(ValueError, match=msg):
             vs.simulate_points(P, cMo, cdMo, "ibvs", **kw)
     with pytest.raises(ValueError, match="tol is invalid: must be finite and ≥ 0, got -1"):
         vs.convergence_map(P, cMo[None], cdMo, "ibvs", tol=-1.0)
-    with pytest.raises(ValueError, match="noise is invalid: must be finite"):
+    with pytest.raises(ValueError, match="noise is invalid: must be finite and ≥ 0, got -1"):
         vs.calibration_study(P, cMo, cdMo, "ibvs", runs=2, noise=-1.0)
 
 
