@@ -143,7 +143,7 @@ class Task:
 
     def _evaluate(self, args: tuple, kwargs: dict) -> Tuple[np.ndarray, np.ndarray, np.ndarray, Optional[np.ndarray], np.ndarray]:
         if not self._entries:
-            raise VisualServoingError("the task is empty: add at least one feature")
+            raise ShapeError("the task is empty: add at least one feature")
         needs_l_star = self.servo.interaction in ("desired", "mean")
         s_parts, s_star_parts, l_parts, l_star_parts, angle_parts = [], [], [], [], []
         for i, e in enumerate(self._entries):

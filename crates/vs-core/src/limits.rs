@@ -34,7 +34,9 @@ pub fn scale_to_limits<const N: usize>(
 /// Checks velocity limits: every entry `> 0` (`+∞`: no limit).
 pub fn check_limits<const N: usize>(limits: &SVector<f64, N>) -> Result<()> {
     match limits.iter().find(|l| !(**l > 0.0)) {
-        Some(&value) => Err(Error::OutOfRange { input: "velocity limit", why: "must be > 0 (+∞: none)", value }),
+        Some(&value) => {
+            Err(Error::OutOfRange { input: "velocity limit (limits)", why: "must be > 0 (+∞: none)", value })
+        }
         None => Ok(()),
     }
 }

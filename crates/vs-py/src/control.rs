@@ -310,7 +310,7 @@ impl PyServo {
     /// The servo that continues from `Servo.to_parts()` (JSON of its configuration and state).
     #[staticmethod]
     fn from_parts(config: &str, state: &str) -> PyResult<Self> {
-        let (config, state): (ServoConfig, DynServoState) = (part(config)?, part(state)?);
+        let (config, state): (ServoConfig, DynServoState) = (part(config, "config")?, part(state, "state")?);
         Ok(Self { inner: DynServo::from_parts(&config, &state).py()? })
     }
 

@@ -197,7 +197,7 @@ impl PyOnlineInteraction {
     /// Rebuilds an estimator from `to_parts()` (checked).
     #[staticmethod]
     fn from_parts(config: &str, state: &str) -> PyResult<Self> {
-        Ok(Self { inner: DynOnlineInteraction::from_parts(part(config)?, part(state)?).py()? })
+        Ok(Self { inner: DynOnlineInteraction::from_parts(part(config, "config")?, part(state, "state")?).py()? })
     }
 
     fn __repr__(&self) -> String {
@@ -300,7 +300,7 @@ impl PyDepthEstimator {
     /// Rebuilds an estimator from `to_parts()` (checked).
     #[staticmethod]
     fn from_parts(config: &str, state: &str) -> PyResult<Self> {
-        Ok(Self { inner: DynDepthEstimator::from_parts(part(config)?, part(state)?).py()? })
+        Ok(Self { inner: DynDepthEstimator::from_parts(part(config, "config")?, part(state, "state")?).py()? })
     }
 
     fn __repr__(&self) -> String {

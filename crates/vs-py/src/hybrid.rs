@@ -367,7 +367,7 @@ impl PyHybridTask {
     /// The task restored from `HybridTask.to_parts()` (JSON of its configuration and state).
     #[staticmethod]
     fn from_parts(config: &str, state: &str) -> PyResult<Self> {
-        let (config, state): (HybridConfig, DynHybridState) = (part(config)?, part(state)?);
+        let (config, state): (HybridConfig, DynHybridState) = (part(config, "config")?, part(state, "state")?);
         Ok(Self { inner: DynHybridTask::from_parts(&config, &state).py()? })
     }
 

@@ -65,7 +65,7 @@ impl PyJointServo {
     /// The servo that continues from `JointServo.to_parts()` (JSON of its configuration and state).
     #[staticmethod]
     fn from_parts(config: &str, state: &str) -> PyResult<Self> {
-        Ok(Self { inner: DynJointServo::from_parts(&part(config)?, &part(state)?).py()? })
+        Ok(Self { inner: DynJointServo::from_parts(&part(config, "config")?, &part(state, "state")?).py()? })
     }
 
     /// `(config_json, state_json)`: everything `JointServo.from_parts` needs to continue exactly as this servo.

@@ -16,9 +16,9 @@ pub fn to_parts<C: Serialize, S: Serialize>(config: &C, state: &S) -> PyResult<(
     Ok((json(serde_json::to_string(config))?, json(serde_json::to_string(state))?))
 }
 
-/// One part read back from its JSON.
-pub fn part<T: DeserializeOwned>(json: &str) -> PyResult<T> {
-    serde_json::from_str(json).map_err(|e| to_py(format!("the parts are not a valid configuration or state: {e}")))
+/// The part named `name` (`"config"` or `"state"`, the arguments of `from_parts`) read back from its JSON.
+pub fn part<T: DeserializeOwned>(json: &str, name: &str) -> PyResult<T> {
+    serde_json::from_str(json).map_err(|e| to_py(format!("{name}: not a valid part of this class ({e})")))
 }
 
 /// `(type(obj).from_parts, parts)`, what `__reduce__` returns.

@@ -48,8 +48,8 @@ impl PyPbvs {
     /// The law restored from `PBVS.to_parts()`.
     #[staticmethod]
     fn from_parts(config: &str, state: &str) -> PyResult<Self> {
-        let config: PbvsConfig = part(config)?;
-        let state: ClosedFormState = part(state)?;
+        let config: PbvsConfig = part(config, "config")?;
+        let state: ClosedFormState = part(state, "state")?;
         Ok(Self { inner: PositionBased::from_parts(&config, &state).py()? })
     }
 
@@ -137,8 +137,8 @@ macro_rules! two_half_d {
             /// The law restored from `to_parts()`.
             #[staticmethod]
             fn from_parts(config: &str, state: &str) -> PyResult<Self> {
-                let config: GainConfig = part(config)?;
-                let state: ClosedFormState = part(state)?;
+                let config: GainConfig = part(config, "config")?;
+                let state: ClosedFormState = part(state, "state")?;
                 Ok(Self { inner: <$law>::from_parts(&config, &state).py()? })
             }
 

@@ -93,7 +93,7 @@ impl PyIntegrator {
     /// Rebuilds an integrator from `to_parts()` (checked).
     #[staticmethod]
     fn from_parts(config: &str, state: &str) -> PyResult<Self> {
-        Ok(Self { inner: DynIntegrator::from_parts(part(config)?, part(state)?).py()? })
+        Ok(Self { inner: DynIntegrator::from_parts(part(config, "config")?, part(state, "state")?).py()? })
     }
 
     fn __repr__(&self) -> String {
@@ -169,7 +169,7 @@ impl PyRateEstimator {
     /// Rebuilds an estimator from `to_parts()` (checked).
     #[staticmethod]
     fn from_parts(config: &str, state: &str) -> PyResult<Self> {
-        Ok(Self { inner: DynRateEstimator::from_parts(part(config)?, part(state)?).py()? })
+        Ok(Self { inner: DynRateEstimator::from_parts(part(config, "config")?, part(state, "state")?).py()? })
     }
 
     fn __repr__(&self) -> String {
@@ -282,7 +282,7 @@ impl PyKalmanFilter {
     /// Rebuilds a filter from `to_parts()` (checked).
     #[staticmethod]
     fn from_parts(config: &str, state: &str) -> PyResult<Self> {
-        Ok(Self { inner: DynKalmanFilter::from_parts(part(config)?, part(state)?).py()? })
+        Ok(Self { inner: DynKalmanFilter::from_parts(part(config, "config")?, part(state, "state")?).py()? })
     }
 
     fn __repr__(&self) -> String {
@@ -393,7 +393,7 @@ impl PyTracker {
     /// Rebuilds a tracker from `to_parts()` (checked).
     #[staticmethod]
     fn from_parts(config: &str, state: &str) -> PyResult<Self> {
-        Ok(Self { inner: DynTracker::from_parts(part(config)?, part(state)?).py()? })
+        Ok(Self { inner: DynTracker::from_parts(part(config, "config")?, part(state, "state")?).py()? })
     }
 
     fn __repr__(&self) -> String {

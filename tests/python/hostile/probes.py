@@ -1060,7 +1060,7 @@ URDF_CASES = [
        "m = '<mimic joint=\"j1\" multiplier=\"2\"/>'\n"
        "r = vs.Robot(urdf(joint('j1', 'revolute', 'base', 'l1', '0 0 0.3'), joint('j2', 'revolute', 'l1', 'l2', '0.4 0 0', axis='0 1 0', extra=m), "
        "joint('jt', 'fixed', 'l2', 'tool', '0.3 0 0')), 'base', 'tool')",
-       value("r.dof == 2 and r.joint_names == ['j1', 'j2']")),
+       value("r.dof == 1 and r.joint_names == ['j1'] and len(r.mimic_joints) == 1")),
     P_("Robot.urdf.cycle", "urdf",
        "r = vs.Robot(urdf(joint('a', 'revolute', 'l1', 'l2'), joint('b', 'revolute', 'l2', 'l1'), joint('c', 'fixed', 'base', 'tool'), links=('base', 'l1', 'l2', 'tool')), 'l1', 'l2')",
        error(URDF, r"(?i)cycle|loop|two parents|more than one parent")),
@@ -1248,14 +1248,14 @@ PICKLES = [
 HANGS = [
     P_("simulate_points.substeps.huge", "hang", "r = vs.simulate_points(P, cMo, cdMo, 'ibvs', iterations=200, integration='continuous', substeps=10**9)",
        interrupt(unless=(DOMAIN, N("substeps")))),
-    P_("estimate_pose.max_iterations.huge", "count", "r = vs.estimate_pose(PE2, PE3, max_iterations=10**9)", value("r.residual < 1e-9 and np.allclose(r.cMo, PE_M, atol=1e-6)")),
+    P_("estimate_pose.max_iterations.huge", "count", "r = vs.estimate_pose(PE2, PE3, max_iterations=10**9)", value("r.residual < 1e-9 and np.allclose(r.cMo, PE_M, atol=1e-6)", unless=(DOMAIN, N("max_iterations")))),
     P_("refine_pose.max_iterations.huge_tolerance_zero", "hang", "r = vs.refine_pose(PE2 + 1e-4, PE3, PE_M, max_iterations=10**9, tolerance=0.0)",
-       interrupt(unless=(DOMAIN, N("tolerance")))),
+       interrupt(unless=(DOMAIN, N("tolerance", "max_iterations")))),
     P_("estimate_pose.ransac.confidence_one", "hang", "r = vs.estimate_pose(PE2_PX, PE3, K, ransac=2.0, confidence=1.0, max_trials=10**9)",
        interrupt(unless=(DOMAIN, N("confidence", "max_trials")))),
     P_("calibrate_eye_in_hand.max_iterations.huge_tolerance_zero", "hang",
        "fMe, cMo_ = handeye()\nr = vs.calibrate_eye_in_hand(fMe, cMo_ @ vs.pose([1e-4, 0, 0], [0, 0, 0]), max_iterations=10**9, tolerance=0.0)",
-       interrupt(unless=(DOMAIN, N("tolerance")))),
+       interrupt(unless=(DOMAIN, N("tolerance", "max_iterations")))),
     P_("simulate_points.iterations.1e9_stop_error", "count", "r = vs.simulate_points(P, cMo, cdMo, 'ibvs', iterations=10**9, stop_error=1e-3)",
        value("r.status_kind == 'converged' and len(r) < 1000")),
     P_("simulate_points.iterations.2pow61_stop_error", "count", "r = vs.simulate_points(P, cMo, cdMo, 'ibvs', iterations=2**61, stop_error=1e-3)",

@@ -339,7 +339,7 @@ pub struct Plane {
 impl Plane {
     /// From a normal (normalised here; must be non-zero) and the signed distance `D` with `uᵀX = D`.
     pub fn new(normal_c: &Vec3, d: f64) -> Result<Self> {
-        check_finite("plane", &[normal_c.x, normal_c.y, normal_c.z, d])?;
+        check_finite("plane (normal, d)", &[normal_c.x, normal_c.y, normal_c.z, d])?;
         let n = normal_c.norm();
         if n < 1e-12 {
             return Err(crate::Error::Degenerate { input: "plane normal", why: "zero vector" });

@@ -581,7 +581,7 @@ pub struct Normalization {
 impl Normalization {
     /// From `Z*` and `a*`, both finite and > 0.
     pub fn new(z_star: f64, a_star: f64) -> Result<Self> {
-        check_depth("Z*", z_star)?;
+        check_depth("Z* (Z_star)", z_star)?;
         if !(a_star.is_finite() && a_star > 0.0) {
             return Err(Error::OutOfRange { input: "a*", why: "must be finite and > 0", value: a_star });
         }
