@@ -1,6 +1,7 @@
 //! Many independent simulations in parallel (rayon): convergence-domain maps over initial poses and
 //! Monte-Carlo studies of calibration errors. Results come back in input order and, for a given seed, are
 //! the same whatever the number of threads: run `i` draws from its own RNG seeded by `(seed, i)`.
+#![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
 use crate::cancel::Cancel;
 use crate::error::Result;
@@ -50,13 +51,22 @@ pub const MAX_RUNS: usize = 10_000_000;
 
 /// Runs `job(i)` for `i in 0..n` on rayon's pool; `None` for the runs skipped after a cancellation.
 pub fn run<T: Send>(n: usize, progress: &Progress, job: impl Fn(usize) -> T + Sync) -> Vec<Option<T>> {
-    (0..n)
-        .into_par_iter()
-        .map(|i| {
+    run_each((0..n).into_par_iter(), progress, job)
+}
+
+/// Runs `job` on every item of `items` on rayon's pool, in order; `None` for the runs skipped after a
+/// cancellation.
+fn run_each<I: IndexedParallelIterator, T: Send>(
+    items: I,
+    progress: &Progress,
+    job: impl Fn(I::Item) -> T + Sync,
+) -> Vec<Option<T>> {
+    items
+        .map(|item| {
             if progress.is_cancelled() {
                 return None;
             }
-            let out = job(i);
+            let out = job(item);
             progress.done.fetch_add(1, Ordering::Relaxed);
             Some(out)
         })
@@ -127,9 +137,9 @@ pub fn convergence_map(
     check_non_negative("tol", tol)?;
     let cfg = Config { stop_error: Some(tol), cancel: progress.cancel_flag().clone(), ..cfg.clone() };
     cfg.validate()?;
-    Ok(run(initial.len(), progress, |i| {
+    Ok(run_each(initial.par_iter().enumerate(), progress, |(i, c_from_o)| {
         let cfg = Config { seed: run_seed(cfg.seed, i), ..cfg.clone() };
-        outcome(simulate_points(points_o, &initial[i], cd_from_o, &cfg), cd_from_o, tol)
+        outcome(simulate_points(points_o, c_from_o, cd_from_o, &cfg), cd_from_o, tol)
     }))
 }
 

@@ -1,5 +1,6 @@
 //! The projective camera: pinhole intrinsics and image size, optional radial distortion (ViSP's model),
 //! the field-of-view test, and pixel noise and quantisation drawn from a seeded RNG.
+#![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
 use crate::error::{Error, Result};
 use nalgebra::Point3;

@@ -19,6 +19,7 @@
 //! assert!((ellipse.moments()[0] - 0.0025).abs() < 1e-15); // n20 = r²/4, r = 0.1/1
 //! # Ok::<(), vs_sim::Error>(())
 //! ```
+#![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 // `!(x > y)` is used on purpose: it rejects NaN as well.
 
 use crate::camera::Camera;
@@ -322,14 +323,13 @@ impl Polygon3 {
     /// area, a vertex farther than `1e-9 ×` the polygon's diameter from its plane.
     pub fn new(vertices_o: &[Vec3]) -> Result<Self> {
         let n = vertices_o.len();
-        if n < 3 {
+        let &[v0, _, _, ..] = vertices_o else {
             return Err(vs_core::Error::TooFewVertices { count: n }.into());
-        }
+        };
         check_points("polygon vertices", vertices_o.iter().map(|v| v.as_slice()))?;
-        // Newell's area vector about the first vertex.
-        let v0 = vertices_o[0];
-        let area_vector =
-            (0..n).fold(Vec3::zeros(), |acc, k| acc + (vertices_o[k] - v0).cross(&(vertices_o[(k + 1) % n] - v0)));
+        // Newell's area vector about the first vertex, over the edges (v_k, v_{k+1 mod n}).
+        let edges = vertices_o.iter().zip(vertices_o.iter().cycle().skip(1));
+        let area_vector = edges.fold(Vec3::zeros(), |acc, (a, b)| acc + (a - v0).cross(&(b - v0)));
         let diameter =
             vertices_o.iter().flat_map(|a| vertices_o.iter().map(move |b| (a - b).norm())).fold(0.0, f64::max);
         let twice_area = area_vector.norm();
@@ -384,7 +384,10 @@ impl Polygon3 {
         }
         let pixels: Vec<Vec2> = normalized.iter().map(|m| camera.pixel(m.x, m.y)).collect();
         let moments = Moments::from_polygon(&normalized)?;
-        let point = (c_from_o * Point3::from(self.vertices[0])).coords;
+        let Some(v0) = self.vertices.first() else {
+            return Err(vs_core::Error::TooFewVertices { count: 0 }.into());
+        };
+        let point = (c_from_o * Point3::from(*v0)).coords;
         let normal = c_from_o.rotation * self.normal;
         if !(normal.dot(&point).abs() > 1e-12 * point.norm()) {
             return Err(vs_core::Error::Degenerate {

@@ -15,6 +15,7 @@
 //! padded `J⁺` has exactly zero rows there and the other rows are those of the unpadded solve (checked to
 //! 1e-14 in the tests). Two sizes instead of sixteen keep the code size down; the padding costs nothing in
 //! accuracy.
+#![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
 use crate::camera::{Camera, PixelNoise};
 use crate::cancel::Cancel;
@@ -329,9 +330,16 @@ pub fn simulate_robot(
     cfg.validate()?;
     let mut model = Points::new(points_o)?;
     let cameras = setup.cameras();
-    if cameras == 0 {
-        return Err(Error::Invalid { input: "fMc", why: "eye-to-hand needs at least one camera".into() });
-    }
+    // The constant twist transform of camera 0.
+    let c_v_fixed = match setup {
+        Setup::EyeInHand { e_from_c, .. } => velocity_twist(&e_from_c.inverse()),
+        Setup::EyeToHand { f_from_c, .. } => match f_from_c.first() {
+            Some(f_from_c0) => velocity_twist(&f_from_c0.inverse()),
+            None => {
+                return Err(Error::Invalid { input: "fMc", why: "eye-to-hand needs at least one camera".into() });
+            }
+        },
+    };
     let configuration = cfg.configuration.unwrap_or(RobotConfiguration::default_for(setup));
     if configuration.is_eye_to_hand() != matches!(setup, Setup::EyeToHand { .. }) {
         return Err(Error::Invalid {
@@ -353,8 +361,10 @@ pub fn simulate_robot(
         Goal::CameraPose(cd_from_o) => {
             crate::projection::check_pose("cdMo", cd_from_o)?;
             views.push(*cd_from_o);
-            if let Setup::EyeToHand { f_from_c, .. } = setup {
-                views.extend(f_from_c[1..].iter().map(|c| c.inverse() * f_from_c[0] * cd_from_o));
+            if let Setup::EyeToHand { f_from_c, .. } = setup
+                && let Some((f_from_c0, others)) = f_from_c.split_first()
+            {
+                views.extend(others.iter().map(|c| c.inverse() * f_from_c0 * cd_from_o));
             }
         }
     }
@@ -366,10 +376,6 @@ pub fn simulate_robot(
             return Err(Error::Invalid { input: goal_input, why: format!("point {i} is behind a camera") });
         }
     }
-    let c_v_fixed = match setup {
-        Setup::EyeInHand { e_from_c, .. } => velocity_twist(&e_from_c.inverse()),
-        Setup::EyeToHand { f_from_c, .. } => velocity_twist(&f_from_c[0].inverse()),
-    };
     let loop_ = Loop { chain, setup, cfg, configuration, sensor, desired, c_v_fixed };
     let rows = row_capacity("robot features", loop_.desired.len())?;
     match (rows, dof <= 6) {
@@ -414,14 +420,18 @@ struct Loop<'a> {
 
 /// `a` (6 × dof) copied into the first columns of a `6 × N` matrix (the others zero).
 fn padded<const N: usize>(a: &Matrix6xX<f64>) -> SMatrix<f64, 6, N> {
-    SMatrix::<f64, 6, N>::from_fn(|r, c| if c < a.ncols() { a[(r, c)] } else { 0.0 })
+    SMatrix::<f64, 6, N>::from_fn(|r, c| a.get((r, c)).copied().unwrap_or(0.0))
 }
 
-/// `L ← L · v` for every row of `rows` in `range`.
-fn transform_rows(rows: &mut Rows, range: core::ops::Range<usize>, v: &Mat6) {
-    for row in &mut rows.l[range] {
-        let r = nalgebra::RowVector6::from_row_slice(row) * v;
-        row.copy_from_slice(r.as_slice());
+/// `L ← L · cᵢVc₀` on the rows of every camera `i > 0` (`per_camera` rows each, in camera order; `to_first`
+/// holds `cᵢVc₀` of every camera), so that every row is expressed for camera 0.
+fn rows_to_first_camera(l: &mut [[f64; 6]], per_camera: usize, to_first: &[Mat6]) {
+    // `max(1)` only keeps `chunks_exact_mut` defined: a camera sees at least one point, two rows.
+    for (rows, v) in l.chunks_exact_mut(per_camera.max(1)).zip(to_first).skip(1) {
+        for row in rows {
+            let r = nalgebra::RowVector6::from_row_slice(row) * v;
+            row.copy_from_slice(r.as_slice());
+        }
     }
 }
 
@@ -430,7 +440,7 @@ impl Loop<'_> {
         let (chain, setup, cfg) = (self.chain, self.setup, self.cfg);
         let dof = chain.dof();
         let cameras = setup.cameras();
-        let per_camera = self.desired.len() / cameras;
+        let per_camera = self.desired.len().checked_div(cameras).unwrap_or(0);
         // Joint-velocity limits, padded with +∞.
         let limits = SVector::<f64, N>::from_fn(|i, _| {
             chain.joints().get(i).and_then(|j| j.velocity_limit()).unwrap_or(f64::INFINITY)
@@ -448,14 +458,12 @@ impl Loop<'_> {
         // Eye-to-hand with several cameras: the rows of camera i are expressed for camera 0,
         // `L_i M_i = L_i c_iVc_0 M_0` (the cameras are fixed).
         let to_first: Vec<Mat6> = match setup {
-            Setup::EyeToHand { f_from_c, .. } => {
-                f_from_c.iter().map(|c| velocity_twist(&(c.inverse() * f_from_c[0]))).collect()
-            }
+            Setup::EyeToHand { f_from_c, .. } => f_from_c.first().map_or_else(Vec::new, |f_from_c0| {
+                f_from_c.iter().map(|c| velocity_twist(&(c.inverse() * f_from_c0))).collect()
+            }),
             Setup::EyeInHand { .. } => vec![Mat6::identity()],
         };
-        for (i, v) in to_first.iter().enumerate().skip(1) {
-            transform_rows(&mut self.desired, i * per_camera..(i + 1) * per_camera, v);
-        }
+        rows_to_first_camera(&mut self.desired.l, per_camera, &to_first);
         let mut q = q0.to_vec();
         let mut out = RobotRun {
             dim: self.desired.len(),
@@ -508,7 +516,8 @@ impl Loop<'_> {
                         let pts = points.iter().map(|p| (f_from_o * Point3::from(*p)).coords);
                         if let Some(point) = occ.check(&cfg.camera, &f_from_c, pts, &mut out.visible)? {
                             out.visible.truncate(start);
-                            out.status = Status::PointOccluded { iteration: k, point: c * points.len() + point };
+                            let point = c.saturating_mul(points.len()).saturating_add(point);
+                            out.status = Status::PointOccluded { iteration: k, point };
                             break;
                         }
                     }
@@ -525,11 +534,8 @@ impl Loop<'_> {
             let mut hidden = None;
             for (c, view) in views.iter().enumerate() {
                 if let Observed::Behind(i) = model.observe(view, &mut self.sensor, true, &mut current)? {
-                    hidden = Some(c * points.len() + i);
+                    hidden = Some(c.saturating_mul(points.len()).saturating_add(i));
                     break;
-                }
-                if c > 0 {
-                    transform_rows(&mut current, c * per_camera..(c + 1) * per_camera, &to_first[c]);
                 }
             }
             if let Some(point) = hidden {
@@ -537,6 +543,7 @@ impl Loop<'_> {
                 out.status = Status::PointBehindCamera { iteration: k, point };
                 break;
             }
+            rows_to_first_camera(&mut current.l, per_camera, &to_first);
             stack.clear();
             let step = stack_rows(&mut stack, &current, &self.desired)
                 .map_err(Error::from)
@@ -550,8 +557,11 @@ impl Loop<'_> {
                     break;
                 }
             };
-            let qdot = &qdot.as_slice()[..dof];
-            let e = &stack.error_full().as_slice()[..stack.len()];
+            // dof ≤ N (N = 6 for dof ≤ 6, else MAX_JOINTS ≥ dof): `q̇` is the first dof rows.
+            let Some(qdot) = qdot.as_slice().get(..dof) else {
+                return Err(vs_core::Error::CapacityExceeded { input: "robot joints", needed: dof, capacity: N }.into());
+            };
+            let e = stack.error().data.into_slice();
             out.record(k, &q, qdot, &current.s, e, &views, rank, lambda, v_c)?;
             let error_norm = stack.error_full().norm();
             chain.integrate(&mut q, qdot, cfg.dt)?;

@@ -25,6 +25,7 @@
 //! assert!(scene.visibility(&cam, &Pose::identity(), &Vec3::new(0.2, 0.0, 1.0))?.is_visible());
 //! # Ok::<(), vs_sim::Error>(())
 //! ```
+#![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 // `!(x > y)` is used on purpose: it rejects NaN as well.
 
 use crate::camera::Camera;
@@ -429,7 +430,7 @@ impl Scene {
                 why: format!(
                     "its origin {:?} (camera frame) is inside body `{}`",
                     sensor.origin_c.as_slice(),
-                    self.bodies[hit.body.0].name
+                    self.body(hit.body).map_or("", Body::name)
                 ),
             });
         }

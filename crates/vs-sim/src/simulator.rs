@@ -6,6 +6,7 @@
 //! Frames and integration follow the scenario: `cMo(k+1) = exp(v_c dt)⁻¹ · cMo(k) · exp(v_o dt)` (ViSP's
 //! `vpSimulatorCamera`, plus the target's own screw `v_o`). The laws are vs-core's; this module only
 //! measures, stacks, records and integrates.
+#![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
 use crate::camera::{Camera, PixelNoise};
 use crate::cancel::Cancel;
@@ -656,8 +657,10 @@ impl<const K: usize, M: FeatureModel + ?Sized> Control<M> for TaskControl<K> {
 /// The diagnostics of a hybrid step (rank, singular values and gain of its primary task).
 fn hybrid_diagnostics<const K: usize>(task: &HybridTask<K, 6>, rows: usize) -> Diagnostics {
     let sv = *task.singular_values();
-    let n = rows.min(6);
-    let condition = if n > 0 && sv[n - 1] > 0.0 { sv[0] / sv[n - 1] } else { f64::INFINITY };
+    let condition = match (sv.first(), sv.iter().take(rows).next_back()) {
+        (Some(first), Some(&last)) if last > 0.0 => first / last,
+        _ => f64::INFINITY,
+    };
     Diagnostics {
         iteration: 0,
         rows,
@@ -679,8 +682,7 @@ fn hybrid_diagnostics<const K: usize>(task: &HybridTask<K, 6>, rows: usize) -> D
 
 /// `s`, `s*` and `e` of the used rows of a stack.
 fn used<const N: usize>(st: &Stack<N>) -> (&[f64], &[f64], &[f64]) {
-    let n = st.len();
-    (&st.s_full().as_slice()[..n], &st.s_star_full().as_slice()[..n], &st.error_full().as_slice()[..n])
+    (st.s().data.into_slice(), st.s_star().data.into_slice(), st.error().data.into_slice())
 }
 
 /// The position-based and 2½-D laws on points: vs-core's stacks, one [`Servo`].
@@ -813,7 +815,7 @@ fn run<M: FeatureModel + ?Sized>(
             Integration::Continuous { substeps } => match continuous_step(ctl, model, &pose, cfg, substeps) {
                 Ok(next) => next,
                 Err(status) => {
-                    out.status = status.at(k + 1);
+                    out.status = status.at(k.saturating_add(1));
                     break;
                 }
             },
@@ -871,7 +873,7 @@ fn continuous_step<M: FeatureModel + ?Sized>(
         }
         let mut k = [Vec6::zeros(); 4];
         let mut u = Vec6::zeros();
-        for stage in 0..4 {
+        for (stage, k_stage) in k.iter_mut().enumerate() {
             let pose = (o_from_c * exp_se3(&u, 1.0)).inverse();
             let v = match ctl.eval(model, &pose, false) {
                 Ok(Eval::Velocity(v, _)) => v,
@@ -884,13 +886,11 @@ fn continuous_step<M: FeatureModel + ?Sized>(
                 None => v,
             };
             let b = bracket(&u, &xi);
-            k[stage] = xi + 0.5 * b + bracket(&u, &b) / 12.0;
-            u = h * if stage < 2 { 0.5 * k[stage] } else { k[stage] };
-            if stage == 3 {
-                u = h / 6.0 * (k[0] + 2.0 * k[1] + 2.0 * k[2] + k[3]);
-            }
+            *k_stage = xi + 0.5 * b + bracket(&u, &b) / 12.0;
+            u = h * if stage < 2 { 0.5 * *k_stage } else { *k_stage };
         }
-        o_from_c *= exp_se3(&u, 1.0);
+        let [k1, k2, k3, k4] = k;
+        o_from_c *= exp_se3(&(h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)), 1.0);
     }
     Ok(o_from_c.inverse())
 }
