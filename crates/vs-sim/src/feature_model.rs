@@ -8,6 +8,7 @@
 //! sphere or a circle ([`EllipseModel`]), the normalized moments of a polygon ([`PolygonMoments`]), rows
 //! computed by a closure ([`FnModel`]) and any list of these ([`Mixed`]). Only point measurements carry
 //! noise and calibration errors; the other models are exact projections.
+#![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
 use crate::camera::{Camera, PixelNoise, add_noise};
 use crate::error::{Error, Result};
@@ -106,37 +107,55 @@ impl Rows {
     }
 
     /// Appends every component of a vs-core feature.
-    pub fn push_feature<F: Feature + ?Sized>(&mut self, f: &F) {
+    ///
+    /// Errors: a feature of more than [`MAX_FEATURE_DIM`](vs_core::features::MAX_FEATURE_DIM) components
+    /// (`CapacityExceeded`).
+    pub fn push_feature<F: Feature + ?Sized>(&mut self, f: &F) -> vs_core::Result<()> {
+        const MAX: usize = vs_core::features::MAX_FEATURE_DIM;
         let dim = f.dim();
-        let mut s = [0.0; vs_core::features::MAX_FEATURE_DIM];
-        let mut l = [[0.0; 6]; vs_core::features::MAX_FEATURE_DIM];
-        f.write(&mut s[..dim], &mut l[..dim]);
-        self.s.extend_from_slice(&s[..dim]);
-        self.l.extend_from_slice(&l[..dim]);
+        let mut s = [0.0; MAX];
+        let mut l = [[0.0; 6]; MAX];
+        let (Some(s), Some(l)) = (s.get_mut(..dim), l.get_mut(..dim)) else {
+            return Err(vs_core::Error::CapacityExceeded { input: f.name(), needed: dim, capacity: MAX });
+        };
+        f.write(s, l);
+        self.s.extend_from_slice(s);
+        self.l.extend_from_slice(l);
         self.angles.extend((0..dim).map(|i| f.is_angle(i)));
+        Ok(())
     }
 }
 
 /// Pushes the rows `s`, `L_s` against `s*`, `L_{s*}` onto `stack` in chunks of at most
 /// [`MAX_FEATURE_DIM`](vs_core::features::MAX_FEATURE_DIM) rows (one chunk is one stack entry); `angles`
 /// flags the components whose error is wrapped. The one way runtime-sized rows reach a vs-core stack.
+///
+/// Errors: fewer rows of `L_s`, `s*`, `L_{s*}` or angle flags than of `s` (`SizeMismatch`).
 pub(crate) fn push_rows<const K: usize>(
     stack: &mut vs_core::stack::Stack<K>,
     current: (&[f64], &[[f64; 6]]),
     desired: (&[f64], &[[f64; 6]]),
     angles: Option<&[bool]>,
 ) -> vs_core::Result<()> {
+    const MAX: usize = vs_core::features::MAX_FEATURE_DIM;
     let n = current.0.len();
-    let mut start = 0;
-    while start < n {
-        let end = (start + vs_core::features::MAX_FEATURE_DIM).min(n);
-        let angles = angles.map(|a| &a[start..end]);
-        let c = Chunk { s: &current.0[start..end], l: &current.1[start..end], angles };
-        let d = Chunk { s: &desired.0[start..end], l: &desired.1[start..end], angles };
+    let l = first_rows("rows of L_s", current.1, n)?;
+    let s_star = first_rows("s*", desired.0, n)?;
+    let l_star = first_rows("rows of L_s*", desired.1, n)?;
+    let mut angles = angles.map(|a| first_rows("angle flags", a, n)).transpose()?.map(|a| a.chunks(MAX));
+    let chunks = current.0.chunks(MAX).zip(l.chunks(MAX)).zip(s_star.chunks(MAX).zip(l_star.chunks(MAX)));
+    for ((s, l), (s_star, l_star)) in chunks {
+        let angles = angles.as_mut().and_then(Iterator::next);
+        let c = Chunk { s, l, angles };
+        let d = Chunk { s: s_star, l: l_star, angles };
         stack.push(&c, &d, vs_core::features::Select::ALL)?;
-        start = end;
     }
     Ok(())
+}
+
+/// The first `n` of `rows`; `SizeMismatch` naming `input` if there are fewer.
+fn first_rows<'a, T>(input: &'static str, rows: &'a [T], n: usize) -> vs_core::Result<&'a [T]> {
+    rows.get(..n).ok_or(vs_core::Error::SizeMismatch { input, expected: n, got: rows.len() })
 }
 
 /// Rows `s`, `L_s` of one chunk of rows, as a vs-core feature.
@@ -154,8 +173,8 @@ impl Feature for Chunk<'_> {
         self.s.len()
     }
     fn write(&self, s: &mut [f64], l: &mut [[f64; 6]]) {
-        s[..self.s.len()].copy_from_slice(self.s);
-        l[..self.l.len()].copy_from_slice(self.l);
+        s.iter_mut().zip(self.s).for_each(|(to, from)| *to = *from);
+        l.iter_mut().zip(self.l).for_each(|(to, from)| *to = *from);
     }
     fn is_angle(&self, i: usize) -> bool {
         self.angles.and_then(|a| a.get(i).copied()).unwrap_or(false)
@@ -204,7 +223,7 @@ impl FeatureModel for Points {
     fn observe(&mut self, c_from_o: &Pose, sensor: &mut Sensor, noisy: bool, rows: &mut Rows) -> Result<Observed> {
         for (i, p) in self.points_o.iter().enumerate() {
             match sensor.point(c_from_o, p, noisy)? {
-                Some(pt) => rows.push_feature(&pt),
+                Some(pt) => rows.push_feature(&pt)?,
                 None => return Ok(Observed::Behind(i)),
             }
         }
@@ -234,24 +253,23 @@ pub struct PolygonLines {
 impl PolygonLines {
     /// The closed polygon `vertices_o` (at least 3; its first three not collinear).
     pub fn new(vertices_o: &[Vec3]) -> Result<Self> {
-        if vertices_o.len() < 3 {
+        let &[v0, v1, v2, ..] = vertices_o else {
             return Err(Error::Invalid {
                 input: "polygon",
                 why: format!("a polygon of at least 3 points is needed, got {}", vertices_o.len()),
             });
-        }
+        };
         for p in vertices_o {
             vs_core::error::check_finite("polygon", p.as_slice())?;
         }
-        let normal = (vertices_o[1] - vertices_o[0]).cross(&(vertices_o[2] - vertices_o[0]));
+        let normal = (v1 - v0).cross(&(v2 - v0));
         if !(normal.norm() > 0.0) {
             return Err(Error::Invalid { input: "polygon", why: "its first three points are collinear".into() });
         }
         let n1 = normal / normal.norm();
-        let n = vertices_o.len();
-        let planes = (0..n)
-            .map(|i| {
-                let (p, q) = (vertices_o[i], vertices_o[(i + 1) % n]);
+        // One pair of planes per edge (v_i, v_{i+1 mod n}).
+        let planes = (vertices_o.iter().zip(vertices_o.iter().cycle().skip(1)))
+            .map(|(&p, &q)| {
                 let n2 = (q - p).cross(&n1);
                 let n2 = n2 / n2.norm();
                 [[n1.x, n1.y, n1.z, -n1.dot(&p)], [n2.x, n2.y, n2.z, -n2.dot(&p)]]
@@ -268,7 +286,7 @@ impl FeatureModel for PolygonLines {
         }
         for [p1, p2] in &self.planes {
             let line = Line::from_planes(&plane_in_camera(p1, c_from_o), &plane_in_camera(p2, c_from_o))?;
-            rows.push_feature(&line);
+            rows.push_feature(&line)?;
         }
         Ok(Observed::Seen)
     }
@@ -315,8 +333,8 @@ impl FeatureModel for EllipseModel {
             return Ok(Observed::Behind(0));
         }
         match &self.shape {
-            Round::Sphere(sphere) => rows.push_feature(&sphere.project(c_from_o)?),
-            Round::Circle(circle) => rows.push_feature(&circle.project(c_from_o)?),
+            Round::Sphere(sphere) => rows.push_feature(&sphere.project(c_from_o)?)?,
+            Round::Circle(circle) => rows.push_feature(&circle.project(c_from_o)?)?,
         }
         Ok(Observed::Seen)
     }
@@ -363,9 +381,9 @@ impl FeatureModel for PolygonMoments {
             Some(r) => r,
             None => *self.reference.insert((Normalization::from_desired(&m, depth)?, AlphaReference::from_moments(&m))),
         };
-        rows.push_feature(&MomentCentroidNormalized::new(&m, &plane, &norm)?);
-        rows.push_feature(&MomentAreaNormalized::new(&m, &plane, &norm)?);
-        rows.push_feature(&MomentAlpha::with_reference(&m, &plane, &reference)?);
+        rows.push_feature(&MomentCentroidNormalized::new(&m, &plane, &norm)?)?;
+        rows.push_feature(&MomentAreaNormalized::new(&m, &plane, &norm)?)?;
+        rows.push_feature(&MomentAlpha::with_reference(&m, &plane, &reference)?)?;
         Ok(Observed::Seen)
     }
 
@@ -395,19 +413,25 @@ impl<F: FnMut(&Pose, &mut Rows) -> Result<()>> FeatureModel for FnModel<F> {
         if rows.l.len() != rows.s.len() || rows.angles.len() > rows.s.len() {
             return Err(Error::Invalid {
                 input: "feature closure",
-                why: format!("wrote {} values of s but {} rows of L", rows.s.len() - start, rows.l.len() - start),
+                why: format!(
+                    "wrote {} values of s but {} rows of L",
+                    rows.s.len().saturating_sub(start),
+                    rows.l.len().saturating_sub(start)
+                ),
             });
         }
-        let added = rows.len() - start;
         rows.angles.resize(rows.len(), false);
+        // The flags of the components the closure added.
+        let added = rows.angles.get_mut(start..).unwrap_or_default();
         for &a in &self.angles {
-            if a >= added {
+            let count = added.len();
+            let Some(flag) = added.get_mut(a) else {
                 return Err(Error::Invalid {
                     input: "feature closure angles",
-                    why: format!("component {a} is out of range for {added} components"),
+                    why: format!("component {a} is out of range for {count} components"),
                 });
-            }
-            rows.angles[start + a] = true;
+            };
+            *flag = true;
         }
         Ok(Observed::Seen)
     }
@@ -449,12 +473,12 @@ impl<'a> Mixed<'a> {
 
 impl FeatureModel for Mixed<'_> {
     fn observe(&mut self, c_from_o: &Pose, sensor: &mut Sensor, noisy: bool, rows: &mut Rows) -> Result<Observed> {
-        let mut offset = 0;
+        let mut offset: usize = 0;
         for part in &mut self.parts {
             if let Observed::Behind(i) = part.observe(c_from_o, sensor, noisy, rows)? {
-                return Ok(Observed::Behind(offset + i));
+                return Ok(Observed::Behind(offset.saturating_add(i)));
             }
-            offset += part.points().len();
+            offset = offset.saturating_add(part.points().len());
         }
         Ok(Observed::Seen)
     }

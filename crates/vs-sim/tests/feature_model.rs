@@ -22,7 +22,7 @@ fn a_closure_writing_the_points_rows_is_the_points_model() {
     let mut closure = FnModel::new(
         |pose: &Pose, rows: &mut Rows| {
             for p in &pts {
-                rows.push_feature(&Point::from_camera_point(&(pose * nalgebra::Point3::from(*p)).coords)?);
+                rows.push_feature(&Point::from_camera_point(&(pose * nalgebra::Point3::from(*p)).coords)?)?;
             }
             Ok(())
         },
