@@ -34,6 +34,7 @@
 //! References: [TSA 89] Tsai & Lenz, *A new technique for fully autonomous and efficient 3D robotics hand/eye
 //! calibration*, IEEE T-RA 1989; [PAR 94] Park & Martin, *Robot sensor calibration: solving AX = XB on the
 //! Euclidean group*, IEEE T-RA 1994; [HOR 95] Horaud & Dornaika, *Hand-eye calibration*, IJRR 1995.
+#![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
 use crate::error::{Error, Result};
 use crate::pose_estimation::nearest_rotation;
@@ -179,26 +180,32 @@ pub fn solve_ax_xb(a: &[Pose], b: &[Pose], degeneracy_tolerance: f64) -> Result<
         }
     }
     let s = m.try_svd(false, false, f64::EPSILON, 1000).ok_or_else(parallel_axes)?.singular_values; // descending
-    if !(s[0] > 0.0 && s[1] > degeneracy_tolerance * s[0]) {
+    if !(s.x > 0.0 && s.y > degeneracy_tolerance * s.x) {
         return Err(parallel_axes());
     }
     let r_x = nearest_rotation(&m).ok_or_else(parallel_axes)?;
-    let k = a.len();
-    let mut c = DMatrix::zeros(3 * k, 3);
-    let mut d = DVector::zeros(3 * k);
+    // 3 rows per motion (`3 × len` does not overflow: the motions are in memory).
+    let rows = a.len().saturating_mul(3);
+    let mut c = DMatrix::zeros(rows, 3);
+    let mut d = DVector::zeros(rows);
     for (i, (a_k, b_k)) in a.iter().zip(b).enumerate() {
         let block = a_k.rotation.matrix() - Mat3::identity();
-        c.fixed_view_mut::<3, 3>(3 * i, 0).copy_from(&block);
+        c.fixed_view_mut::<3, 3>(i.saturating_mul(3), 0).copy_from(&block);
         let rhs = r_x * b_k.translation.vector - a_k.translation.vector;
-        d.fixed_rows_mut::<3>(3 * i).copy_from(&rhs);
+        d.fixed_rows_mut::<3>(i.saturating_mul(3)).copy_from(&rhs);
     }
     let svd = c.try_svd(true, true, f64::EPSILON, 1000).ok_or_else(parallel_axes)?;
-    let sv = &svd.singular_values;
-    if sv[2] <= degeneracy_tolerance * sv[0] {
+    let &[s0, _, s2] = svd.singular_values.as_slice() else {
+        return Err(parallel_axes());
+    };
+    if s2 <= degeneracy_tolerance * s0 {
         return Err(parallel_axes());
     }
     let t = svd.solve(&d, 0.0).map_err(|_| parallel_axes())?;
-    Ok(pose_from_parts(&Vec3::new(t[0], t[1], t[2]), &r_x))
+    let &[tx, ty, tz] = t.as_slice() else {
+        return Err(parallel_axes());
+    };
+    Ok(pose_from_parts(&Vec3::new(tx, ty, tz), &r_x))
 }
 
 /// Eye-in-hand calibration of `eMc` from robot poses `fMe_i` (or `bMe_i`) and camera poses `cMo_i` of a target
@@ -237,12 +244,15 @@ pub fn calibrate_eye_to_hand(
 fn calibrate(e: &[Pose], c: &[Pose], options: &HandEyeOptions) -> Result<(Pose, Pose, Pose, HandEyeResiduals)> {
     options.check()?;
     let n = e.len();
-    let mut a = Vec::with_capacity(n * (n - 1) / 2);
-    let mut b = Vec::with_capacity(n * (n - 1) / 2);
-    for i in 0..n {
-        for j in i + 1..n {
-            a.push(e[i].inverse() * e[j]);
-            b.push(c[i] * c[j].inverse());
+    let pairs = n.saturating_mul(n.saturating_sub(1)) / 2;
+    let mut a = Vec::with_capacity(pairs);
+    let mut b = Vec::with_capacity(pairs);
+    // Every pair of stations i < j.
+    let mut stations = e.iter().zip(c);
+    while let Some((e_i, c_i)) = stations.next() {
+        for (e_j, c_j) in stations.clone() {
+            a.push(e_i.inverse() * e_j);
+            b.push(c_i * c_j.inverse());
         }
     }
     let linear = solve_ax_xb(&a, &b, options.degeneracy_tolerance)?;
@@ -277,7 +287,7 @@ fn calibrate(e: &[Pose], c: &[Pose], options: &HandEyeOptions) -> Result<(Pose, 
             }
             alpha *= 0.5;
         }
-        iterations += 1;
+        iterations = iterations.saturating_add(1);
         match accepted {
             Some((x_c, y_c, c_c)) => {
                 last_update = alpha * delta.norm();
@@ -333,13 +343,15 @@ fn rms(e: &[Pose], c: &[Pose], x: &Pose, y: &Pose) -> (f64, f64) {
 /// `∂t/∂δx = [R, 0]`, `∂θu/∂δx = [0, L_ω]`, `∂t/∂δy = −[I, −[t]×] Ad_{C_i}`, `∂θu/∂δy = −L_ω Rᵀ Ad_{C_i}[3:6]`,
 /// with `L_ω` the inverse right Jacobian of SO(3) ([`l_omega`] of `c*Rc`).
 fn linearize(e: &[Pose], c: &[Pose], x: &Pose, y: &Pose) -> (DVector<f64>, DMatrix<f64>) {
-    let n = e.len();
-    let mut r = DVector::zeros(6 * n);
-    let mut jac = DMatrix::zeros(6 * n, 12);
+    // 6 rows per station (`6 × len` does not overflow: the stations are in memory).
+    let rows = e.len().saturating_mul(6);
+    let mut r = DVector::zeros(rows);
+    let mut jac = DMatrix::zeros(rows, 12);
     for (i, (e_i, c_i)) in e.iter().zip(c).enumerate() {
         let t_i = discrepancy(e_i, c_i, x, y);
         let r_i = residual(&t_i);
-        r.fixed_rows_mut::<6>(6 * i).copy_from(&r_i);
+        let row = i.saturating_mul(6);
+        r.fixed_rows_mut::<6>(row).copy_from(&r_i);
         let rot = t_i.rotation.matrix();
         let tu: Vec3 = r_i.fixed_rows::<3>(3).into_owned();
         let lw = l_omega(&tu, RotationKind::CdRc);
@@ -347,11 +359,11 @@ fn linearize(e: &[Pose], c: &[Pose], x: &Pose, y: &Pose) -> (DVector<f64>, DMatr
         let mut left = nalgebra::Matrix3x6::zeros(); // [I, −[t]×]
         left.fixed_view_mut::<3, 3>(0, 0).copy_from(&Mat3::identity());
         left.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(&t_i.translation.vector)));
-        let row = 6 * i;
         jac.view_mut((row, 0), (3, 3)).copy_from(rot);
-        jac.view_mut((row + 3, 3), (3, 3)).copy_from(&lw);
+        jac.view_mut((row.saturating_add(3), 3), (3, 3)).copy_from(&lw);
         jac.view_mut((row, 6), (3, 6)).copy_from(&(-left * ad));
-        jac.view_mut((row + 3, 6), (3, 6)).copy_from(&(-lw * rot.transpose() * ad.fixed_view::<3, 6>(3, 0)));
+        jac.view_mut((row.saturating_add(3), 6), (3, 6))
+            .copy_from(&(-lw * rot.transpose() * ad.fixed_view::<3, 6>(3, 0)));
     }
     (r, jac)
 }
