@@ -16,9 +16,14 @@ pub(super) fn null_vector(mut a: DMatrix<f64>, input: &'static str) -> Result<(V
     let failed = || Error::DegenerateConfiguration { input, why: "the SVD of the linear system did not converge" };
     let svd = a.try_svd(false, true, f64::EPSILON, 1000).ok_or_else(failed)?;
     let v_t = svd.v_t.ok_or_else(failed)?;
-    let s = &svd.singular_values; // descending
-    let gap = if s[0] > 0.0 { s[cols - 2] / s[0] } else { 0.0 };
-    Ok((v_t.row(cols - 1).iter().copied().collect(), gap))
+    let s = svd.singular_values.as_slice(); // descending
+    let second_smallest = cols.checked_sub(2).and_then(|k| s.get(k));
+    let gap = match (s.first(), second_smallest) {
+        (Some(&largest), Some(&second_smallest)) if largest > 0.0 => second_smallest / largest,
+        _ => 0.0,
+    };
+    let smallest = v_t.row_iter().last().ok_or_else(failed)?;
+    Ok((smallest.iter().copied().collect(), gap))
 }
 
 /// Hartley's similarity for 2-D points: centroid to the origin, mean distance `√2` [HAR 03, §4.4.4].
@@ -37,7 +42,7 @@ fn normalize_3d(points: &[Vec3]) -> Matrix4<f64> {
     let d = points.iter().map(|p| (p - c).norm()).sum::<f64>() / n;
     let s = if d > 0.0 { 3f64.sqrt() / d } else { 1.0 };
     let mut m = Matrix4::identity() * s;
-    m[(3, 3)] = 1.0;
+    m.m44 = 1.0;
     m.fixed_view_mut::<3, 1>(0, 3).copy_from(&(-s * c));
     m
 }
@@ -47,18 +52,19 @@ pub(super) fn dlt(points: &Correspondences) -> Result<Pose> {
     let (image, object) = (&points.image, &points.object);
     let t_img = normalize_2d(image);
     let t_obj = normalize_3d(object);
-    let n = image.len();
-    let mut a = DMatrix::zeros(2 * n, 12);
-    for (i, (x, p)) in image.iter().zip(object).enumerate() {
+    // Two rows per point, `(P̂ᵀ, 0, −x P̂ᵀ)` and `(0, P̂ᵀ, −y P̂ᵀ)`.
+    let rows = image.iter().zip(object).flat_map(|(x, p)| {
         let xh = t_img * Vec3::new(x.x, x.y, 1.0);
         let ph = t_obj * nalgebra::Vector4::new(p.x, p.y, p.z, 1.0);
-        for j in 0..4 {
-            a[(2 * i, j)] = ph[j];
-            a[(2 * i, 8 + j)] = -xh.x * ph[j];
-            a[(2 * i + 1, 4 + j)] = ph[j];
-            a[(2 * i + 1, 8 + j)] = -xh.y * ph[j];
-        }
-    }
+        let (u, w) = (-xh.x * ph, -xh.y * ph);
+        #[rustfmt::skip]
+        let rows = [
+            ph.x, ph.y, ph.z, ph.w, 0.0, 0.0, 0.0, 0.0, u.x, u.y, u.z, u.w,
+            0.0, 0.0, 0.0, 0.0, ph.x, ph.y, ph.z, ph.w, w.x, w.y, w.z, w.w,
+        ];
+        rows
+    });
+    let a = DMatrix::from_row_iterator(image.len().saturating_mul(2), 12, rows);
     let (v, gap) = null_vector(a, "point correspondences")?;
     if gap < 1e-10 {
         return Err(Error::DegenerateConfiguration {

@@ -25,18 +25,19 @@ fn collinear_image() -> Error {
 fn homography(plane: &[Vec2], image: &[Vec2]) -> Result<Mat3> {
     let t_plane = normalize_2d(plane);
     let t_img = normalize_2d(image);
-    let n = plane.len();
-    let mut a = DMatrix::zeros(2 * n, 9);
-    for (i, (u, x)) in plane.iter().zip(image).enumerate() {
+    // Two rows per point, `(ûᵀ, 0, −x ûᵀ)` and `(0, ûᵀ, −y ûᵀ)`.
+    let rows = plane.iter().zip(image).flat_map(|(u, x)| {
         let uh = t_plane * Vec3::new(u.x, u.y, 1.0);
         let xh = t_img * Vec3::new(x.x, x.y, 1.0);
-        for j in 0..3 {
-            a[(2 * i, j)] = uh[j];
-            a[(2 * i, 6 + j)] = -xh.x * uh[j];
-            a[(2 * i + 1, 3 + j)] = uh[j];
-            a[(2 * i + 1, 6 + j)] = -xh.y * uh[j];
-        }
-    }
+        let (p, q) = (-xh.x * uh, -xh.y * uh);
+        #[rustfmt::skip]
+        let rows = [
+            uh.x, uh.y, uh.z, 0.0, 0.0, 0.0, p.x, p.y, p.z,
+            0.0, 0.0, 0.0, uh.x, uh.y, uh.z, q.x, q.y, q.z,
+        ];
+        rows
+    });
+    let a = DMatrix::from_row_iterator(plane.len().saturating_mul(2), 9, rows);
     let (h, gap) = null_vector(a, "point correspondences")?;
     if gap < 1e-10 {
         return Err(collinear_image());
@@ -59,14 +60,14 @@ fn ippe_rotations(v: &Vec2, j: &Matrix2<f64>) -> Option<[Rotation3<f64>; 2]> {
         return None;
     }
     let rt = a / gamma;
-    let b0 = (1.0 - rt[(0, 0)].powi(2) - rt[(1, 0)].powi(2)).max(0.0).sqrt();
-    let mut b1 = (1.0 - rt[(0, 1)].powi(2) - rt[(1, 1)].powi(2)).max(0.0).sqrt();
-    if rt[(0, 0)] * rt[(0, 1)] + rt[(1, 0)] * rt[(1, 1)] > 0.0 {
+    let b0 = (1.0 - rt.m11.powi(2) - rt.m21.powi(2)).max(0.0).sqrt();
+    let mut b1 = (1.0 - rt.m12.powi(2) - rt.m22.powi(2)).max(0.0).sqrt();
+    if rt.m11 * rt.m12 + rt.m21 * rt.m22 > 0.0 {
         b1 = -b1;
     }
     let candidate = |sign: f64| {
-        let c0 = Vec3::new(rt[(0, 0)], rt[(1, 0)], sign * b0);
-        let c1 = Vec3::new(rt[(0, 1)], rt[(1, 1)], sign * b1);
+        let c0 = Vec3::new(rt.m11, rt.m21, sign * b0);
+        let c1 = Vec3::new(rt.m12, rt.m22, sign * b1);
         let r_tilde = Mat3::from_columns(&[c0, c1, c0.cross(&c1)]);
         nearest_rotation(&(r_v * r_tilde))
     };
@@ -86,20 +87,15 @@ pub(super) fn planar_poses(points: &Correspondences) -> Result<[Pose; 2]> {
         })
         .collect();
     let h = homography(&plane, &points.image)?;
-    if h[(2, 2)].abs() <= 1e-12 * h.norm() {
+    if h.m33.abs() <= 1e-12 * h.norm() {
         return Err(Error::DegenerateConfiguration {
             input: "image points",
             why: "the plane's centroid projects to infinity (it lies in the camera's focal plane)",
         });
     }
-    let h = h / h[(2, 2)];
-    let v = Vec2::new(h[(0, 2)], h[(1, 2)]);
-    let j = Matrix2::new(
-        h[(0, 0)] - h[(2, 0)] * v.x,
-        h[(0, 1)] - h[(2, 1)] * v.x,
-        h[(1, 0)] - h[(2, 0)] * v.y,
-        h[(1, 1)] - h[(2, 1)] * v.y,
-    );
+    let h = h / h.m33;
+    let v = Vec2::new(h.m13, h.m23);
+    let j = Matrix2::new(h.m11 - h.m31 * v.x, h.m12 - h.m32 * v.x, h.m21 - h.m31 * v.y, h.m22 - h.m32 * v.y);
     let rotations = ippe_rotations(&v, &j).ok_or_else(collinear_image)?;
     let plane3: Vec<Vec3> = plane.iter().map(|u| Vec3::new(u.x, u.y, 0.0)).collect();
     let mut poses = [Pose::identity(); 2];

@@ -39,6 +39,7 @@
 //! estimation*, IJCV 2014; [HAR 94] Haralick et al., *Review and analysis of solutions of the three point
 //! perspective pose estimation problem*, IJCV 1994; [SCH 06] Schweighofer & Pinz, *Robust pose estimation from a planar target*, PAMI
 //! 2006; [FIS 81] Fischler & Bolles, *Random sample consensus*, CACM 1981.
+#![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
 mod dlt;
 mod homography;
@@ -150,23 +151,32 @@ impl Correspondences {
     /// Per point, the reprojection error under `c_from_o` in the input's units (`∞` for a point behind the
     /// camera).
     pub fn reprojection_errors(&self, c_from_o: &Pose) -> Vec<f64> {
-        (0..self.len()).map(|i| self.reprojection_error(c_from_o, i)).collect()
+        self.errors(c_from_o).collect()
     }
 
-    /// The reprojection error of point `i` in the input's units, `∞` when it is not in front of the camera.
-    fn reprojection_error(&self, c_from_o: &Pose, i: usize) -> f64 {
-        let p = c_from_o * Point3::from(self.object[i]);
-        if p.z.is_nan() || p.z <= 0.0 {
-            return f64::INFINITY;
-        }
-        let d = Vec2::new(p.x / p.z, p.y / p.z) - self.image[i];
-        d.component_mul(&self.scale).norm()
+    /// The reprojection errors of the points in order (see [`Correspondences::reprojection_errors`]).
+    fn errors(&self, c_from_o: &Pose) -> impl Iterator<Item = f64> + '_ {
+        let c_from_o = *c_from_o;
+        self.object.iter().zip(&self.image).map(move |(object, image)| {
+            let p = c_from_o * Point3::from(*object);
+            if p.z.is_nan() || p.z <= 0.0 {
+                return f64::INFINITY;
+            }
+            let d = Vec2::new(p.x / p.z, p.y / p.z) - image;
+            d.component_mul(&self.scale).norm()
+        })
     }
 
     /// The correspondences of the points `indices` (already validated apart from collinearity).
     fn subset(&self, indices: &[usize]) -> Result<Self> {
-        let image: Vec<Vec2> = indices.iter().map(|&i| self.image[i]).collect();
-        let object: Vec<Vec3> = indices.iter().map(|&i| self.object[i]).collect();
+        let pairs: Option<(Vec<Vec2>, Vec<Vec3>)> =
+            indices.iter().map(|&i| self.image.get(i).copied().zip(self.object.get(i).copied())).collect();
+        let Some((image, object)) = pairs else {
+            return Err(Error::Invalid {
+                input: "point indices",
+                why: format!("an index of {indices:?} is out of range for {} points", self.len()),
+            });
+        };
         Self::build(image, &object, self.scale, "image points")
     }
 }
@@ -175,7 +185,8 @@ impl Correspondences {
 fn principal_frame(object: &[Vec3]) -> Result<([f64; 3], Pose)> {
     let n = object.len() as f64;
     let centroid = object.iter().fold(Vec3::zeros(), |a, p| a + p) / n;
-    let centred = DMatrix::from_fn(object.len(), 3, |i, j| object[i][j] - centroid[j]);
+    let centred =
+        DMatrix::from_row_iterator(object.len(), 3, object.iter().flat_map(|p| <[f64; 3]>::from(p - centroid)));
     let svd = centred.try_svd(false, true, f64::EPSILON, 1000).ok_or(Error::DegenerateConfiguration {
         input: "object points",
         why: "the SVD of the centred points did not converge",
@@ -185,7 +196,8 @@ fn principal_frame(object: &[Vec3]) -> Result<([f64; 3], Pose)> {
         why: "the SVD of the centred points did not converge",
     })?;
     let s = &svd.singular_values;
-    let spread = [s[0], s.get(1).copied().unwrap_or(0.0), s.get(2).copied().unwrap_or(0.0)];
+    let mut spread = [0.0; 3];
+    spread.iter_mut().zip(s.iter()).for_each(|(to, from)| *to = *from);
     // Rows of Vᵀ are the principal axes; the third is the plane normal (make the frame right-handed).
     let mut axes = Mat3::zeros();
     for k in 0..v_t.nrows().min(3) {
@@ -212,7 +224,7 @@ pub(crate) fn nearest_rotation(m: &Mat3) -> Option<Rotation3<f64>> {
     let (u, v_t) = (svd.u?, svd.v_t?);
     let mut d = Mat3::identity();
     if (u * v_t).determinant() < 0.0 {
-        d[(2, 2)] = -1.0;
+        d.m33 = -1.0;
     }
     let r = u * d * v_t;
     r.iter().all(|x| x.is_finite()).then(|| Rotation3::from_matrix_unchecked(r))
@@ -406,25 +418,24 @@ pub fn estimate_pose(points: &Correspondences, options: &PoseOptions) -> Result<
 fn few_point_starts(points: &Correspondences) -> (Vec<(Pose, LinearStart)>, Option<Error>) {
     let mut starts: Vec<(Pose, LinearStart)> = Vec::with_capacity(7);
     let mut first_error = None;
-    let n = points.len();
     let mut widest = None;
     let mut widest_area = 0.0;
-    for i in 0..n {
-        for j in i + 1..n {
-            for k in j + 1..n {
-                let (o, im) = (&points.object, &points.image);
-                let area = (o[j] - o[i]).cross(&(o[k] - o[i])).norm();
-                let image_area = (im[j] - im[i]).perp(&(im[k] - im[i])).abs();
+    // Every triangle i < j < k.
+    let mut first = points.object.iter().zip(&points.image);
+    while let Some((o_i, im_i)) = first.next() {
+        let mut second = first.clone();
+        while let Some((o_j, im_j)) = second.next() {
+            for (o_k, im_k) in second.clone() {
+                let area = (o_j - o_i).cross(&(o_k - o_i)).norm();
+                let image_area = (im_j - im_i).perp(&(im_k - im_i)).abs();
                 if area > widest_area && image_area > 0.0 {
                     widest_area = area;
-                    widest = Some([i, j, k]);
+                    widest = Some(([*im_i, *im_j, *im_k], [*o_i, *o_j, *o_k]));
                 }
             }
         }
     }
-    if let Some(t) = widest {
-        let image = t.map(|i| points.image[i]);
-        let object = t.map(|i| points.object[i]);
+    if let Some((image, object)) = widest {
         starts.extend(p3p::p3p(&image, &object).into_iter().map(|p| (p, LinearStart::P3p)));
     }
     match posit::posit(points) {

@@ -17,20 +17,25 @@ type Poly = [f64; 5];
 
 fn mul(a: &Poly, b: &Poly) -> Poly {
     let mut c = [0.0; 5];
-    for i in 0..5 {
-        for j in 0..5 - i {
-            c[i + j] += a[i] * b[j];
+    for (i, a_i) in a.iter().enumerate() {
+        // c[i + j] += a[i] b[j] for i + j < 5.
+        for (c_ij, b_j) in c.iter_mut().skip(i).zip(b) {
+            *c_ij += a_i * b_j;
         }
     }
     c
 }
 
 fn sub(a: &Poly, b: &Poly) -> Poly {
-    core::array::from_fn(|i| a[i] - b[i])
+    let mut c = *a;
+    c.iter_mut().zip(b).for_each(|(c_i, b_i)| *c_i -= b_i);
+    c
 }
 
 fn add(a: &Poly, b: &Poly) -> Poly {
-    core::array::from_fn(|i| a[i] + b[i])
+    let mut c = *a;
+    c.iter_mut().zip(b).for_each(|(c_i, b_i)| *c_i += b_i);
+    c
 }
 
 fn eval(p: &Poly, x: f64) -> f64 {
@@ -38,7 +43,7 @@ fn eval(p: &Poly, x: f64) -> f64 {
 }
 
 fn eval_derivative(p: &Poly, x: f64) -> f64 {
-    (1..5).rev().fold(0.0, |acc, i| acc * x + i as f64 * p[i])
+    p.iter().enumerate().skip(1).rev().fold(0.0, |acc, (i, c)| acc * x + i as f64 * c)
 }
 
 /// The real roots of a polynomial of degree ≤ 4 (eigenvalues of the companion matrix, polished by Newton).
@@ -47,18 +52,14 @@ fn real_roots(p: &Poly) -> Vec<f64> {
     if !(scale > 0.0 && scale.is_finite()) {
         return Vec::new();
     }
-    let degree = (0..5).rev().find(|&i| p[i].abs() > 1e-12 * scale).unwrap_or(0);
-    if degree == 0 {
+    let Some(degree) = p.iter().rposition(|c| c.abs() > 1e-12 * scale).filter(|&d| d > 0) else {
         return Vec::new();
-    }
-    let lead = p[degree];
+    };
+    let Some((lower, &[lead, ..])) = p.split_at_checked(degree) else { return Vec::new() };
+    // First row −p[degree − 1 − i]/lead, ones under the diagonal (only the leading degree × degree block is kept).
     let mut companion = Matrix4::zeros();
-    for i in 0..degree {
-        companion[(0, i)] = -p[degree - 1 - i] / lead;
-        if i + 1 < degree {
-            companion[(i + 1, i)] = 1.0;
-        }
-    }
+    companion.row_mut(0).iter_mut().zip(lower.iter().rev()).for_each(|(m, c)| *m = -c / lead);
+    companion.fixed_view_mut::<3, 3>(1, 0).fill_diagonal(1.0);
     let companion = companion.view((0, 0), (degree, degree)).clone_owned();
     // A bounded Schur iteration: `complex_eigenvalues` on the matrix itself has no iteration limit.
     let Some(schur) = Schur::try_new(companion, f64::EPSILON, 10_000) else { return Vec::new() };
@@ -90,7 +91,7 @@ fn real_roots(p: &Poly) -> Vec<f64> {
 /// The poses `cMo` placing the three object points `object` on the rays of the normalized image points
 /// `image` (at most four; none for a degenerate triangle).
 pub(super) fn p3p(image: &[Vec2; 3], object: &[Vec3; 3]) -> Vec<Pose> {
-    let f: [Vec3; 3] = core::array::from_fn(|i| Vec3::new(image[i].x, image[i].y, 1.0).normalize());
+    let f: [Vec3; 3] = image.map(|m| Vec3::new(m.x, m.y, 1.0).normalize());
     let a2 = (object[1] - object[2]).norm_squared();
     let b2 = (object[0] - object[2]).norm_squared();
     let c2 = (object[0] - object[1]).norm_squared();

@@ -19,22 +19,27 @@ fn degenerate() -> Error {
 /// `cMo` by POSIT with point 0 as the reference point.
 pub(super) fn posit(points: &Correspondences) -> Result<Pose> {
     let (image, object) = (&points.image, &points.object);
-    let n = image.len();
-    let (m0, x0) = (object[0], image[0]);
-    let a = DMatrix::from_fn(n - 1, 3, |i, j| object[i + 1][j] - m0[j]);
+    let (Some((&m0, object)), Some((&x0, image))) = (object.split_first(), image.split_first()) else {
+        return Err(degenerate());
+    };
+    // The object vectors from point 0 (rows) and the image points after point 0.
+    let a = DMatrix::from_row_iterator(object.len(), 3, object.iter().flat_map(|p| <[f64; 3]>::from(p - m0)));
     let svd = a.try_svd(true, true, f64::EPSILON, 1000).ok_or_else(degenerate)?;
     let sv = &svd.singular_values;
     if sv.min() <= 1e-9 * sv.max() {
         return Err(degenerate());
     }
     let b = svd.pseudo_inverse(0.0).map_err(|_| degenerate())?; // 3 × (n − 1)
-    let mut eps = vec![0.0; n - 1];
+    let mut eps = vec![0.0; object.len()];
     let (mut r_rows, mut z0) = (Mat3::identity(), 1.0);
     for _ in 0..MAX_ITERATIONS {
-        let xp = DVector::from_fn(n - 1, |i, _| image[i + 1].x * (1.0 + eps[i]) - x0.x);
-        let yp = DVector::from_fn(n - 1, |i, _| image[i + 1].y * (1.0 + eps[i]) - x0.y);
+        let xp = DVector::from_iterator(eps.len(), image.iter().zip(&eps).map(|(m, e)| m.x * (1.0 + e) - x0.x));
+        let yp = DVector::from_iterator(eps.len(), image.iter().zip(&eps).map(|(m, e)| m.y * (1.0 + e) - x0.y));
         let (i_vec, j_vec) = (&b * xp, &b * yp);
-        let (i_vec, j_vec) = (Vec3::new(i_vec[0], i_vec[1], i_vec[2]), Vec3::new(j_vec[0], j_vec[1], j_vec[2]));
+        let (&[i0, i1, i2], &[j0, j1, j2]) = (i_vec.as_slice(), j_vec.as_slice()) else {
+            return Err(degenerate());
+        };
+        let (i_vec, j_vec) = (Vec3::new(i0, i1, i2), Vec3::new(j0, j1, j2));
         let (ni, nj) = (i_vec.norm(), j_vec.norm());
         if !(ni > 0.0 && nj > 0.0 && ni.is_finite() && nj.is_finite()) {
             return Err(degenerate());
@@ -49,8 +54,8 @@ pub(super) fn posit(points: &Correspondences) -> Result<Pose> {
         z0 = 1.0 / (ni * nj).sqrt();
         r_rows = Mat3::from_rows(&[iu.transpose(), ju.transpose(), k.transpose()]);
         let mut change: f64 = 0.0;
-        for (i, e) in eps.iter_mut().enumerate() {
-            let new = (object[i + 1] - m0).dot(&k) / z0;
+        for (e, p) in eps.iter_mut().zip(object) {
+            let new = (p - m0).dot(&k) / z0;
             change = change.max((new - *e).abs());
             *e = new;
         }

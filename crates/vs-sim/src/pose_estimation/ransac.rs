@@ -2,6 +2,7 @@
 //! inlier count (ties broken by the inliers' squared error), the trial count adapted to the inlier ratio, and
 //! a final estimate on the consensus set, re-estimated until the set is stable. Seeded: the same seed gives
 //! the same answer.
+#![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
 use super::{Correspondences, PoseEstimate, PoseOptions, estimate_pose, few_point_starts, homography, vvs};
 use crate::error::{Error, Result};
@@ -122,11 +123,13 @@ pub fn estimate_pose_ransac(
     let mut trials = 0;
     let mut sample = [0usize; SAMPLE];
     while trials < needed_trials {
-        trials += 1;
+        trials = trials.saturating_add(1);
         for k in 0..SAMPLE {
-            sample[k] = loop {
+            // Slot k, drawn distinct from the slots before it.
+            let Some((drawn, [slot, ..])) = sample.split_at_mut_checked(k) else { break };
+            *slot = loop {
                 let i = rng.random_range(0..n);
-                if !sample[..k].contains(&i) {
+                if !drawn.contains(&i) {
                     break i;
                 }
             };
@@ -159,7 +162,7 @@ pub fn estimate_pose_ransac(
     let mut inliers = inlier_mask(points, &pose, ransac.threshold);
     let mut estimate = None;
     for _ in 0..MAX_ROUNDS {
-        let indices: Vec<usize> = (0..n).filter(|&i| inliers[i]).collect();
+        let indices: Vec<usize> = inliers.iter().enumerate().filter(|&(_, &inlier)| inlier).map(|(i, _)| i).collect();
         if indices.len() < ransac.min_inliers {
             return Err(failed(indices.len()));
         }
@@ -210,12 +213,11 @@ fn hypotheses(sample: &Correspondences, options: &PoseOptions) -> Vec<Pose> {
 
 /// Inlier count of `pose` and the truncated squared error `Σ min(eᵢ², τ²)` (MSAC's score) used to break ties.
 fn consensus(points: &Correspondences, pose: &Pose, threshold: f64) -> (usize, f64) {
-    let mut count = 0;
+    let mut count: usize = 0;
     let mut score = 0.0;
-    for i in 0..points.len() {
-        let e = points.reprojection_error(pose, i);
+    for e in points.errors(pose) {
         if e <= threshold {
-            count += 1;
+            count = count.saturating_add(1);
             score += e * e;
         } else {
             score += threshold * threshold;
@@ -225,7 +227,7 @@ fn consensus(points: &Correspondences, pose: &Pose, threshold: f64) -> (usize, f
 }
 
 fn inlier_mask(points: &Correspondences, pose: &Pose, threshold: f64) -> Vec<bool> {
-    (0..points.len()).map(|i| points.reprojection_error(pose, i) <= threshold).collect()
+    points.errors(pose).map(|e| e <= threshold).collect()
 }
 
 /// Trials needed to draw an all-inlier minimal sample with probability `confidence` at inlier ratio `w`.

@@ -54,20 +54,21 @@ fn linearize(
     points: &Correspondences,
     c_from_o: &Pose,
 ) -> core::result::Result<(DVector<f64>, DMatrix<f64>), (usize, f64)> {
-    let n = points.len();
-    let mut e = DVector::zeros(2 * n);
-    let mut l = DMatrix::zeros(2 * n, 6);
+    // Two rows per point (`2 n` does not overflow: the points are in memory).
+    let rows = points.len().saturating_mul(2);
+    let mut e = DVector::zeros(rows);
+    let mut l = DMatrix::zeros(rows, 6);
     let s = points.scale;
-    for (i, (x_star, p_o)) in points.image.iter().zip(&points.object).enumerate() {
+    let pairs = points.image.iter().zip(&points.object);
+    for (i, ((x_star, p_o), [e_x, e_y])) in pairs.zip(e.as_mut_slice().as_chunks_mut::<2>().0).enumerate() {
         let p_c = c_from_o * Point3::from(*p_o);
         let point = Point::from_camera_point(&p_c.coords).map_err(|_| (i, p_c.z))?;
-        e[2 * i] = s.x * (point.x() - x_star.x);
-        e[2 * i + 1] = s.y * (point.y() - x_star.y);
+        *e_x = s.x * (point.x() - x_star.x);
+        *e_y = s.y * (point.y() - x_star.y);
         let li = point.interaction();
-        for j in 0..6 {
-            l[(2 * i, j)] = s.x * li[(0, j)];
-            l[(2 * i + 1, j)] = s.y * li[(1, j)];
-        }
+        let row = i.saturating_mul(2);
+        l.fixed_view_mut::<1, 6>(row, 0).copy_from(&(s.x * li.fixed_rows::<1>(0)));
+        l.fixed_view_mut::<1, 6>(row.saturating_add(1), 0).copy_from(&(s.y * li.fixed_rows::<1>(1)));
     }
     Ok((e, l))
 }
@@ -129,7 +130,7 @@ pub(super) fn refine(
             }
             alpha *= 0.5;
         }
-        iterations += 1;
+        iterations = iterations.saturating_add(1);
         match accepted {
             Some((candidate, c)) => {
                 last_update = alpha * delta.norm();
