@@ -1,10 +1,11 @@
 //! numpy in, numpy out: arrays of any float dtype and layout are converted once into fixed-size nalgebra
 //! types (or row slices), and results come back as C-ordered float64 arrays.
+#![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
 use crate::errors::{IntoPyResult, raise, shape_error};
 use nalgebra::{SMatrix, SVector};
 use numpy::ndarray::{Array2, Array3, ArrayView, ArrayView2, Dimension, Ix1, Ix2, Ix3};
-use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLike};
+use numpy::{AllowTypeChange, Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLike};
 use pyo3::prelude::*;
 use vs_core::math::{Mat4, Pose, Vec3, pose_from_matrix};
 
@@ -56,7 +57,9 @@ pub fn vector<const N: usize>(a: &In1<'_>, name: &str) -> PyResult<SVector<f64, 
     if view.len() != N {
         return Err(shape_error(format!("{name}: expected shape ({N},), got ({},)", view.len())));
     }
-    Ok(SVector::<f64, N>::from_fn(|i, _| view[i]))
+    let mut v = SVector::<f64, N>::zeros();
+    v.iter_mut().zip(view.iter()).for_each(|(to, from)| *to = *from);
+    Ok(v)
 }
 
 /// Reads a 1-D vector of any length named `name`.
@@ -71,7 +74,27 @@ pub fn matrix<const R: usize, const C: usize>(a: &In2<'_>, name: &str) -> PyResu
         let (r, c) = view.dim();
         return Err(shape_error(format!("{name}: expected shape ({R}, {C}), got ({r}, {c})")));
     }
-    Ok(SMatrix::<f64, R, C>::from_fn(|i, j| view[(i, j)]))
+    Ok(fixed(&view))
+}
+
+/// A `R × C` view (its shape checked by the caller) as a fixed-size matrix.
+fn fixed<const R: usize, const C: usize>(view: &ArrayView2<'_, f64>) -> SMatrix<f64, R, C> {
+    let mut m = SMatrix::<f64, R, C>::zeros();
+    // Column-major order on both sides: the view's transpose iterates the view by columns.
+    m.iter_mut().zip(view.t().iter()).for_each(|(to, from)| *to = *from);
+    m
+}
+
+/// The rows of an `(n, C)` view (its width checked by the caller) as arrays.
+pub fn row_arrays<const C: usize>(view: &ArrayView2<'_, f64>) -> Vec<[f64; C]> {
+    view.rows()
+        .into_iter()
+        .map(|row| {
+            let mut r = [0.0; C];
+            r.iter_mut().zip(row).for_each(|(to, from)| *to = *from);
+            r
+        })
+        .collect()
 }
 
 /// Reads an `(n, C)` array of rows named `name` (`n ≥ 0`).
@@ -81,7 +104,7 @@ pub fn rows<const C: usize>(a: &In2<'_>, name: &str) -> PyResult<Vec<[f64; C]>> 
     if c != C {
         return Err(shape_error(format!("{name}: expected shape (n, {C}), got ({n}, {c})")));
     }
-    Ok((0..n).map(|i| core::array::from_fn(|j| view[(i, j)])).collect())
+    Ok(row_arrays(&view))
 }
 
 /// Reads an `(n, 3)` array of 3-D points named `name`.
@@ -103,9 +126,10 @@ pub fn poses_in(a: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Pose>>
     if (r, c) != (4, 4) {
         return Err(shape_error(format!("{name}: expected shape (N, 4, 4), got ({n}, {r}, {c})")));
     }
-    (0..n)
-        .map(|k| {
-            let m = Mat4::from_fn(|i, j| v[(k, i, j)]);
+    v.outer_iter()
+        .enumerate()
+        .map(|(k, m)| {
+            let m: Mat4 = fixed(&m);
             pose_from_matrix(name, &m).map_err(|e| raise(e.kind(), format!("{name}[{k}]: {e}")))
         })
         .collect()
@@ -117,7 +141,11 @@ pub fn out2<'py, const R: usize, const C: usize>(py: Python<'py>, m: &SMatrix<f6
     let t = m.transpose();
     match ArrayView2::from_shape((R, C), t.as_slice()) {
         Ok(view) => PyArray2::from_array(py, &view),
-        Err(_) => Array2::from_shape_fn((R, C), |(i, j)| m[(i, j)]).into_pyarray(py),
+        Err(_) => {
+            let mut a = Array2::zeros((R, C));
+            a.iter_mut().zip(t.iter()).for_each(|(to, from)| *to = *from);
+            a.into_pyarray(py)
+        }
     }
 }
 
@@ -126,12 +154,21 @@ pub fn out_rows6<'py>(py: Python<'py>, l: &[[f64; 6]]) -> Bound<'py, PyArray2<f6
     let flat = l.as_flattened();
     match ArrayView2::from_shape((l.len(), 6), flat) {
         Ok(view) => PyArray2::from_array(py, &view),
-        Err(_) => Array2::from_shape_fn((l.len(), 6), |(i, j)| l[i][j]).into_pyarray(py),
+        Err(_) => {
+            let mut a = Array2::zeros((l.len(), 6));
+            a.iter_mut().zip(flat).for_each(|(to, from)| *to = *from);
+            a.into_pyarray(py)
+        }
     }
 }
 
 /// A row-major buffer as a C-ordered `(n, c)` array (moved, not copied).
-pub fn out_flat<'py>(py: Python<'py>, data: Vec<f64>, n: usize, c: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+pub fn out_flat<'py, T: Element>(
+    py: Python<'py>,
+    data: Vec<T>,
+    n: usize,
+    c: usize,
+) -> PyResult<Bound<'py, PyArray2<T>>> {
     Array2::from_shape_vec((n, c), data)
         .map(|a| a.into_pyarray(py))
         .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("internal: {e}")))
@@ -150,13 +187,10 @@ pub fn out_pose<'py>(py: Python<'py>, p: &Pose) -> Bound<'py, PyArray2<f64>> {
 /// Poses as a C-ordered `(N, 4, 4)` array.
 pub fn out_poses<'py>(py: Python<'py>, poses: &[Pose]) -> Bound<'py, PyArray3<f64>> {
     let mut a = Array3::<f64>::zeros((poses.len(), 4, 4));
-    for (k, p) in poses.iter().enumerate() {
-        let m = p.to_homogeneous();
-        for i in 0..4 {
-            for j in 0..4 {
-                a[(k, i, j)] = m[(i, j)];
-            }
-        }
+    for (mut a_k, p) in a.outer_iter_mut().zip(poses) {
+        // The transpose's column-major order is the pose's row-major order.
+        let t = p.to_homogeneous().transpose();
+        a_k.iter_mut().zip(t.iter()).for_each(|(to, from)| *to = *from);
     }
     a.into_pyarray(py)
 }

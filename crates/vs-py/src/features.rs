@@ -1,8 +1,9 @@
 //! Feature objects (`visual_servoing.Feature`) and their constructors (`visual_servoing.features`): a
 //! feature's value `s`, interaction matrix `L_s` and which components are angles, taken once from the
 //! core's feature. Tasks stack them with features defined in Python.
+#![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
-use crate::conv::{In1, In2, out_rows6, vec_any};
+use crate::conv::{In1, In2, out_rows6, row_arrays, vec_any};
 use crate::errors::{raise, shape_error, to_py};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -78,10 +79,10 @@ pub fn angle_flags(angles: Option<&Bound<'_, PyAny>>, dim: usize, what: &str) ->
         to_py(format!("{what}: angles must be a list of component indices or a boolean mask of length {dim}"))
     })?;
     for i in idx {
-        if i >= dim {
+        let Some(flag) = flags.get_mut(i) else {
             return Err(shape_error(format!("{what}: angle index {i} out of range for {dim} components")));
-        }
-        flags[i] = true;
+        };
+        *flag = true;
     }
     Ok(flags)
 }
@@ -93,7 +94,7 @@ pub fn l_rows(l: &In2<'_>, k: usize, what: &str) -> PyResult<Vec<[f64; 6]>> {
         let (r, c) = view.dim();
         return Err(shape_error(format!("{what}: expected shape ({k}, 6), got ({r}, {c})")));
     }
-    Ok((0..k).map(|i| core::array::from_fn(|j| view[(i, j)])).collect())
+    Ok(row_arrays(&view))
 }
 
 #[pymethods]
@@ -261,7 +262,7 @@ pub mod features {
     fn line_from_planes(plane1: In1<'_>, plane2: In1<'_>) -> Out {
         let a: nalgebra::SVector<f64, 4> = vector(&plane1, "plane1")?;
         let b: nalgebra::SVector<f64, 4> = vector(&plane2, "plane2")?;
-        PyFeature::of(&Line::from_planes(&[a[0], a[1], a[2], a[3]], &[b[0], b[1], b[2], b[3]]).py()?)
+        PyFeature::of(&Line::from_planes(&a.into(), &b.into()).py()?)
     }
 
     /// `θu` of `c*Rc` (`kind="cdRc"`) or `cRc*` (`"cRcd"`) [6.45]/[6.49].
@@ -373,7 +374,7 @@ pub mod features {
     #[allow(non_snake_case)]
     fn affine(params: In1<'_>, A: f64, B: f64, C: f64) -> Out {
         let p: Vec6 = vector(&params, "params")?;
-        PyFeature::of(&Affine::new(&[p[0], p[1], p[2], p[3], p[4], p[5]], &Vec3::new(A, B, C)).py()?)
+        PyFeature::of(&Affine::new(&p.into(), &Vec3::new(A, B, C)).py()?)
     }
 
     /// The raw moment `m_ij` [6.36] of an object on the plane `1/Z = A x + B y + C`.

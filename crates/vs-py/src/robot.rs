@@ -1,5 +1,6 @@
 //! `visual_servoing.Robot`: a serial chain of a URDF (vs_sim::Robot) — forward kinematics, Jacobians, limits
 //! and a camera mount.
+#![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
 use crate::conv::{In1, In2, out_flat, out_pose, pose as read_pose, vec_any};
 use crate::errors::{IntoPyResult, to_py};
@@ -37,7 +38,7 @@ impl PyRobot {
 
     fn jac_into(&self, q: &[f64], f: JacobianFrame, camera: bool) -> PyResult<(Vec<f64>, Pose)> {
         let n = self.chain.dof();
-        let mut buf = vec![0.0; 6 * n];
+        let mut buf = vec![0.0; n.saturating_mul(6)];
         // A row-major (6, n) view of the buffer: element (i, j) at i·n + j.
         let mut view = MatrixViewMut6xX::from_slice_with_strides_mut(&mut buf, n, n.max(1), 1);
         let pose = if camera {

@@ -1,5 +1,6 @@
 //! `simulate_robot`: vs_sim's closed loop on a URDF robot, eye-in-hand or eye-to-hand with one or several
 //! cameras. The loop runs without the GIL.
+#![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
 use crate::conv::{In1, In2, out_flat, out_poses, points3, pose as read_pose, poses_in, vec_any};
 use crate::errors::{IntoPyResult, to_py};
@@ -7,8 +8,7 @@ use crate::interrupt::watched;
 use crate::projection::PyScene;
 use crate::robot::PyRobot;
 use crate::sim::{PyCamera, controller_model, occlusion, set_status};
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArrayMethods};
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use vs_core::math::Pose;
@@ -118,16 +118,14 @@ pub fn simulate_robot<'py>(
     let d = PyDict::new(py);
     d.set_item("q", out_flat(py, run.q.clone(), n, dof)?)?;
     d.set_item("qdot", out_flat(py, run.qdot.clone(), n, dof)?)?;
-    let clamped = Array2::from_shape_fn((n, dof), |(i, j)| run.clamped[i * dof + j]);
-    d.set_item("clamped", clamped.into_pyarray(py))?;
+    d.set_item("clamped", out_flat(py, run.clamped.clone(), n, dof)?)?;
     d.set_item("features", out_flat(py, run.features.clone(), n, run.dim)?)?;
     d.set_item("error", out_flat(py, run.errors.clone(), n, run.dim)?)?;
     d.set_item("desired", PyArray1::from_slice(py, &run.desired))?;
     let poses = out_poses(py, &run.c_from_o);
     d.set_item("cMo", poses.reshape([n, cameras, 4, 4])?)?;
-    let np = pts.len() * cameras;
-    let visible = Array2::from_shape_fn((n, np), |(i, j)| run.visible[i * np + j]);
-    d.set_item("visible", visible.into_pyarray(py).reshape([n, cameras, pts.len()])?)?;
+    let visible = out_flat(py, run.visible.clone(), n, pts.len().saturating_mul(cameras))?;
+    d.set_item("visible", visible.reshape([n, cameras, pts.len()])?)?;
     d.set_item("rank", PyArray1::from_vec(py, run.rank.iter().map(|&r| r as i64).collect()))?;
     d.set_item("gain", PyArray1::from_slice(py, &run.lambda))?;
     let v: Vec<f64> = run.camera_velocity.iter().flat_map(|v| v.iter().copied()).collect();

@@ -1,4 +1,5 @@
 //! The simulator side: `Camera` and `simulate_points` (a free-flying camera servoing on object points).
+#![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
 use crate::control::PyGain;
 use crate::conv::{
@@ -7,8 +8,7 @@ use crate::conv::{
 use crate::errors::{IntoPyResult, to_py};
 use crate::interrupt::{Report, watched};
 use crate::projection::PyScene;
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2};
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use std::sync::Arc;
@@ -87,7 +87,7 @@ impl PyCamera {
     /// Pixels `(u, v)` (n, 2) of 3-D points in the camera frame (n, 3); ValueError for a point behind it.
     fn project<'py>(&self, py: Python<'py>, points: In2<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let pts = points3(&points, "points")?;
-        let mut out = Vec::with_capacity(2 * pts.len());
+        let mut out = Vec::with_capacity(pts.len().saturating_mul(2));
         for p in &pts {
             let uv = self.inner.project(p).py()?;
             out.extend_from_slice(&[uv.x, uv.y]);
@@ -262,8 +262,7 @@ fn run_dict<'py>(
     d.set_item("desired", PyArray1::from_slice(py, &run.desired))?;
     d.set_item("cMo", out_poses(py, &run.poses))?;
     d.set_item("final_cMo", out_pose(py, &run.final_pose))?;
-    let visible = Array2::from_shape_fn((n, points), |(i, j)| run.visible[i * points + j]);
-    d.set_item("visible", visible.into_pyarray(py))?;
+    d.set_item("visible", out_flat(py, run.visible.clone(), n, points)?)?;
     set_status(&d, &run.status)?;
     let diag = |f: &dyn Fn(&vs_core::diagnostics::Diagnostics) -> f64| -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_vec(py, run.diagnostics.iter().map(f).collect())
@@ -391,7 +390,10 @@ fn specs<'py>(features: &Bound<'py, PyAny>) -> PyResult<(Vec<Spec>, Vec<Callable
 }
 
 /// The models of `specs`; `callable(i)` builds the model of callable `i`.
-fn mixed<'a>(specs: &[Spec], mut callable: impl FnMut(usize, &mut Mixed<'a>)) -> vs_sim::Result<Mixed<'a>> {
+fn mixed<'a>(
+    specs: &[Spec],
+    mut callable: impl FnMut(usize, &mut Mixed<'a>) -> vs_sim::Result<()>,
+) -> vs_sim::Result<Mixed<'a>> {
     let mut m = Mixed::new();
     for s in specs {
         match s {
@@ -400,7 +402,7 @@ fn mixed<'a>(specs: &[Spec], mut callable: impl FnMut(usize, &mut Mixed<'a>)) ->
             Spec::Moments(p) => m.push(PolygonMoments::new(p)?),
             Spec::Sphere(c, r) => m.push(EllipseModel::sphere(c, *r)?),
             Spec::Circle(c, n, r) => m.push(EllipseModel::circle(c, n, *r)?),
-            Spec::Callable(i) => callable(*i, &mut m),
+            Spec::Callable(i) => callable(*i, &mut m)?,
         }
     }
     Ok(m)
@@ -485,14 +487,17 @@ pub fn simulate_task<'py>(
     let (specs, callables) = specs(&features)?;
     let (run, points) = if callables.is_empty() {
         watched(py, &cfg.cancel, None, || {
-            let mut m = mixed(&specs, |_, _| {})?;
+            let mut m = mixed(&specs, |_, _| Ok(()))?;
             let run = simulate(&mut m, &c_from_o, &cd_from_o, &cfg)?;
             Ok::<_, vs_sim::Error>((run, m.points().to_vec()))
         })?
         .py()?
     } else {
         let mut m = mixed(&specs, |i, m| {
-            let (f, angles) = &callables[i];
+            let (f, angles) = callables.get(i).ok_or_else(|| vs_sim::Error::Invalid {
+                input: "features",
+                why: format!("no feature callable {i} among {}", callables.len()),
+            })?;
             let f = f.clone();
             m.push(FnModel::new(
                 move |pose: &Pose, rows: &mut Rows| {
@@ -501,6 +506,7 @@ pub fn simulate_task<'py>(
                 },
                 angles,
             ));
+            Ok(())
         })
         .py()?;
         let run = simulate(&mut m, &c_from_o, &cd_from_o, &cfg).py()?;
