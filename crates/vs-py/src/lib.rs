@@ -1,5 +1,6 @@
 //! Python bindings of visual-servoing: the `visual_servoing._vs` extension module. A thin layer: it converts
 //! numpy arrays and maps errors; the logic stays in vs-core and vs-sim.
+#![deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::todo, clippy::unimplemented)]
 
 mod control;
 mod conv;
