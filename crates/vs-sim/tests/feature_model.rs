@@ -105,3 +105,33 @@ fn validation_names_the_input() {
     }
     assert!(Points::new(&[]).unwrap_err().to_string().contains("points"));
 }
+
+/// A feature of `dim` components, whatever `MAX_FEATURE_DIM` says.
+struct Wide(usize);
+
+impl vs_core::features::Feature for Wide {
+    fn name(&self) -> &'static str {
+        "wide"
+    }
+    fn dim(&self) -> usize {
+        self.0
+    }
+    fn write(&self, s: &mut [f64], l: &mut [[f64; 6]]) {
+        s.fill(1.0);
+        l.fill([2.0; 6]);
+    }
+}
+
+#[test]
+fn a_feature_wider_than_the_scratch_is_an_error_not_a_panic() {
+    let max = vs_core::features::MAX_FEATURE_DIM;
+    let mut rows = Rows::default();
+    rows.push_feature(&Wide(max)).unwrap();
+    assert_eq!((rows.s.len(), rows.l.len(), rows.angles.len()), (max, max, max));
+    let err = rows.push_feature(&Wide(max + 1)).unwrap_err();
+    assert!(
+        matches!(err, vs_core::Error::CapacityExceeded { input: "wide", needed, capacity } if needed == max + 1 && capacity == max),
+        "{err:?}"
+    );
+    assert_eq!(rows.len(), max, "nothing is appended on error");
+}
