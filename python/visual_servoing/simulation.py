@@ -18,7 +18,7 @@ from typing import Any, Callable, Dict, Iterable, List, Literal, Optional, Seque
 import numpy as np
 
 from . import _vs
-from ._vs import Camera, Gain, VisualServoingError
+from ._vs import Camera, Gain, NonFiniteError, ShapeError, VisualServoingError
 from ._vs import scenario as _scenario
 
 __all__ = [
@@ -48,6 +48,10 @@ def square(side: float = _vs.scenario.SIDE) -> np.ndarray:
     """The scenario's planar square (4, 3) in the object frame, corners P1..P4: :func:`scenario.square`
     (scaled when ``side`` is not the scenario's 0.2 m)."""
     P = _vs.scenario.square()
+    if not np.isfinite(side):
+        raise NonFiniteError(f"side must be finite, got {side}")
+    if not side > 0:
+        raise VisualServoingError(f"side must be > 0, got {side}")
     return P if side == _vs.scenario.SIDE else P * (side / _vs.scenario.SIDE)
 
 
@@ -117,9 +121,11 @@ class Result:
         Z = X[..., 2]
         with np.errstate(divide="ignore", invalid="ignore"):
             xy = X[..., :2] / Z[..., None]
-        xy[Z <= 0] = np.nan
-        uv = self.camera.pixel(xy.reshape(-1, 2)) if xy.size else xy.reshape(-1, 2)
-        return np.asarray(uv).reshape(xy.shape)
+        front = (Z > 0) & np.isfinite(xy).all(axis=-1)
+        uv = np.full(xy.shape, np.nan)
+        if front.any():
+            uv[front] = self.camera.pixel(xy[front])
+        return uv
 
     def desired_image_points(self) -> np.ndarray:
         """Pixels (n, 2) of the object points at the desired pose."""
@@ -160,7 +166,7 @@ def _intrinsics(m: Optional[Sequence[float]]) -> Optional[Tuple[float, float, fl
     if m is None:
         return None
     if len(m) != 4:
-        raise VisualServoingError(f"model_intrinsics must be (px, py, u0, v0), got {len(m)} values")
+        raise ShapeError(f"model_intrinsics must be (px, py, u0, v0), got {len(m)} values")
     return (float(m[0]), float(m[1]), float(m[2]), float(m[3]))
 
 

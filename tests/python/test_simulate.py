@@ -52,7 +52,7 @@ def test_ibvs_matches_a_python_loop_over_the_bindings(scenario):
 
 def test_behind_the_camera_at_the_start_raises(scenario):
     P, _, cdMo = scenario
-    with pytest.raises(ValueError, match=r"cMo is invalid: point 0 is behind the camera"):
+    with pytest.raises(vs.DegenerateGeometryError, match=r"cMo: point 0 of the object is behind the camera there"):
         vs.simulate_points(P, vs.pose([0, 0, -0.5], [0, 0, 0]), cdMo, "ibvs")
 
 
@@ -128,7 +128,7 @@ def test_batch_in_threads_and_errors_kept(scenario):
 
 
 def test_batch_progress_bar_counts_every_run(scenario, capsys):
-    pytest.importorskip("tqdm")
+    import tqdm  # noqa: F401  (the test extra installs it)
     P, cMo, cdMo = scenario
     runs = [dict(points=P, cMo=cMo, cdMo=cdMo, law="ibvs", iterations=5)] * 3
     for workers in (1, 2):
@@ -141,16 +141,16 @@ def test_batch_progress_bar_counts_every_run(scenario, capsys):
 
 def test_invalid_settings_are_rejected_with_their_name(scenario):
     P, cMo, cdMo = scenario
-    for kw, msg in ((dict(noise=-1.0), r"noise \(pixel σ\) is invalid: must be finite and ≥ 0"),
-                    (dict(noise=np.nan), r"noise \(pixel σ\) is invalid: must be finite"),
+    for kw, msg in ((dict(noise=-1.0), "noise is invalid: must be finite and ≥ 0, got -1"),
+                    (dict(noise=np.nan), "noise is invalid: must be finite"),
                     (dict(stop_error=np.nan), "stop_error is invalid: must be finite and ≥ 0"),
                     (dict(integration="rk45"), "integration is invalid: must be"),
-                    (dict(integration="continuous", substeps=0), "substeps is invalid: must be ≥ 1")):
+                    (dict(integration="continuous", substeps=0), r"substeps is invalid: must be in 1\.\.=10000, got 0")):
         with pytest.raises(ValueError, match=msg):
             vs.simulate_points(P, cMo, cdMo, "ibvs", **kw)
     with pytest.raises(ValueError, match="tol is invalid: must be finite and ≥ 0, got -1"):
         vs.convergence_map(P, cMo[None], cdMo, "ibvs", tol=-1.0)
-    with pytest.raises(ValueError, match="noise \\(pixel σ\\) is invalid: must be finite"):
+    with pytest.raises(ValueError, match="noise is invalid: must be finite"):
         vs.calibration_study(P, cMo, cdMo, "ibvs", runs=2, noise=-1.0)
 
 
@@ -209,3 +209,14 @@ def test_ctrl_c_cancels_a_rust_batch(scenario):
         vs.convergence_map(P, initial, cdMo, "ibvs", tol=0.0, progress=False)
     assert time.perf_counter() - t0 < 5.0
     timer.join()
+
+
+def test_image_points_are_nan_behind_the_camera(scenario):
+    P, _, cdMo = scenario
+    # IBVS with L_{s*} from a 160° rotation about the optical axis: a point passes behind the camera.
+    r = vs.simulate_points(P, vs.pose([0, 0, 0.9], np.radians([0, 0, 160])), cdMo, "ibvs", "desired")
+    assert r.status_kind == "point_behind_camera"
+    uv = r.image_points()
+    X = np.einsum("kij,nj->kni", r.poses()[:, :3, :3], P) + r.poses()[:, None, :3, 3]
+    behind = X[..., 2] <= 0
+    assert behind.any() and np.isnan(uv[behind]).all() and np.isfinite(uv[~behind]).all()

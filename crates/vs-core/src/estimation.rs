@@ -127,7 +127,7 @@ pub fn interaction_from_samples<const K: usize, const M: usize>(
     dr: &SMatrix<f64, 6, M>,
     tolerance: f64,
 ) -> Result<(Interaction<K>, usize)> {
-    check_finite("feature changes ΔS", ds.as_slice())?;
+    check_finite("feature changes ΔS (dS)", ds.as_slice())?;
     check_finite("camera displacements ΔR", dr.as_slice())?;
     check_tolerance("rank tolerance", tolerance)?;
     let drt: SMatrix<f64, M, 6> = dr.transpose();
@@ -414,7 +414,7 @@ impl<const K: usize> OnlineInteraction<K> {
             }
         };
         check_finite("estimated interaction matrix", l.as_slice())?;
-        self.state = OnlineInteractionState { l, p, updates: self.state.updates + 1, residual };
+        self.state = OnlineInteractionState { l, p, updates: self.state.updates.saturating_add(1), residual };
         Ok(true)
     }
 

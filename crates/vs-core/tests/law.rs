@@ -181,6 +181,48 @@ fn transpose_damped_and_user_defined() {
     assert!((cd.step(&stack).unwrap() - want).amax() < 1e-12);
 }
 
+/// A combination matrix `C` only applies to `inversion = user` (`e = C (s − s*)`, `v = −λ (C L̂)⁺ e`): the
+/// other laws form `C` from `L̂` themselves, so a `C` given to them was stored and silently ignored. It is
+/// refused, and under `user` it changes the result as [6.64] says.
+#[test]
+fn a_combination_matrix_is_applied_or_refused() {
+    let mut stack = Stack::<8>::new();
+    point_stack(&SQUARE, &start(), &mut stack);
+    let (l, e) = (*stack.interaction_full(), *stack.error_full());
+    // A C that weights the first point ten times more than the others: not L̂⁺, and it changes v.
+    let mut cm = l.transpose();
+    for i in 0..6 {
+        cm[(i, 0)] *= 10.0;
+        cm[(i, 1)] *= 10.0;
+    }
+    let want = -0.5 * (cm * l).try_inverse().unwrap() * cm * e;
+    let plain = -0.5 * pinv(&l) * e;
+    assert!((want - plain).amax() > 1e-3, "the weighting matters");
+    for inversion in [Inversion::PseudoInverse, Inversion::DampedLeastSquares { damping: 0.1 }, Inversion::Transpose] {
+        let mut servo = Servo::<8>::new(gain(0.5), InteractionSource::Current).with_inversion(inversion).unwrap();
+        let before = servo.step(&stack).unwrap();
+        let refused = servo.set_combination(&cm, 8);
+        assert!(
+            matches!(refused, Err(Error::NotSet { input: "inversion \"user\"", .. })),
+            "{inversion:?}: {refused:?}"
+        );
+        assert_eq!(servo.state().combination, None, "nothing stored");
+        assert_eq!(servo.step(&stack).unwrap(), before);
+    }
+    let mut user =
+        Servo::<8>::new(gain(0.5), InteractionSource::Current).with_inversion(Inversion::UserDefined).unwrap();
+    user.set_combination(&cm, 8).unwrap();
+    assert!((user.step(&stack).unwrap() - want).amax() < 1e-12);
+    assert!((user.task_error() - cm * e).amax() < 1e-15, "e = C (s − s*)");
+    // Kept across a change of inversion and back, and through (config, state).
+    user.set_inversion(Inversion::PseudoInverse).unwrap();
+    assert!((user.step(&stack).unwrap() - plain).amax() < 1e-12);
+    let restored = Servo::<8>::from_parts(&user.config(), &user.state()).unwrap();
+    user.set_inversion(Inversion::UserDefined).unwrap();
+    assert!((user.step(&stack).unwrap() - want).amax() < 1e-12);
+    assert_eq!(restored.state().combination, user.state().combination);
+}
+
 #[test]
 fn gains_constant_and_adaptive() {
     for bad in [0.0, -0.5, f64::NAN, f64::INFINITY] {
@@ -192,7 +234,7 @@ fn gains_constant_and_adaptive() {
     let g = Gain::adaptive(4.0, 0.4, 30.0).unwrap();
     for x in [0.0, 0.01, 0.1, 1.0, 10.0] {
         let want = (4.0 - 0.4) * (-30.0 * x / (4.0 - 0.4f64)).exp() + 0.4;
-        assert!((g.value(x) - want).abs() < 1e-15);
+        assert!((g.value(x).unwrap() - want).abs() < 1e-15);
     }
     let visp = Gain::visp_default();
     assert!((visp.at_zero() - 1.666).abs() < 1e-15 && (visp.at_infinity() - 0.1666).abs() < 1e-15);
@@ -203,11 +245,33 @@ fn gains_constant_and_adaptive() {
     let mut servo = Servo::<8>::new(g, InteractionSource::Current);
     let v = servo.step(&stack).unwrap();
     let x = servo.e1().amax();
-    assert_eq!(servo.diagnostics().gain, g.value(x));
-    assert!((v + g.value(x) * servo.e1()).amax() < 1e-15);
+    assert_eq!(servo.diagnostics().gain, g.value(x).unwrap());
+    assert!((v + g.value(x).unwrap() * servo.e1()).amax() < 1e-15);
     let mut servo = Servo::<8>::new(g.with_input(GainInput::ErrorNorm), InteractionSource::Current);
     servo.step(&stack).unwrap();
-    assert_eq!(servo.diagnostics().gain, g.value(stack.error().norm()));
+    assert_eq!(servo.diagnostics().gain, g.value(stack.error().norm()).unwrap());
+}
+
+/// A gain is a function of a norm: a negative or NaN input is an error, not a value (it was `λ > λ(0)` for
+/// `x < 0` and `λ(∞)` for NaN), and `evaluate` does not let `‖e1‖∞` skip a NaN entry of `e1`.
+#[test]
+fn gains_refuse_negative_and_nan_inputs() {
+    let g = Gain::adaptive(4.0, 0.4, 30.0).unwrap();
+    assert_eq!(g.value(f64::INFINITY).unwrap(), 0.4, "λ(+∞) = λ∞");
+    assert!(matches!(g.value(-1e-3), Err(Error::OutOfRange { input: "gain input x", .. })));
+    assert!(matches!(g.value(f64::NAN), Err(Error::NonFinite { input: "gain input x", .. })));
+    assert!(matches!(g.value(f64::NEG_INFINITY), Err(Error::OutOfRange { .. })));
+    let constant = Gain::constant(0.5).unwrap();
+    assert!(constant.value(-1.0).is_err() && constant.value(f64::NAN).is_err(), "constant gains too");
+    let e1 = SVector::<f64, 3>::new(f64::NAN, 0.2, -0.1);
+    assert!(matches!(g.evaluate(&e1, 0.0), Err(Error::NonFinite { .. })), "‖e1‖∞ would skip the NaN");
+    let ok = SVector::<f64, 3>::new(0.3, 0.2, -0.1);
+    assert_eq!(g.evaluate(&ok, f64::NAN).unwrap(), g.value(0.3).unwrap(), "the unread input is not checked");
+    let by_error = g.with_input(GainInput::ErrorNorm);
+    assert!(matches!(by_error.evaluate(&ok, -1.0), Err(Error::OutOfRange { .. })));
+    assert!(matches!(by_error.evaluate(&ok, f64::NAN), Err(Error::NonFinite { .. })));
+    assert!(matches!(by_error.evaluate(&e1, f64::INFINITY), Err(Error::NonFinite { .. })));
+    assert_eq!(by_error.evaluate(&e1, 0.1).unwrap(), g.value(0.1).unwrap(), "e1 is not read");
 }
 
 #[test]
@@ -258,8 +322,28 @@ fn feed_forward_term() {
     assert!(matches!(servo.step_with_feedforward(&stack, &bad), Err(Error::NonFinite { .. })));
 }
 
+/// `−λ L⁺ e` with an independent pseudo-inverse (nalgebra's dynamic SVD, ViSP's `σ ≤ 1e-6 σ_max` dropped) or,
+/// with `damping = μ`, `−λ (LᵀL + μ²I)⁻¹ Lᵀ e`.
+fn reference_velocity<const K: usize>(stack: &Stack<K>, lambda: f64, damping: Option<f64>) -> Vec6 {
+    let n = stack.len();
+    let l = nalgebra::DMatrix::from_fn(n, 6, |i, j| stack.interaction_full()[(i, j)]);
+    let e = nalgebra::DVector::from_fn(n, |i, _| stack.error_full()[i]);
+    let x = match damping {
+        None => {
+            let svd = l.clone().svd(true, true);
+            let tol = 1e-6 * svd.singular_values.max();
+            svd.pseudo_inverse(tol).unwrap() * e
+        }
+        Some(mu) => {
+            let lt = l.transpose();
+            (&lt * &l + nalgebra::DMatrix::identity(6, 6) * (mu * mu)).try_inverse().unwrap() * lt * e
+        }
+    };
+    Vec6::from_fn(|i, _| -lambda * x[i])
+}
+
 #[test]
-fn rank_drops_give_bounded_velocities() {
+fn rank_drops_give_the_truncated_pseudo_inverse_velocity() {
     // Three aligned points: L (6×6) loses rank.
     let obj = [[-0.1, 0.0, 0.0], [0.0, 0.0, 0.0], [0.1, 0.0, 0.0]];
     let mut stack = Stack::<6>::new();
@@ -271,7 +355,8 @@ fn rank_drops_give_bounded_velocities() {
             .with_diagnostics(DiagnosticsLevel::Full);
         let v = servo.step(&stack).unwrap();
         let d = *servo.diagnostics();
-        assert!(v.iter().all(|x| x.is_finite()) && v.norm() < 10.0, "v = {v}");
+        let want = reference_velocity(&stack, 0.5, None);
+        assert!((v - want).amax() < 1e-12 && v.norm() > 1e-3, "v = {v}, want {want}");
         assert!(d.rank < 6 && d.rank_deficient(), "rank {}", d.rank);
         assert_eq!(d.method, Method::Svd);
         assert!(d.condition > 1e6);
@@ -284,13 +369,16 @@ fn rank_drops_give_bounded_velocities() {
     stack.push(&cur, &des, Select::ALL).unwrap();
     let mut servo = Servo::<6>::new(gain(0.5), InteractionSource::Current);
     let v = servo.step(&stack).unwrap();
-    assert!(v.iter().all(|x| x.is_finite()) && v.norm() < 10.0, "v = {v}");
+    let want = reference_velocity(&stack, 0.5, None);
+    assert!((v - want).amax() < 1e-12 && v.norm() > 1e-3, "v = {v}, want {want}");
     assert_eq!(servo.diagnostics().rank, 4);
     // Damped: also bounded, rank still reported.
     let mut servo = Servo::<6>::new(gain(0.5), InteractionSource::Current)
         .with_inversion(Inversion::DampedLeastSquares { damping: 0.1 })
         .unwrap();
-    assert!(servo.step(&stack).unwrap().norm() < 10.0);
+    let v = servo.step(&stack).unwrap();
+    let want = reference_velocity(&stack, 0.5, Some(0.1));
+    assert!((v - want).amax() < 1e-12, "v = {v}, want {want}");
     assert_eq!(servo.diagnostics().rank, 4);
     // k < 6: two points in a Stack<4>, rank 4.
     let mut stack = Stack::<4>::new();

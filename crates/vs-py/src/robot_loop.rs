@@ -4,7 +4,7 @@
 
 use crate::conv::{In1, In2, out_flat, out_poses, points3, pose as read_pose, poses_in, vec_any};
 use crate::errors::{IntoPyResult, to_py};
-use crate::interrupt::watched;
+use crate::interrupt::signal_cancel;
 use crate::projection::PyScene;
 use crate::robot::PyRobot;
 use crate::sim::{PyCamera, controller_model, occlusion, set_status};
@@ -20,7 +20,9 @@ use vs_sim::scenario;
 
 /// Reads one pose (4, 4) or several (n, 4, 4) / a list of 4×4.
 fn one_or_many(a: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Pose>> {
-    if let Ok(m) = a.extract::<In2<'_>>() {
+    if let Ok(m) = a.extract::<In2<'_>>()
+        && m.is_readable()
+    {
         return Ok(vec![read_pose(&m, name)?]);
     }
     poses_in(a, name)
@@ -68,7 +70,8 @@ pub fn simulate_robot<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let pts = points3(&points, "points")?;
     let q0 = vec_any(&q0, "q0")?;
-    let chain = &robot.chain;
+    // A snapshot of the model: another thread may change the robot (its camera) while this run is detached.
+    let chain = robot.chain();
     let dof = chain.dof();
     let goal = match (q_star, cdMo) {
         (Some(q), None) => Goal::Joints(vec_any(&q, "q")?),
@@ -96,6 +99,7 @@ pub fn simulate_robot<'py>(
             None => return Err(to_py("give eMc (eye-in-hand) or fMc (eye-to-hand), or mount a camera on the robot")),
         },
     };
+    let (cancel, pending) = signal_cancel();
     let cfg = RobotConfig {
         gain: crate::control::PyGain::from_option(gain)?,
         dt,
@@ -109,10 +113,11 @@ pub fn simulate_robot<'py>(
         noise: PixelNoise { sigma: noise, quantize },
         seed,
         occlusion: occlusion(scene),
-        cancel: vs_sim::cancel::Cancel::new(),
+        cancel,
     };
     let cameras = setup.cameras();
-    let run = watched(py, &cfg.cancel, None, || sim_robot(chain, &setup, &pts, &q0, &goal, &cfg))?.py()?;
+    drop(robot);
+    let run = pending.result(py.detach(|| sim_robot(&chain, &setup, &pts, &q0, &goal, &cfg)))?.py()?;
 
     let n = run.len();
     let d = PyDict::new(py);

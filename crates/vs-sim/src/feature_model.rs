@@ -264,7 +264,10 @@ impl PolygonLines {
         }
         let normal = (v1 - v0).cross(&(v2 - v0));
         if !(normal.norm() > 0.0) {
-            return Err(Error::Invalid { input: "polygon", why: "its first three points are collinear".into() });
+            return Err(Error::DegenerateConfiguration {
+                input: "polygon",
+                why: "its first three points are collinear",
+            });
         }
         let n1 = normal / normal.norm();
         // One pair of planes per edge (v_i, v_{i+1 mod n}).
