@@ -4,6 +4,7 @@
 //! The Python object is frozen: it holds the model behind an `Arc`, and the one mutation (the camera mount)
 //! swaps in a changed copy. A run that released the GIL works on the snapshot it took, so changing the robot
 //! from another thread meanwhile neither fails ("Already borrowed") nor changes that run.
+#![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
 use crate::conv::{In1, In2, out_flat, out_pose, pose as read_pose, vec_any};
 use crate::errors::{IntoPyResult, to_py};
@@ -76,7 +77,7 @@ impl PyRobot {
     fn jac_into(&self, q: &[f64], f: JacobianFrame, camera: bool) -> PyResult<Vec<f64>> {
         let chain = self.chain();
         let n = chain.dof();
-        let mut buf = vec![0.0; 6 * n];
+        let mut buf = vec![0.0; n.saturating_mul(6)];
         if n == 0 {
             // nalgebra's strided view needs a non-empty buffer; a 6 × 0 matrix checks `q` the same way.
             jacobian_into(&chain, q, f, camera, &mut Matrix6xX::zeros(0))?;
