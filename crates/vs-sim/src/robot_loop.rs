@@ -569,7 +569,7 @@ impl Loop<'_> {
                 Err(e) if e.kind() == vs_core::error::ErrorKind::NonFinite => {
                     grow(&mut out.clamped, dof, k)?;
                     out.clamped.extend(core::iter::repeat_n(false, dof));
-                    out.status = Status::Diverged { iteration: k + 1 };
+                    out.status = Status::Diverged { iteration: k.saturating_add(1) };
                     break;
                 }
                 other => other.map(|_| ())?,

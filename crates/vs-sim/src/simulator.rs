@@ -817,7 +817,7 @@ fn run<M: FeatureModel + ?Sized>(
         };
         // A velocity too large to integrate: the run stops on the last pose it could reach.
         if !is_finite_pose(&next) {
-            out.status = Status::Diverged { iteration: k + 1 };
+            out.status = Status::Diverged { iteration: k.saturating_add(1) };
             break;
         }
         pose = next;
