@@ -5,7 +5,10 @@
 use crate::errors::{IntoPyResult, raise, shape_error};
 use nalgebra::{SMatrix, SVector};
 use numpy::ndarray::{Array2, Array3, ArrayView, ArrayView2, Dimension, Ix1, Ix2, Ix3};
-use numpy::{AllowTypeChange, Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLike};
+use numpy::{
+    AllowTypeChange, Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayDescrMethods, PyArrayLike,
+    PyUntypedArray, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use vs_core::math::{Mat4, Pose, Vec3, pose_from_matrix};
 
@@ -39,6 +42,14 @@ impl<'a, 'py, D: Dimension + 'py> FromPyObject<'a, 'py> for ArrayIn<'py, D> {
     type Error = PyErr;
 
     fn extract(ob: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        // numpy would cast these to float64 silently: a complex array loses its imaginary part, booleans
+        // become 0 and 1.
+        if let Ok(arr) = ob.cast::<PyUntypedArray>() {
+            let dtype = arr.dtype();
+            if matches!(dtype.kind(), b'c' | b'b') {
+                return Ok(Self(Err(format!("expected an array of real numbers, got dtype {dtype}"))));
+            }
+        }
         Ok(Self(PyArrayLike::<f64, D, AllowTypeChange>::extract(ob).map_err(|_| {
             let ndim = D::NDIM.unwrap_or(0);
             let what = ob

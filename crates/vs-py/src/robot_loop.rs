@@ -83,7 +83,7 @@ pub fn simulate_robot<'py>(
         if let Some(q) = q
             && q.len() != dof
         {
-            return Err(to_py(format!(
+            return Err(crate::errors::shape_error(format!(
                 "{name}: expected shape ({dof},) for a robot of {dof} joints, got ({},)",
                 q.len()
             )));

@@ -5,7 +5,7 @@ use crate::control::PyGain;
 use crate::conv::{
     In1, In2, out_flat, out_pose, out_poses, points3, pose as read_pose, poses_in, rows, vec_any, vector,
 };
-use crate::errors::{IntoPyResult, to_py};
+use crate::errors::{IntoPyResult, shape_error, to_py};
 use crate::interrupt::{Report, signal_cancel, watched};
 use crate::projection::PyScene;
 use numpy::{PyArray1, PyArray2};
@@ -362,7 +362,9 @@ fn specs<'py>(features: &Bound<'py, PyAny>) -> PyResult<(Vec<Spec>, Vec<Callable
             continue;
         }
         let t: Bound<'py, PyTuple> = item.cast_into().map_err(|_| {
-            to_py(format!("features[{i}]: expected a tuple (kind, ...) or a callable f(cMo) -> (s, L)"))
+            pyo3::exceptions::PyTypeError::new_err(format!(
+                "features[{i}]: expected a tuple (kind, ...) or a callable f(cMo) -> (s, L)"
+            ))
         })?;
         let first = t.get_item(0)?;
         if first.is_callable() {
@@ -413,11 +415,14 @@ fn mixed<'a>(
 /// Appends what a Python callable `f(cMo) -> (s, L)` returned to `out`.
 fn call_feature(f: &Bound<'_, PyAny>, c_from_o: &Pose, out: &mut Rows) -> PyResult<()> {
     let ret = f.call1((out_pose(f.py(), c_from_o),))?;
-    let (s, l): (In1<'_>, In2<'_>) = ret.extract().map_err(|_| to_py("a feature callable must return (s, L)"))?;
+    let (s, l): (In1<'_>, In2<'_>) =
+        ret.extract().map_err(|_| pyo3::exceptions::PyTypeError::new_err("a feature callable must return (s, L)"))?;
     let s = vec_any(&s, "s")?;
     let l = rows::<6>(&l, "L")?;
+    vs_core::error::check_finite("s returned by a feature callable", &s).py()?;
+    vs_core::error::check_finite("L returned by a feature callable", l.as_flattened()).py()?;
     if l.len() != s.len() {
-        return Err(to_py(format!(
+        return Err(shape_error(format!(
             "L must have shape ({}, 6) for s of shape ({},), got ({}, 6)",
             s.len(),
             s.len(),
@@ -498,23 +503,36 @@ pub fn simulate_task<'py>(
             }))?
             .py()?
     } else {
+        let raised: Arc<std::sync::Mutex<Option<PyErr>>> = Arc::default();
         let mut m = mixed(&specs, |i, m| {
             let (f, angles) = callables.get(i).ok_or_else(|| vs_sim::Error::Invalid {
                 input: "features",
                 why: format!("no feature callable {i} among {}", callables.len()),
             })?;
-            let f = f.clone();
+            let (f, raised) = (f.clone(), raised.clone());
             m.push(FnModel::new(
                 move |pose: &Pose, rows: &mut Rows| {
-                    call_feature(&f, pose, rows)
-                        .map_err(|e| vs_sim::Error::Invalid { input: "feature callable", why: e.to_string() })
+                    call_feature(&f, pose, rows).map_err(|e| {
+                        let why = e.to_string();
+                        // The callable's own exception is raised again once the run returns.
+                        if let Ok(mut slot) = raised.lock()
+                            && slot.is_none()
+                        {
+                            *slot = Some(e);
+                        }
+                        vs_sim::Error::Invalid { input: "feature callable", why }
+                    })
                 },
                 angles,
             ));
             Ok(())
         })
         .py()?;
-        let run = pending.result(simulate(&mut m, &c_from_o, &cd_from_o, &cfg))?.py()?;
+        let run = pending.result(simulate(&mut m, &c_from_o, &cd_from_o, &cfg))?;
+        if let Some(e) = raised.lock().ok().and_then(|mut slot| slot.take()) {
+            return Err(e);
+        }
+        let run = run.py()?;
         let points = m.points().to_vec();
         (run, points)
     };
@@ -532,6 +550,14 @@ fn run_batch<T: Send>(
     callback: Option<&Bound<'_, PyAny>>,
     job: impl FnOnce(&Progress) -> T + Send,
 ) -> PyResult<T> {
+    if let Some(cb) = callback
+        && !cb.is_callable()
+    {
+        let kind = cb.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "progress must be a callable progress(done, total) or None, got {kind}"
+        )));
+    }
     let progress = Progress::new();
     let done = || progress.done();
     let report = callback.map(|callback| Report { callback, total, done: &done });
