@@ -439,6 +439,8 @@ def _progress_callback(
     bar (``progress=None``: when there are more than ``auto_above`` runs and tqdm is installed), or none."""
     if callable(progress):
         return progress, lambda: None
+    if not (progress is None or isinstance(progress, (bool, np.bool_))):
+        raise TypeError(f"progress must be None, a bool or a callable progress(done, total), got {type(progress).__name__}")
     if progress is None:
         progress = total > auto_above
     if not progress:

@@ -20,7 +20,9 @@ pub struct Intrinsics {
 impl Intrinsics {
     /// Checked intrinsics: finite, `px > 0`, `py > 0`.
     pub fn new(px: f64, py: f64, u0: f64, v0: f64) -> Result<Self> {
-        for (input, value) in [("px", px), ("py", py), ("u0", u0), ("v0", v0)] {
+        for (input, value) in
+            [("intrinsics px", px), ("intrinsics py", py), ("intrinsics u0", u0), ("intrinsics v0", v0)]
+        {
             check_finite(input, &[value])?;
         }
         for (input, value) in [("px", px), ("py", py)] {

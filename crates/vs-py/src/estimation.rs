@@ -76,6 +76,9 @@ pub fn learn_interaction<'py>(
     steps: In1<'py>,
     difference: &str,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    if !measure.is_callable() {
+        return Err(pyo3::exceptions::PyTypeError::new_err("measure must be a callable measure(v) -> s"));
+    }
     let steps: Vec6 = vector(&steps, "steps")?;
     let difference: Difference = difference.parse().py()?;
     let mut k: Option<usize> = None;

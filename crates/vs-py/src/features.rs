@@ -76,7 +76,9 @@ pub fn angle_flags(angles: Option<&Bound<'_, PyAny>>, dim: usize, what: &str) ->
         return Ok(mask);
     }
     let idx: Vec<usize> = a.extract().map_err(|_| {
-        to_py(format!("{what}: angles must be a list of component indices or a boolean mask of length {dim}"))
+        pyo3::exceptions::PyTypeError::new_err(format!(
+            "{what}: angles must be a list of component indices or a boolean mask of length {dim}"
+        ))
     })?;
     for i in idx {
         let Some(flag) = flags.get_mut(i) else {

@@ -5,7 +5,7 @@ use crate::control::PyGain;
 use crate::conv::{
     In1, In2, out_flat, out_pose, out_poses, points3, pose as read_pose, poses_in, rows, vec_any, vector,
 };
-use crate::errors::{IntoPyResult, shape_error, to_py};
+use crate::errors::{IntoPyResult, raise, shape_error, to_py};
 use crate::interrupt::{Report, signal_cancel, watched};
 use crate::projection::PyScene;
 use numpy::{PyArray1, PyArray2};
@@ -88,8 +88,8 @@ impl PyCamera {
     fn project<'py>(&self, py: Python<'py>, points: In2<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let pts = points3(&points, "points")?;
         let mut out = Vec::with_capacity(pts.len().saturating_mul(2));
-        for p in &pts {
-            let uv = self.inner.project(p).py()?;
+        for (i, p) in pts.iter().enumerate() {
+            let uv = self.inner.project(p).map_err(|e| raise(e.kind(), format!("points[{i}]: {e}")))?;
             out.extend_from_slice(&[uv.x, uv.y]);
         }
         out_flat(py, out, pts.len(), 2)

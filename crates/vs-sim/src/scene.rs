@@ -495,11 +495,7 @@ fn unknown_body(id: BodyId, count: usize) -> Error {
 
 /// A size: finite and > 0.
 fn positive(input: &'static str, value: f64) -> Result<f64> {
-    if value > 0.0 && value.is_finite() {
-        Ok(value)
-    } else {
-        Err(Error::Invalid { input, why: format!("must be finite and > 0, got {value}") })
-    }
+    crate::simulator::check_positive(input, value).map(|()| value)
 }
 
 /// Whether `points` span a volume: a point off the plane of three spread-out ones by more than `1e-9 ×` the

@@ -876,7 +876,7 @@ ESTIMATION = [
 
 TRACKING = [
     Fn("Integrator", "vs.Integrator({mu}, {dim})", dict(mu=Num("0.1", N("mu", "μ"), n_extra=1),
-       dim=Num("6", finite=False, n_extra=0, extra=(("negative", "-1", dom(N("dim") + "|size"), "count"),)))),
+       dim=Num("6", finite=False, n_extra=0, extra=(("negative", "-1", error(BIG_INT, N("dim") + "|size"), "count"),)))),
     Fn("Integrator.update", "vs.Integrator(0.1).update({e})", dict(e=Arr("np.full(6, 0.1)", N("e")))),
     Fn("RateEstimator.update", "est.update({e}, {v_previous}, {dt}, {J})", setup="est = vs.RateEstimator()\nest.update(np.zeros(6), np.zeros(6), 0.04)", args=dict(
         e=Arr("np.full(6, 0.1)", N("e"), n_extra=1), v_previous=Arr("np.zeros(6)", N("v_previous"), n_extra=1),
