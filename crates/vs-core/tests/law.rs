@@ -224,6 +224,18 @@ fn a_combination_matrix_is_applied_or_refused() {
 }
 
 #[test]
+fn a_gain_knows_whether_it_is_constant_and_what_it_reads() {
+    // Survivors of the mutation check (scripts/mutants.sh): is_constant and input were not asserted.
+    assert!(Gain::constant(0.5).unwrap().is_constant());
+    assert!(!Gain::adaptive(4.0, 0.4, 30.0).unwrap().is_constant());
+    assert!(Gain::adaptive(0.4, 0.4, 30.0).unwrap().is_constant(), "λ(0) = λ(∞): constant");
+    assert_eq!(Gain::constant(0.5).unwrap().input(), GainInput::VelocityInfNorm);
+    let g = Gain::adaptive(4.0, 0.4, 30.0).unwrap().with_input(GainInput::ErrorNorm);
+    assert_eq!(g.input(), GainInput::ErrorNorm);
+    assert_ne!(GainInput::ErrorNorm, GainInput::VelocityInfNorm);
+}
+
+#[test]
 fn gains_constant_and_adaptive() {
     for bad in [0.0, -0.5, f64::NAN, f64::INFINITY] {
         assert!(matches!(Gain::constant(bad), Err(Error::OutOfRange { .. })), "λ = {bad}");

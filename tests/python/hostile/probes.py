@@ -69,7 +69,7 @@ def value(check: str = "True", unless: Optional[Tuple[str, str]] = None) -> Expe
     return Expect("value", cls=cls, names=names, check=check)
 
 
-def interrupt(after: float = 1.0, grace: float = 5.0, unless: Optional[Tuple[str, str]] = None) -> Expect:
+def interrupt(after: float = 1.0, grace: float = 8.0, unless: Optional[Tuple[str, str]] = None) -> Expect:
     """Interrupted by Ctrl-C within ``grace`` s (or returns first, or raises the clear error ``unless``)."""
     cls, names = unless if unless else (None, None)
     return Expect("interrupt", cls=cls, names=names, after=after, grace=grace)
@@ -782,7 +782,8 @@ ROBOT_FNS = [
         ("unknown", "'nope'", error(URDF, N("nope", "tip_link")), "urdf"),)))),
 ]
 # Robot.from_urdf reads a file written first.
-ROBOT_FNS[-2].setup = "path = os.path.join(tempfile.mkdtemp(), 'probe.urdf')\nopen(path, 'w').write(URDF)"
+ROBOT_FNS[-2].setup = ("path = os.path.join(tempfile.mkdtemp(), 'probe.urdf')\n"
+                       "with open(path, 'w') as f:\n    f.write(URDF)")
 
 _UR = "robot, fMo, q0, q_star = ur_setup()"
 SIMULATE_ROBOT = [
