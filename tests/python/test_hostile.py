@@ -68,8 +68,6 @@ KNOWN = {
     "features.pixel_point.intrinsics.shape": "pyo3's tuple conversion raises its own ValueError (with a note naming"
     " intrinsics), not a ShapeError",
     "Servo.step_points.current.behind": "the point's depth error says 'depth Z', not the argument current",
-    "TwoHalfD.step.origin.nan": "the origin's point error says 'point (x, y)', not the argument origin",
-    "TwoHalfD.step.origin.behind": "the origin's depth error says 'depth Z', not the argument origin",
     "TwoHalfD.step.cdMo.origin_behind": "the desired origin's depth error does not name cdMo",
     "simulate_task.secondary_velocity.str": "converted by numpy in Python: numpy's ValueError",
     "simulate_sphere_hybrid.centre_star.behind": "the error names cdMo, the pose the Python wrapper builds from"

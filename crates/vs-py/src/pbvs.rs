@@ -3,7 +3,7 @@
 
 use crate::control::PyGain;
 use crate::conv::{In1, In2, out1, pose, vector};
-use crate::errors::IntoPyResult;
+use crate::errors::{IntoPyResult, raise};
 use crate::parts::{part, reduce, to_parts};
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -15,7 +15,7 @@ use vs_core::pbvs::{ClosedFormState, PbvsConfig, PositionBased, TwoHalfD, TwoHal
 fn point(p: Option<In1<'_>>, name: &str) -> PyResult<Option<Point>> {
     p.map(|p| {
         let v = vector::<3>(&p, name)?;
-        Point::new(v[0], v[1], v[2]).py()
+        Point::new(v[0], v[1], v[2]).map_err(|e| raise(e.kind(), format!("{name}: {e}")))
     })
     .transpose()
 }
