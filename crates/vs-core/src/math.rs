@@ -35,6 +35,12 @@ pub fn skew(v: &Vec3) -> Mat3 {
     Mat3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
 }
 
+/// [`skew`] of a caller's vector `v`, checked finite (a NaN would spread into every product with it).
+pub fn try_skew(v: &Vec3) -> Result<Mat3> {
+    check_finite("v", v.as_slice())?;
+    Ok(skew(v))
+}
+
 /// `sin(x)/x`, exact at 0 and accurate to machine precision near it.
 #[inline]
 pub fn sinc(x: f64) -> f64 {

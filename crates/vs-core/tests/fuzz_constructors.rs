@@ -95,3 +95,11 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn skew_of_a_caller_vector_is_checked() {
+    let m = vs_core::math::try_skew(&Vec3::new(1.0, 2.0, 3.0)).unwrap();
+    assert_eq!(m, vs_core::math::skew(&Vec3::new(1.0, 2.0, 3.0)));
+    let err = vs_core::math::try_skew(&Vec3::new(f64::NAN, 0.0, 0.0)).unwrap_err();
+    assert_eq!(err.to_string(), "v must be finite, got NaN");
+}

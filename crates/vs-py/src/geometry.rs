@@ -36,8 +36,7 @@ pub fn pose<'py>(py: Python<'py>, t: In1<'py>, theta_u: In1<'py>) -> PyResult<Bo
 #[pyfunction]
 pub fn skew<'py>(py: Python<'py>, v: In1<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let v: Vec3 = vector(&v, "v")?;
-    check_finite("v", v.as_slice()).py()?;
-    Ok(out2(py, &vs_core::math::skew(&v)))
+    Ok(out2(py, &vs_core::math::try_skew(&v).py()?))
 }
 
 /// The 6×6 velocity twist transform `aVb` of a pose `aMb` [6.6] (ViSP's vpVelocityTwistMatrix).

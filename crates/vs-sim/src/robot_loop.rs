@@ -23,7 +23,9 @@ use crate::dynamic::{MAX_JOINTS, check_size, row_capacity};
 use crate::error::{Error, Result};
 use crate::feature_model::{FeatureModel, Observed, Points, Rows, Sensor};
 use crate::robot::{JacobianFrame, Robot};
-use crate::simulator::{ControllerModel, INITIAL_ROWS, Occlusion, Status, check_common, grow, row_norm, stack_rows};
+use crate::simulator::{
+    ControllerModel, INITIAL_ROWS, Occlusion, Status, append, check_common, grow, row_norm, stack_rows,
+};
 use nalgebra::{Matrix6xX, Point3, SMatrix, SVector};
 use vs_core::gain::Gain;
 use vs_core::law::InteractionSource;
@@ -285,23 +287,15 @@ impl RobotRun {
         lambda: f64,
         camera_velocity: Option<Vec6>,
     ) -> Result<()> {
-        grow(&mut self.q, q.len(), k)?;
-        grow(&mut self.qdot, qdot.len(), k)?;
-        grow(&mut self.features, s.len(), k)?;
-        grow(&mut self.errors, e.len(), k)?;
-        grow(&mut self.c_from_o, views.len(), k)?;
-        grow(&mut self.rank, 1, k)?;
-        grow(&mut self.lambda, 1, k)?;
-        self.q.extend_from_slice(q);
-        self.qdot.extend_from_slice(qdot);
-        self.features.extend_from_slice(s);
-        self.errors.extend_from_slice(e);
-        self.c_from_o.extend_from_slice(views);
-        self.rank.push(rank);
-        self.lambda.push(lambda);
+        append(&mut self.q, q, k)?;
+        append(&mut self.qdot, qdot, k)?;
+        append(&mut self.features, s, k)?;
+        append(&mut self.errors, e, k)?;
+        append(&mut self.c_from_o, views, k)?;
+        append(&mut self.rank, &[rank], k)?;
+        append(&mut self.lambda, &[lambda], k)?;
         if let Some(v) = camera_velocity {
-            grow(&mut self.camera_velocity, 1, k)?;
-            self.camera_velocity.push(v);
+            append(&mut self.camera_velocity, &[v], k)?;
         }
         Ok(())
     }
@@ -568,7 +562,7 @@ impl Loop<'_> {
             match chain.integrate(&mut q, qdot, cfg.dt) {
                 Err(e) if e.kind() == vs_core::error::ErrorKind::NonFinite => {
                     grow(&mut out.clamped, dof, k)?;
-                    out.clamped.extend(core::iter::repeat_n(false, dof));
+                    out.clamped.resize(out.clamped.len().saturating_add(dof), false);
                     out.status = Status::Diverged { iteration: k.saturating_add(1) };
                     break;
                 }

@@ -450,22 +450,15 @@ impl Run {
         visible: &[bool],
         diag: Diagnostics,
     ) -> Result<()> {
-        grow(&mut self.features, s.len(), k)?;
-        grow(&mut self.errors, e.len(), k)?;
-        grow(&mut self.velocities, 1, k)?;
-        grow(&mut self.poses, 1, k)?;
-        grow(&mut self.visible, visible.len(), k)?;
-        grow(&mut self.diagnostics, 1, k)?;
-        self.features.extend_from_slice(s);
-        self.errors.extend_from_slice(e);
-        self.velocities.push(v);
+        append(&mut self.features, s, k)?;
+        append(&mut self.errors, e, k)?;
+        append(&mut self.velocities, &[v], k)?;
         if let Some(v1) = primary {
-            grow(&mut self.primary, 1, k)?;
-            self.primary.push(v1);
+            append(&mut self.primary, &[v1], k)?;
         }
-        self.poses.push(pose);
-        self.visible.extend_from_slice(visible);
-        self.diagnostics.push(diag);
+        append(&mut self.poses, &[pose], k)?;
+        append(&mut self.visible, visible, k)?;
+        append(&mut self.diagnostics, &[diag], k)?;
         Ok(())
     }
 }
@@ -486,6 +479,13 @@ pub(crate) fn row_norm(rows: &[f64], dim: usize, i: usize) -> Option<f64> {
 /// with it, so that a long `iterations` bound that is never reached costs nothing).
 pub(crate) fn grow<T>(v: &mut Vec<T>, extra: usize, iteration: usize) -> Result<()> {
     v.try_reserve(extra).map_err(|_| Error::RecordTooLarge { iteration, elements: v.len().saturating_add(extra) })
+}
+
+/// Appends `items` to a record at iteration `iteration`, growing it first ([`grow`]).
+pub(crate) fn append<T: Copy>(v: &mut Vec<T>, items: &[T], iteration: usize) -> Result<()> {
+    grow(v, items.len(), iteration)?;
+    v.extend_from_slice(items);
+    Ok(())
 }
 
 /// Largest number of object points of an image-based run on points (64 rows).
