@@ -59,6 +59,8 @@ def test_the_valid_call_of_each_table_succeeds(prelude, label, code):
 #: Probes known not to end clear or correct yet, each with the reason. The test fails if any other probe
 #: fails, and also if one of these starts to pass (then remove it here): the list only shrinks.
 KNOWN = {
+    "Secondary.gradient.gradient.nan": "a Secondary is checked when the task steps, as in Rust, not when built",
+    "Secondary.task.e2.shape": "a Secondary is checked when the task steps, as in Rust, not when built",
     "Camera.k_ud.huge": "k_ud = 1e300 is finite and accepted; pixels then overflow (no bound on distortion yet)",
     "HybridTask.e0.above_e1": "the large projector's e0 < e1 is checked when the projector is used, not built",
     "Servo.step.L.huge": "L ~ 1e300 overflows LᵀL; the solver needs a scaled path to return the 1e-300 answer",

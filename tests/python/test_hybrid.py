@@ -142,8 +142,8 @@ def test_errors():
         task.step(f.error(f), f.L, vs.Secondary.velocity(np.zeros(5)))
     with pytest.raises(vs.VisualServoingError, match="secondary cost weight"):
         task.step(f.error(f), f.L, vs.Secondary.gradient(np.zeros(6), -1.0))
-    with pytest.raises(vs.NonFiniteError, match="v must be finite, got inf"):
-        vs.Secondary.velocity(np.full(6, np.inf))
+    with pytest.raises(vs.NonFiniteError, match="secondary velocity"):
+        task.step(f.error(f), f.L, vs.Secondary.velocity(np.full(6, np.inf)))
     with pytest.raises(TypeError, match="must be a visual_servoing.Secondary"):
         task.step(f.error(f), f.L, [0.1] * 6)
     with pytest.raises(vs.VisualServoingError, match="projector must be"):

@@ -9,7 +9,6 @@ use crate::parts::{part, reduce, to_parts};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use vs_core::error::check_finite;
 use vs_core::gain::Gain;
 use vs_core::hybrid::{
     DEFAULT_RETURN_GAIN, HybridConfig, Projector, VISP_LAMBDA_TUNE, VISP_LARGE_E0, VISP_LARGE_E1, VISP_RHO, VISP_RHO1,
@@ -92,30 +91,20 @@ impl PySecondary {
     /// Move with velocity `v` (dof,) along the free degrees of freedom: the law adds `P v`.
     #[staticmethod]
     fn velocity(v: In1<'_>) -> PyResult<Self> {
-        let a = vec_any(&v, "v")?;
-        check_finite("v", &a).py()?;
-        Ok(Self { kind: SecondaryKind::Velocity, a, b: Vec::new(), weight: 0.0 })
+        Ok(Self { kind: SecondaryKind::Velocity, a: vec_any(&v, "v")?, b: Vec::new(), weight: 0.0 })
     }
 
     /// Descend a cost `h`: `e₂ = weight · ∂h/∂q`, the law adds `−λ P e₂` (`weight ≥ 0`).
     #[staticmethod]
     #[pyo3(signature = (gradient, weight = 1.0))]
     fn gradient(gradient: In1<'_>, weight: f64) -> PyResult<Self> {
-        let a = vec_any(&gradient, "gradient")?;
-        check_finite("gradient", &a).py()?;
-        Ok(Self { kind: SecondaryKind::Gradient, a, b: Vec::new(), weight })
+        Ok(Self { kind: SecondaryKind::Gradient, a: vec_any(&gradient, "gradient")?, b: Vec::new(), weight })
     }
 
     /// Any `e₂` (dof,) with its time derivative `∂e₂/∂t`: the law adds `−λ P e₂ − P ∂e₂/∂t` [6.97].
     #[staticmethod]
     fn task(e2: In1<'_>, de2_dt: In1<'_>) -> PyResult<Self> {
-        let (a, b) = (vec_any(&e2, "e2")?, vec_any(&de2_dt, "de2_dt")?);
-        if a.len() != b.len() {
-            return Err(shape_error(format!("e2 has {} entries but de2_dt has {}: they must match", a.len(), b.len())));
-        }
-        check_finite("e2", &a).py()?;
-        check_finite("de2_dt", &b).py()?;
-        Ok(Self { kind: SecondaryKind::Task, a, b, weight: 0.0 })
+        Ok(Self { kind: SecondaryKind::Task, a: vec_any(&e2, "e2")?, b: vec_any(&de2_dt, "de2_dt")?, weight: 0.0 })
     }
 
     /// `"none"`, `"velocity"`, `"gradient"` or `"task"`.
