@@ -38,7 +38,7 @@ fn bench_points(c: &mut Criterion) {
                 for &(x, y, z) in black_box(&pts) {
                     stack.push(&Point::new(x, y, z).unwrap(), &desired, Select::ALL).unwrap();
                 }
-                black_box(stack.error_full());
+                black_box(&stack.error_full());
             })
         });
     }

@@ -51,7 +51,7 @@ fn bench_parts(c: &mut Criterion) {
             let pts = black_box(&sc.points[k]);
             k = (k + 1) % sc.points.len();
             common::fill(&mut stack, pts, &sc.desired);
-            black_box(stack.error_full());
+            black_box(&stack.error_full());
         })
     });
     let stacks: Vec<Stack<8>> = sc
@@ -78,7 +78,7 @@ fn bench_parts(c: &mut Criterion) {
             b.iter(|| {
                 let s = black_box(&stacks[k]);
                 k = (k + 1) % stacks.len();
-                black_box(solver.solve(s.interaction_full(), 8, s.error_full()))
+                black_box(solver.solve(&s.interaction_full(), 8, &s.error_full()))
             })
         });
     }

@@ -544,7 +544,7 @@ impl<const K: usize, const N: usize> HybridTask<K, N> {
     ) -> Result<SVector<f64, N>> {
         let m = configuration.velocity_map()?;
         let j: SMatrix<f64, K, N> = stack.interaction_full() * m;
-        self.step_jacobian(stack.error_full(), stack.len(), &j, None, secondary)
+        self.step_jacobian(&stack.error_full(), stack.len(), &j, None, secondary)
     }
 
     /// The joint velocity of joint-limit avoidance for the current joint positions `q`, with this task's
@@ -638,7 +638,7 @@ impl<const K: usize> HybridTask<K, 6> {
     /// One iteration controlling the camera twist, with `J = L̂_s` the current interaction matrix of the
     /// stack: `v = −λ L̂⁺(s − s*) − λ P e₂ − P ∂e₂/∂t` [6.97].
     pub fn step(&mut self, stack: &Stack<K>, secondary: &Secondary<6>) -> Result<SVector<f64, 6>> {
-        self.step_jacobian(stack.error_full(), stack.len(), stack.interaction_full(), None, secondary)
+        self.step_jacobian(&stack.error_full(), stack.len(), &stack.interaction_full(), None, secondary)
     }
 
     /// [`HybridTask::step`] with the feed-forward `∂ê₁/∂t` of the primary task in feature space (e.g. from
@@ -649,7 +649,7 @@ impl<const K: usize> HybridTask<K, 6> {
         de1_dt: &SVector<f64, K>,
         secondary: &Secondary<6>,
     ) -> Result<SVector<f64, 6>> {
-        self.step_jacobian(stack.error_full(), stack.len(), stack.interaction_full(), Some(de1_dt), secondary)
+        self.step_jacobian(&stack.error_full(), stack.len(), &stack.interaction_full(), Some(de1_dt), secondary)
     }
 }
 

@@ -742,10 +742,10 @@ impl<const K: usize> Servo<K> {
     /// The matrix `L̂` for `stack` (a copy; used off the hot path).
     fn l_hat(&self, stack: &Stack<K>) -> Result<Interaction<K>> {
         match self.source {
-            InteractionSource::Current => Ok(*stack.interaction_full()),
+            InteractionSource::Current => Ok(stack.interaction_full()),
             InteractionSource::Mean => Ok(mean(stack)),
             InteractionSource::Desired | InteractionSource::UserDefined => match self.cache {
-                Cache::Empty if self.source == InteractionSource::Desired => Ok(*stack.interaction_desired_full()),
+                Cache::Empty if self.source == InteractionSource::Desired => Ok(stack.interaction_desired_full()),
                 Cache::Empty => Err(user_l_missing()),
                 _ => {
                     self.check_const_rows(stack.len())?;
@@ -778,16 +778,23 @@ impl<const K: usize> Servo<K> {
         if rows == 0 {
             return Err(Error::EmptyStack);
         }
-        let e = stack.error_full();
-        check_finite("feature error s − s*", e.as_slice())?;
+        check_finite("feature error s − s*", stack.error_slice())?;
+        let e = &stack.error_full();
 
-        let combined = match self.source {
-            InteractionSource::Current => self.combine(stack.interaction_full(), rows, e)?,
-            InteractionSource::Mean => self.combine(&mean(stack), rows, e)?,
-            InteractionSource::Desired | InteractionSource::UserDefined => {
+        let combined = match (self.source, self.inversion) {
+            // The hot path: LᵀL and Lᵀe accumulated from the stack's rows in place.
+            (InteractionSource::Current, Inversion::PseudoInverse) => {
+                self.combine_rows(|| stack.rows_with_error(), rows)
+            }
+            (InteractionSource::Mean, Inversion::PseudoInverse) => {
+                self.combine_rows(|| stack.mean_rows_with_error(), rows)
+            }
+            (InteractionSource::Current, _) => self.combine(&stack.interaction_full(), rows, e)?,
+            (InteractionSource::Mean, _) => self.combine(&mean(stack), rows, e)?,
+            (InteractionSource::Desired | InteractionSource::UserDefined, _) => {
                 match (self.source, self.cache) {
                     (InteractionSource::Desired, Cache::Empty) => {
-                        self.l_const = *stack.interaction_desired_full();
+                        self.l_const = stack.interaction_desired_full();
                         self.l_const_rows = rows;
                         self.cache = Cache::Matrix;
                     }
@@ -806,7 +813,7 @@ impl<const K: usize> Servo<K> {
         let mut info = combined.info;
         if self.level == DiagnosticsLevel::Full && info.singular_values.is_none() {
             let s = match self.source {
-                InteractionSource::Current => svd(stack.interaction_full()),
+                InteractionSource::Current => svd(&stack.interaction_full()),
                 InteractionSource::Mean => svd(&mean(stack)),
                 _ => svd(&self.l_const),
             };
@@ -886,6 +893,15 @@ impl<const K: usize> Servo<K> {
             // cond(C_dls) ≤ cond(L̂): the fast path's bound on L̂ also bounds C.
             _ => (info.rank, if full { info.condition } else { f64::INFINITY }),
         }
+    }
+
+    /// The pseudo-inverse law on `L̂` given row by row with `e` ([`Solver::solve_rows`]).
+    #[inline(always)]
+    fn combine_rows<I: Iterator<Item = ([f64; 6], f64)>>(&self, rows_of: impl Fn() -> I, rows: usize) -> Combined {
+        // ‖P e‖² = ‖L̂ L̂⁺ e‖² = (L̂ᵀe)·e1 (P an orthogonal projector).
+        let (e1, info, pe2) = self.solver.solve_rows::<K, I>(rows_of);
+        let (c_rank, c_condition) = self.c_stats(&info, rows);
+        Combined { e_task: e1, e1, info, c_rank, c_condition, projected_norm: libm::sqrt(pe2.max(0.0)) }
     }
 
     fn combine(&self, l: &Interaction<K>, rows: usize, e: &SVector<f64, K>) -> Result<Combined> {
@@ -972,7 +988,7 @@ impl<const K: usize> Servo<K> {
 /// `½ (L_s + L_{s*})` [6.86].
 #[inline]
 fn mean<const K: usize>(stack: &Stack<K>) -> Interaction<K> {
-    let mut m = *stack.interaction_full();
+    let mut m = stack.interaction_full();
     for (a, b) in m.as_mut_slice().iter_mut().zip(stack.interaction_desired_full().as_slice()) {
         *a = 0.5 * (*a + b);
     }

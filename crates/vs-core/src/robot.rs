@@ -293,7 +293,7 @@ impl<const K: usize, const N: usize> JointServo<K, N> {
             InteractionSource::Current => Ok(stack.interaction_full() * m),
             InteractionSource::Mean => Ok((stack.interaction_full() + stack.interaction_desired_full()) * 0.5 * m),
             InteractionSource::Desired => {
-                let (l, r) = self.state.desired_interaction.get_or_insert((*stack.interaction_desired_full(), rows));
+                let (l, r) = self.state.desired_interaction.get_or_insert((stack.interaction_desired_full(), rows));
                 check(*r, "stack rows vs the desired L computed at the first iteration (call refresh_desired)")?;
                 Ok(*l * m)
             }
@@ -313,7 +313,7 @@ impl<const K: usize, const N: usize> JointServo<K, N> {
         if stack.is_empty() {
             return Err(Error::EmptyStack);
         }
-        let e = stack.error_full();
+        let e = &stack.error_full();
         check_finite("feature error s − s*", e.as_slice())?;
         let m = configuration.velocity_map()?;
         let j = self.task_jacobian(stack, &m)?;

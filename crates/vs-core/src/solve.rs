@@ -284,6 +284,39 @@ pub fn tr_mul<const K: usize>(a: &Interaction<K>, b: &SVector<f64, K>) -> Vec6 {
     Vec6::from_fn(|j, _| dot(&c[j], &b))
 }
 
+/// The upper triangle of `LᵀL` (as [`gram`]) and `Lᵀb`, accumulated over the pairs `(r, b_r)` of the rows
+/// of `L` (and their number): `LᵀL = Σ r rᵀ`, `Lᵀb = Σ b_r r`, each entry summed in row order. The loops
+/// have constant bounds (whole pairs of columns: rows 0–1 of `G` from column 0, 2–3 from column 2, 4–5 from
+/// column 4; the three entries below the diagonal that come along are unused) so that they unroll.
+#[inline(always)]
+pub fn normal_rows(rows: impl Iterator<Item = ([f64; 6], f64)>) -> ([[f64; 6]; 6], Vec6, usize) {
+    let mut g = [[0.0f64; 6]; 6];
+    let mut lb = [0.0f64; 6];
+    let mut n = 0;
+    for (r, bi) in rows {
+        for k in 0..2 {
+            for j in 0..6 {
+                g[k][j] += r[k] * r[j];
+            }
+        }
+        for k in 2..4 {
+            for j in 2..6 {
+                g[k][j] += r[k] * r[j];
+            }
+        }
+        for k in 4..6 {
+            for j in 4..6 {
+                g[k][j] += r[k] * r[j];
+            }
+        }
+        for k in 0..6 {
+            lb[k] += bi * r[k];
+        }
+        n += 1;
+    }
+    (g, Vec6::from(lb), n)
+}
+
 /// The columns of `a` as fixed-size arrays (their length known to the compiler: unrolled, no bounds checks).
 #[inline(always)]
 fn columns<const K: usize>(a: &Interaction<K>) -> [[f64; K]; 6] {
@@ -382,10 +415,20 @@ impl NormalFactor {
     }
 }
 
-/// Writes `(G + μ²I)⁻¹` into `inv` (see [`NormalFactor`]) and returns `κ_F = √(tr(A) tr(A⁻¹))`, or `None`
-/// when a block determinant is `≤ 0` or the result is not finite.
+/// The block `LDLᵀ` of `A = G + μ²I = [P Q; Qᵀ S]` (translational and rotational 3×3 blocks): `P⁻¹`,
+/// `T = P⁻¹Q`, the inverse of the Schur complement `Sc = S − Qᵀ T`, and `κ_F = √(tr(A) tr(A⁻¹))` with
+/// `tr(A⁻¹) = tr(P⁻¹) + tr(Tᵀ T Sc⁻¹) + tr(Sc⁻¹)` (as `A⁻¹ = [P⁻¹ + T Sc⁻¹ Tᵀ, −T Sc⁻¹; ·, Sc⁻¹]`).
+struct Blocks {
+    pi: [[f64; 3]; 3],
+    t: [[f64; 3]; 3],
+    si: [[f64; 3]; 3],
+    kappa: f64,
+}
+
+/// [`Blocks`] of `G + μ²I` from the upper triangle of `G`; `None` when a block determinant is `≤ 0` or a
+/// factor is not finite (the caller then needs the SVD).
 #[inline(always)]
-fn invert_gram(g: &[[f64; 6]; 6], mu2: f64, inv: &mut Mat6) -> Option<f64> {
+fn block_factor(g: &[[f64; 6]; 6], mu2: f64) -> Option<Blocks> {
     let mut p = [[0.0; 3]; 3];
     let mut q = [[0.0; 3]; 3];
     let mut sm = [[0.0; 3]; 3];
@@ -408,45 +451,84 @@ fn invert_gram(g: &[[f64; 6]; 6], mu2: f64, inv: &mut Mat6) -> Option<f64> {
             t[i][j] = pi[i][0] * q[0][j] + pi[i][1] * q[1][j] + pi[i][2] * q[2][j];
         }
     }
-    // Schur complement S − Qᵀ T (symmetric).
+    // Schur complement S − Qᵀ T (symmetric: the upper triangle is read).
     let mut sc = [[0.0; 3]; 3];
     for i in 0..3 {
         for j in i..3 {
-            let v = sm[i][j] - (q[0][i] * t[0][j] + q[1][i] * t[1][j] + q[2][i] * t[2][j]);
-            sc[i][j] = v;
-            sc[j][i] = v;
+            sc[i][j] = sm[i][j] - (q[0][i] * t[0][j] + q[1][i] * t[1][j] + q[2][i] * t[2][j]);
         }
     }
     let si = inv3_sym(&sc)?;
-    // U = T Sc⁻¹; A⁻¹ = [P⁻¹ + U Tᵀ, −U; −Uᵀ, Sc⁻¹].
-    let mut u = [[0.0; 3]; 3];
+    // tr(Tᵀ T Sc⁻¹) = Σ_ij (TᵀT)_ij (Sc⁻¹)_ij, both symmetric.
+    let mut cross = 0.0;
     for i in 0..3 {
         for j in 0..3 {
-            u[i][j] = t[i][0] * si[0][j] + t[i][1] * si[1][j] + t[i][2] * si[2][j];
+            cross += (t[0][i] * t[0][j] + t[1][i] * t[1][j] + t[2][i] * t[2][j]) * si[i][j];
         }
     }
-    let mut trace_inv = 0.0;
-    for i in 0..3 {
-        for j in i..3 {
-            let v = pi[i][j] + u[i][0] * t[j][0] + u[i][1] * t[j][1] + u[i][2] * t[j][2];
-            inv[(i, j)] = v;
-            inv[(j, i)] = v;
-            inv[(3 + i, 3 + j)] = si[i][j];
-            inv[(3 + j, 3 + i)] = si[i][j];
-        }
-        for j in 0..3 {
-            inv[(i, 3 + j)] = -u[i][j];
-            inv[(3 + j, i)] = -u[i][j];
-        }
-        trace_inv += inv[(i, i)] + si[i][i];
-    }
+    let trace_inv = (pi[0][0] + pi[1][1] + pi[2][2]) + cross + (si[0][0] + si[1][1] + si[2][2]);
     let kappa = libm::sqrt(trace * trace_inv);
-    // NaN (a garbage inverse with a negative trace) fails this test too.
-    let finite = inv.as_slice().iter().fold(true, |ok, x| ok & x.is_finite());
-    if !(kappa.is_finite() && kappa >= 1.0 && finite) {
+    // `x · 0` is 0 for finite x, NaN otherwise (a NaN κ from a garbage inverse fails the test too).
+    let mut acc = 0.0;
+    for m in [&pi, &t, &si] {
+        for row in m {
+            for x in row {
+                acc += x * 0.0;
+            }
+        }
+    }
+    if !(kappa.is_finite() && kappa >= 1.0 && acc == 0.0) {
         return None;
     }
-    Some(kappa)
+    Some(Blocks { pi, t, si, kappa })
+}
+
+impl Blocks {
+    /// `A⁻¹ b` by the blocks: `y = Sc⁻¹ (b₂ − Tᵀ b₁)`, `x = (P⁻¹ b₁ − T y, y)`.
+    #[inline(always)]
+    fn solve(&self, b: &Vec6) -> Vec6 {
+        let (pi, t, si) = (&self.pi, &self.t, &self.si);
+        let r: [f64; 3] = core::array::from_fn(|j| b[3 + j] - (t[0][j] * b[0] + t[1][j] * b[1] + t[2][j] * b[2]));
+        let y: [f64; 3] = core::array::from_fn(|i| si[i][0] * r[0] + si[i][1] * r[1] + si[i][2] * r[2]);
+        let x: [f64; 3] = core::array::from_fn(|i| {
+            (pi[i][0] * b[0] + pi[i][1] * b[1] + pi[i][2] * b[2]) - (t[i][0] * y[0] + t[i][1] * y[1] + t[i][2] * y[2])
+        });
+        Vec6::new(x[0], x[1], x[2], y[0], y[1], y[2])
+    }
+
+    /// `A⁻¹` (symmetric, both triangles).
+    fn inverse(&self, inv: &mut Mat6) {
+        let (pi, t, si) = (&self.pi, &self.t, &self.si);
+        // U = T Sc⁻¹; A⁻¹ = [P⁻¹ + U Tᵀ, −U; −Uᵀ, Sc⁻¹].
+        let mut u = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                u[i][j] = t[i][0] * si[0][j] + t[i][1] * si[1][j] + t[i][2] * si[2][j];
+            }
+        }
+        for i in 0..3 {
+            for j in i..3 {
+                let v = pi[i][j] + u[i][0] * t[j][0] + u[i][1] * t[j][1] + u[i][2] * t[j][2];
+                inv[(i, j)] = v;
+                inv[(j, i)] = v;
+                inv[(3 + i, 3 + j)] = si[i][j];
+                inv[(3 + j, 3 + i)] = si[i][j];
+            }
+            for j in 0..3 {
+                inv[(i, 3 + j)] = -u[i][j];
+                inv[(3 + j, i)] = -u[i][j];
+            }
+        }
+    }
+}
+
+/// Writes `(G + μ²I)⁻¹` into `inv` (see [`NormalFactor`]) and returns `κ_F = √(tr(A) tr(A⁻¹))`, or `None`
+/// when a block determinant is `≤ 0` or the result is not finite.
+#[inline(always)]
+fn invert_gram(g: &[[f64; 6]; 6], mu2: f64, inv: &mut Mat6) -> Option<f64> {
+    let blocks = block_factor(g, mu2)?;
+    blocks.inverse(inv);
+    Some(blocks.kappa)
 }
 
 /// How `L x = b` is solved: rank tolerance, optional damping and the fast-path limit.
@@ -548,6 +630,20 @@ impl Solver {
         rows >= 6 && K >= 6 && self.effective_fast_limit() > 0.0
     }
 
+    /// `(G + μ²I)⁻¹ b` and `κ_F` when the fast path applies to `G` ([`Solver::fast_inverse_of_gram`]'s
+    /// decisions, by the same block factors), without forming the inverse.
+    #[inline(always)]
+    fn fast_solve_of_gram(&self, g: &[[f64; 6]; 6], b: &Vec6) -> Option<(Vec6, f64)> {
+        let blocks = block_factor(g, 0.0)?;
+        if blocks.kappa > self.effective_fast_limit() {
+            return None;
+        }
+        if self.damping > 0.0 {
+            return Some((block_factor(g, self.damping * self.damping)?.solve(b), blocks.kappa));
+        }
+        Some((blocks.solve(b), blocks.kappa))
+    }
+
     /// [`Solver::fast_inverse`] from the Gram matrix.
     #[inline(always)]
     fn fast_inverse_of_gram(&self, g: &[[f64; 6]; 6], inv: &mut Mat6) -> Option<f64> {
@@ -609,6 +705,30 @@ impl Solver {
         }
         let (x, info) = self.solve_svd(a, rows, b);
         (x, info, g.dot(&x))
+    }
+
+    /// [`Solver::solve_projected`] for `L` and `b` given as the pairs `(row r of L, b_r)` of its used rows
+    /// (at most `K`; a stack's rows read in place, or the mean of two): `LᵀL` and `Lᵀb` are accumulated row
+    /// by row ([`normal_rows`]); the SVD fallback sees the same rows in a `K × 6` matrix.
+    #[inline]
+    pub fn solve_rows<const K: usize, I: Iterator<Item = ([f64; 6], f64)>>(
+        &self,
+        rows: impl Fn() -> I,
+    ) -> (Vec6, SolveInfo, f64) {
+        let (g, lb, n) = normal_rows(rows());
+        if self.fast_applies::<K>(n)
+            && let Some((x, kappa)) = self.fast_solve_of_gram(&g, &lb)
+        {
+            return (x, Self::fast_info(kappa), lb.dot(&x));
+        }
+        let mut a = Interaction::<K>::zeros();
+        let mut b = SVector::<f64, K>::zeros();
+        for (i, (r, bi)) in rows().take(K).enumerate() {
+            a.row_mut(i).copy_from_slice(&r);
+            b[i] = bi;
+        }
+        let (x, info) = self.solve_svd(&a, n, &b);
+        (x, info, lb.dot(&x))
     }
 
     /// [`Solver::solve`] through the SVD.

@@ -1,13 +1,16 @@
 //! A fixed-capacity stack of features of different kinds: one `s`, `s*`, `e = s − s*` and `L_s` (and the
 //! desired `L_{s*}`), with a per-feature selection of components. Nothing is allocated.
+//!
+//! [`Stack::clear`] only forgets the rows (nothing is zeroed): the law reads the used rows only, and the
+//! `*_full` accessors return copies with zeros past them.
 
 use crate::error::{Error, Result, check_finite};
 use crate::features::{Feature, MAX_FEATURE_DIM, Select};
 use crate::math::{Interaction, wrap_angle};
 use nalgebra::{Const, Dyn, MatrixView, SVector, U1, U6, VectorView};
 
-/// Up to `K` rows of stacked features. Rows past [`Stack::len`] are kept at zero, so the full fixed-size
-/// matrices can be used directly (zero rows add nothing to `LᵀL` or `Lᵀe`).
+/// Up to `K` rows of stacked features. Only the first [`Stack::len`] rows are in use; the `*_full`
+/// accessors return fixed-size copies with zeros past them (zero rows add nothing to `LᵀL` or `Lᵀe`).
 ///
 /// ```
 /// # use vs_core::{stack::Stack, features::{Select, point::Point}};
@@ -22,6 +25,7 @@ use nalgebra::{Const, Dyn, MatrixView, SVector, U1, U6, VectorView};
 #[derive(Debug, Clone)]
 pub struct Stack<const K: usize> {
     len: usize,
+    // Rows past `len` hold what earlier pushes left (or zeros): never read.
     s: SVector<f64, K>,
     s_star: SVector<f64, K>,
     e: SVector<f64, K>,
@@ -40,6 +44,12 @@ pub type StackVector<'a, const K: usize> = VectorView<'a, f64, Dyn, U1, Const<K>
 /// A view of the used rows of a stacked interaction matrix.
 pub type StackMatrix<'a, const K: usize> = MatrixView<'a, f64, Dyn, U6, U1, Const<K>>;
 
+/// A copy of `v` with zeros past the first `n` rows.
+#[inline]
+fn padded<const K: usize, const C: usize>(v: &nalgebra::SMatrix<f64, K, C>, n: usize) -> nalgebra::SMatrix<f64, K, C> {
+    nalgebra::SMatrix::from_fn(|i, j| if i < n { v[(i, j)] } else { 0.0 })
+}
+
 impl<const K: usize> Stack<K> {
     /// An empty stack.
     pub fn new() -> Self {
@@ -53,28 +63,9 @@ impl<const K: usize> Stack<K> {
         }
     }
 
-    /// Empties the stack (zeroes the rows that were used).
+    /// Empties the stack (the rows are forgotten, not zeroed).
     #[inline]
     pub fn clear(&mut self) {
-        let n = self.len.min(K);
-        if 2 * n >= K {
-            // Mostly full: zero the whole fixed-size storage (inline vector stores, no memset calls).
-            self.s.as_mut_slice().fill(0.0);
-            self.s_star.as_mut_slice().fill(0.0);
-            self.e.as_mut_slice().fill(0.0);
-            self.l.as_mut_slice().fill(0.0);
-            self.l_star.as_mut_slice().fill(0.0);
-        } else if K > 0 {
-            // Column by column (contiguous in the column-major storage).
-            self.s.as_mut_slice()[..n].fill(0.0);
-            self.s_star.as_mut_slice()[..n].fill(0.0);
-            self.e.as_mut_slice()[..n].fill(0.0);
-            for m in [&mut self.l, &mut self.l_star] {
-                for col in m.as_mut_slice().chunks_exact_mut(K) {
-                    col[..n].fill(0.0);
-                }
-            }
-        }
         self.len = 0;
     }
 
@@ -82,7 +73,7 @@ impl<const K: usize> Stack<K> {
     /// and size). Returns the number of rows added. On error the stack is unchanged.
     ///
     /// Generic (and inlined) so that a concrete feature's `write` is specialised in place; `&dyn Feature`
-    /// arguments work as well.
+    /// arguments work as well. With [`Select::ALL`] both features write straight into the stack's rows.
     #[inline]
     pub fn push<C: Feature + ?Sized, D: Feature + ?Sized>(
         &mut self,
@@ -104,17 +95,20 @@ impl<const K: usize> Stack<K> {
             return Err(Error::CapacityExceeded { input: current.name(), needed: dim, capacity: MAX_FEATURE_DIM });
         }
         let rows = if select == Select::ALL { dim } else { select.check(current.name(), dim)? };
-        if self.len + rows > K {
-            return Err(Error::CapacityExceeded { input: "stack", needed: self.len + rows, capacity: K });
+        let end = self.len + rows;
+        if end > K {
+            return Err(Error::CapacityExceeded { input: "stack", needed: end, capacity: K });
         }
-        // A scratch sized for the feature: zeroing the largest one (1.8 KB) for every 2-row point would
-        // dominate the cost of a 4-point IBVS iteration.
+        // A scratch sized for the feature (zeroing the largest one, 1.8 KB, for a 2-row feature would cost
+        // more than the rows it keeps); inlined, a feature that writes every entry (a point) writes its
+        // values straight into the columns of the stack.
         match dim {
             0..=2 => self.push_rows::<2, C, D>(current, desired, select, dim)?,
             3..=4 => self.push_rows::<4, C, D>(current, desired, select, dim)?,
             5..=8 => self.push_rows::<8, C, D>(current, desired, select, dim)?,
             _ => self.push_rows::<MAX_FEATURE_DIM, C, D>(current, desired, select, dim)?,
         }
+        self.len = end;
         Ok(rows)
     }
 
@@ -133,12 +127,19 @@ impl<const K: usize> Stack<K> {
         let mut l_star = [[0.0; 6]; N];
         current.write(&mut s[..dim], &mut l[..dim]);
         desired.write(&mut s_star[..dim], &mut l_star[..dim]);
-        check_finite("feature s", &s[..dim])?;
-        check_finite("feature s*", &s_star[..dim])?;
-        check_finite("feature L", l[..dim].as_flattened())?;
-        check_finite("feature L*", l_star[..dim].as_flattened())?;
-        let mut r = self.len;
-        for i in (0..dim).filter(|&i| select.contains(i)) {
+        if !current.writes_finite() {
+            check_finite("feature s", &s[..dim])?;
+        }
+        if !desired.writes_finite() {
+            check_finite("feature s*", &s_star[..dim])?;
+        }
+        if !current.writes_finite() {
+            check_finite("feature L", l[..dim].as_flattened())?;
+        }
+        if !desired.writes_finite() {
+            check_finite("feature L*", l_star[..dim].as_flattened())?;
+        }
+        for (r, i) in (self.len..).zip((0..dim).filter(|&i| select == Select::ALL || select.contains(i))) {
             self.s[r] = s[i];
             self.s_star[r] = s_star[i];
             let diff = s[i] - s_star[i];
@@ -147,21 +148,18 @@ impl<const K: usize> Stack<K> {
                 self.l[(r, j)] = l[i][j];
                 self.l_star[(r, j)] = l_star[i][j];
             }
-            r += 1;
         }
-        self.len = r;
         Ok(())
     }
 
     /// Makes this stack a copy of `other`'s rows (of any capacity `A`): `s`, `s*`, `e` (angles already
-    /// wrapped), `L_s`, `L_{s*}`, bit for bit, the rows past them zero. Errors when `other` holds more than
-    /// `K` rows (this stack is then unchanged).
+    /// wrapped), `L_s`, `L_{s*}`, bit for bit. Errors when `other` holds more than `K` rows (this stack is
+    /// then unchanged).
     pub fn copy_from<const A: usize>(&mut self, other: &Stack<A>) -> Result<()> {
         let n = other.len;
         if n > K {
             return Err(Error::CapacityExceeded { input: "stack", needed: n, capacity: K });
         }
-        self.clear();
         for r in 0..n {
             self.s[r] = other.s[r];
             self.s_star[r] = other.s_star[r];
@@ -207,29 +205,55 @@ impl<const K: usize> Stack<K> {
     pub fn interaction_desired(&self) -> StackMatrix<'_, K> {
         self.l_star.rows(0, self.len)
     }
-    /// The whole `K`-row `s` (rows past `len` are zero).
+    /// `e = s − s*` of the used rows, as a slice (the law's input).
     #[inline]
-    pub fn s_full(&self) -> &SVector<f64, K> {
-        &self.s
+    pub fn error_slice(&self) -> &[f64] {
+        &self.e.as_slice()[..self.len]
     }
-    /// The whole `K`-row `s*` (rows past `len` are zero).
-    #[inline]
-    pub fn s_star_full(&self) -> &SVector<f64, K> {
-        &self.s_star
+    /// The used rows of `L_s` with their entry of `e`, read in place.
+    #[inline(always)]
+    pub(crate) fn rows_with_error(&self) -> impl Iterator<Item = ([f64; 6], f64)> + '_ {
+        (0..self.len.min(K)).map(|r| (core::array::from_fn(|j| self.l[(r, j)]), self.e[r]))
     }
-    /// The whole `K`-row error vector (rows past `len` are zero).
-    #[inline]
-    pub fn error_full(&self) -> &SVector<f64, K> {
-        &self.e
+    /// The used rows of `½ (L_s + L_{s*})` [6.86] with their entry of `e`.
+    #[inline(always)]
+    pub(crate) fn mean_rows_with_error(&self) -> impl Iterator<Item = ([f64; 6], f64)> + '_ {
+        (0..self.len.min(K))
+            .map(|r| (core::array::from_fn(|j| 0.5 * (self.l[(r, j)] + self.l_star[(r, j)])), self.e[r]))
     }
-    /// The whole `K × 6` current interaction matrix (rows past `len` are zero).
+    /// Column `j` of `L_s`, used rows (the law reads them in place).
     #[inline]
-    pub fn interaction_full(&self) -> &Interaction<K> {
-        &self.l
+    pub fn interaction_column(&self, j: usize) -> &[f64] {
+        &self.l.as_slice()[j * K..j * K + self.len]
     }
-    /// The whole `K × 6` desired interaction matrix (rows past `len` are zero).
+    /// Column `j` of `L_{s*}`, used rows.
     #[inline]
-    pub fn interaction_desired_full(&self) -> &Interaction<K> {
-        &self.l_star
+    pub fn interaction_desired_column(&self, j: usize) -> &[f64] {
+        &self.l_star.as_slice()[j * K..j * K + self.len]
+    }
+    /// The whole `K`-row `s`, zeros past `len` (a copy).
+    #[inline]
+    pub fn s_full(&self) -> SVector<f64, K> {
+        padded(&self.s, self.len)
+    }
+    /// The whole `K`-row `s*`, zeros past `len` (a copy).
+    #[inline]
+    pub fn s_star_full(&self) -> SVector<f64, K> {
+        padded(&self.s_star, self.len)
+    }
+    /// The whole `K`-row error vector, zeros past `len` (a copy).
+    #[inline]
+    pub fn error_full(&self) -> SVector<f64, K> {
+        padded(&self.e, self.len)
+    }
+    /// The whole `K × 6` current interaction matrix, zeros past `len` (a copy).
+    #[inline]
+    pub fn interaction_full(&self) -> Interaction<K> {
+        padded(&self.l, self.len)
+    }
+    /// The whole `K × 6` desired interaction matrix, zeros past `len` (a copy).
+    #[inline]
+    pub fn interaction_desired_full(&self) -> Interaction<K> {
+        padded(&self.l_star, self.len)
     }
 }

@@ -155,7 +155,7 @@ impl VirtualLink {
         if stack.is_empty() {
             return Err(Error::EmptyStack);
         }
-        Self::of(stack.interaction_full())
+        Self::of(&stack.interaction_full())
     }
 
     /// The virtual link of `L_s`, singular values `σ ≤ tolerance · σ_max` counting as zero

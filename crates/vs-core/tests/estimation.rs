@@ -43,7 +43,7 @@ fn true_l(c_from_o: &Pose) -> Interaction<8> {
         let p = Point::from_camera_point(&x).unwrap();
         stack.push(&p, &p, Select::ALL).unwrap();
     }
-    *stack.interaction_full()
+    stack.interaction_full()
 }
 
 fn rel(a: &Interaction<8>, b: &Interaction<8>) -> f64 {
@@ -171,7 +171,7 @@ fn online_estimation_during_the_servo() {
         let p = Point::new(x.x, x.y, 1.0).unwrap();
         l0.push(&p, &p, Select::ALL).unwrap();
     }
-    let l0 = *l0.interaction_full();
+    let l0 = l0.interaction_full();
     println!("online estimation (start: L(s*) with Z = 1 m instead of 0.5 m):");
     for rule in [UpdateRule::Broyden { alpha: 0.5 }, UpdateRule::RecursiveLeastSquares { forgetting: 0.9 }] {
         let (final_error, report, pred, pred0) = servo_online(rule, &l0);
@@ -212,7 +212,7 @@ fn servo_estimated_depths(mut c_from_o: Pose, prior: f64, steps: usize) -> (Vec<
             stack.push(p, pd, Select::ALL).unwrap();
         }
         let depth_err = depths.depths().iter().zip(&truth).map(|(z, x)| ((z - x.z) / x.z).abs()).fold(0.0, f64::max);
-        history.push((depth_err, rel(stack.interaction_full(), &true_l(&c_from_o))));
+        history.push((depth_err, rel(&stack.interaction_full(), &true_l(&c_from_o))));
         error = stack.error().norm();
         let v = servo.step(&stack).unwrap();
         c_from_o = exp_se3(&v, DT).inverse() * c_from_o;

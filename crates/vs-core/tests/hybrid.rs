@@ -86,7 +86,7 @@ fn the_projector_leaves_the_primary_task_unchanged_to_first_order() {
         let s2: Stack<2> = point_stack(&c_from_o, &cd_from_o, 1);
         let cases: [Case; 3] = [
             {
-                let v1 = task5.primary(s5.error_full(), 5, s5.interaction_full(), None).unwrap();
+                let v1 = task5.primary(&s5.error_full(), 5, &s5.interaction_full(), None).unwrap();
                 let v = task5.step(&s5, &sec).unwrap();
                 Case {
                     name: "sphere",
@@ -94,21 +94,21 @@ fn the_projector_leaves_the_primary_task_unchanged_to_first_order() {
                     w_is_l: task5.w_is_interaction(),
                     v1,
                     v,
-                    l: *s5.interaction_full(),
+                    l: s5.interaction_full(),
                 }
             },
             {
-                let v1 = task4.primary(s4.error_full(), 4, s4.interaction_full(), None).unwrap();
+                let v1 = task4.primary(&s4.error_full(), 4, &s4.interaction_full(), None).unwrap();
                 let v = task4.step(&s4, &sec).unwrap();
                 let mut l = SMatrix::<f64, 5, 6>::zeros();
-                l.fixed_rows_mut::<4>(0).copy_from(s4.interaction_full());
+                l.fixed_rows_mut::<4>(0).copy_from(&s4.interaction_full());
                 Case { name: "two points", rank: task4.rank(), w_is_l: task4.w_is_interaction(), v1, v, l }
             },
             {
-                let v1 = task2.primary(s2.error_full(), 2, s2.interaction_full(), None).unwrap();
+                let v1 = task2.primary(&s2.error_full(), 2, &s2.interaction_full(), None).unwrap();
                 let v = task2.step(&s2, &sec).unwrap();
                 let mut l = SMatrix::<f64, 5, 6>::zeros();
-                l.fixed_rows_mut::<2>(0).copy_from(s2.interaction_full());
+                l.fixed_rows_mut::<2>(0).copy_from(&s2.interaction_full());
                 Case { name: "one point", rank: task2.rank(), w_is_l: task2.w_is_interaction(), v1, v, l }
             },
         ];
@@ -383,14 +383,14 @@ fn rank_deficient_and_bad_input() {
     let fresh = HybridTask::<6, 6>::new(Gain::constant(0.5).unwrap()).unwrap();
     assert!(matches!(fresh.secondary(&Secondary::None), Err(Error::NotSet { .. })));
     assert!(matches!(task.step(&Stack::<6>::new(), &Secondary::None), Err(Error::EmptyStack)));
-    let mut e = *stack.error_full();
+    let mut e = stack.error_full();
     e[0] = f64::NAN;
     assert!(matches!(
-        task.primary(&e, 6, stack.interaction_full(), None),
+        task.primary(&e, 6, &stack.interaction_full(), None),
         Err(Error::NonFinite { input: "feature error s − s*", .. })
     ));
     assert!(matches!(
-        task.primary(stack.error_full(), 7, stack.interaction_full(), None),
+        task.primary(&stack.error_full(), 7, &stack.interaction_full(), None),
         Err(Error::CapacityExceeded { .. })
     ));
     assert!(matches!(

@@ -79,8 +79,8 @@ fn k6_error_decays_by_one_minus_lambda_dt() {
 fn current_desired_mean_are_the_pseudo_inverses_of_their_matrices() {
     let mut stack = Stack::<8>::new();
     point_stack(&SQUARE, &start(), &mut stack);
-    let e = *stack.error_full();
-    let (l, ls) = (*stack.interaction_full(), *stack.interaction_desired_full());
+    let e = stack.error_full();
+    let (l, ls) = (stack.interaction_full(), stack.interaction_desired_full());
     for (source, m) in
         [(InteractionSource::Current, l), (InteractionSource::Desired, ls), (InteractionSource::Mean, (l + ls) * 0.5)]
     {
@@ -99,7 +99,7 @@ fn current_desired_mean_are_the_pseudo_inverses_of_their_matrices() {
 fn desired_interaction_is_computed_once() {
     let mut stack = Stack::<8>::new();
     point_stack(&SQUARE, &start(), &mut stack);
-    let first_l_star = *stack.interaction_desired_full();
+    let first_l_star = stack.interaction_desired_full();
     let mut servo = Servo::<8>::new(gain(0.5), InteractionSource::Desired);
     servo.step(&stack).unwrap();
     // New desired features (a closer desired pose): ViSP keeps the L* of the first iteration.
@@ -108,13 +108,13 @@ fn desired_interaction_is_computed_once() {
     for p in &SQUARE {
         stack.push(&image(&start(), p), &image(&near, p), Select::ALL).unwrap();
     }
-    let e = *stack.error_full();
+    let e = stack.error_full();
     let v = servo.step(&stack).unwrap();
     assert!((v + 0.5 * pinv(&first_l_star) * e).amax() < 1e-12);
     assert_eq!(servo.diagnostics().method, Method::Product);
     servo.refresh_desired();
     let v = servo.step(&stack).unwrap();
-    assert!((v + 0.5 * pinv(stack.interaction_desired_full()) * e).amax() < 1e-12);
+    assert!((v + 0.5 * pinv(&stack.interaction_desired_full()) * e).amax() < 1e-12);
     // A stack of another size is a typed error, until refreshed.
     let mut small = Stack::<8>::new();
     point_stack(&SQUARE[..3], &start(), &mut small);
@@ -127,7 +127,7 @@ fn desired_interaction_is_computed_once() {
 fn transpose_damped_and_user_defined() {
     let mut stack = Stack::<8>::new();
     point_stack(&SQUARE, &start(), &mut stack);
-    let (l, e) = (*stack.interaction_full(), *stack.error_full());
+    let (l, e) = (stack.interaction_full(), stack.error_full());
     // ViSP's TRANSPOSE: v = −λ Lᵀ e.
     let mut t = Servo::<8>::new(gain(0.2), InteractionSource::Current).with_inversion(Inversion::Transpose).unwrap();
     assert!((t.step(&stack).unwrap() + 0.2 * l.transpose() * e).amax() < 1e-15);
@@ -175,7 +175,7 @@ fn transpose_damped_and_user_defined() {
     // The same with a constant (desired) L̂: the gain matrix is cached, the result the same.
     let mut cd = Servo::<8>::new(gain(0.5), InteractionSource::Desired).with_inversion(Inversion::UserDefined).unwrap();
     cd.set_combination(&cm, 8).unwrap();
-    let ls = *stack.interaction_desired_full();
+    let ls = stack.interaction_desired_full();
     let want = -0.5 * (cm * ls).try_inverse().unwrap() * cm * e;
     assert!((cd.step(&stack).unwrap() - want).amax() < 1e-12);
     assert!((cd.step(&stack).unwrap() - want).amax() < 1e-12);
@@ -188,7 +188,7 @@ fn transpose_damped_and_user_defined() {
 fn a_combination_matrix_is_applied_or_refused() {
     let mut stack = Stack::<8>::new();
     point_stack(&SQUARE, &start(), &mut stack);
-    let (l, e) = (*stack.interaction_full(), *stack.error_full());
+    let (l, e) = (stack.interaction_full(), stack.error_full());
     // A C that weights the first point ten times more than the others: not L̂⁺, and it changes v.
     let mut cm = l.transpose();
     for i in 0..6 {
@@ -323,7 +323,7 @@ fn feed_forward_term() {
     let v = servo.step_with_feedforward(&stack, &de).unwrap();
     assert!((v - (-0.5 * servo.e1() - de)).amax() < 1e-15);
     // With a user C: v = (C L̂)⁻¹ (−λ e − ∂e/∂t) [6.64].
-    let l = *stack.interaction_full();
+    let l = stack.interaction_full();
     let cm = SMatrix::<f64, 6, 8>::from_fn(|i, j| if i == j % 6 { 1.0 } else { 0.05 * (i + 2 * j) as f64 });
     let mut c = Servo::<8>::new(gain(0.5), InteractionSource::Current).with_inversion(Inversion::UserDefined).unwrap();
     c.set_combination(&cm, 8).unwrap();
@@ -449,7 +449,7 @@ fn diagnostics_condition_and_singular_values() {
 fn positivity_of_the_closed_loop() {
     let mut stack = Stack::<8>::new();
     point_stack(&SQUARE, &start(), &mut stack);
-    let l = *stack.interaction_full();
+    let l = stack.interaction_full();
     // Perfect model: L̂⁺ L = I, all eigenvalues 1 [6.81].
     let servo = Servo::<8>::new(gain(0.5), InteractionSource::Current);
     let p = servo.positivity(&stack, &l).unwrap();
@@ -475,7 +475,7 @@ fn positivity_of_the_closed_loop() {
     let obj = [[-0.1, -0.1, 0.0], [0.1, -0.1, 0.0], [0.05, 0.1, 0.02]];
     let mut s6 = Stack::<6>::new();
     point_stack(&obj, &start(), &mut s6);
-    let mut l_hat = *s6.interaction_full();
+    let mut l_hat = s6.interaction_full();
     for i in 0..6 {
         for j in 0..3 {
             l_hat[(i, j)] /= 1.3;
@@ -483,7 +483,7 @@ fn positivity_of_the_closed_loop() {
     }
     let mut servo = Servo::<6>::new(gain(0.5), InteractionSource::UserDefined);
     servo.set_user_interaction(&l_hat, 6).unwrap();
-    let p = servo.positivity(&s6, s6.interaction_full()).unwrap();
+    let p = servo.positivity(&s6, &s6.interaction_full()).unwrap();
     let m = s6.interaction_full() * l_hat.try_inverse().unwrap();
     let mut want: Vec<f64> = m.complex_eigenvalues().iter().map(|z| z.re).collect();
     let mut got: Vec<f64> = p.eigenvalues.iter().map(|z| z.0).collect();
@@ -499,7 +499,7 @@ fn error_in_the_kernel_of_c_is_flagged() {
     // A model L̂ = (I − e eᵀ/‖e‖²) L whose range is orthogonal to e: C e = L̂⁺ e = 0, a local minimum.
     let mut stack = Stack::<8>::new();
     point_stack(&SQUARE, &start(), &mut stack);
-    let (l, e) = (*stack.interaction_full(), *stack.error_full());
+    let (l, e) = (stack.interaction_full(), stack.error_full());
     let proj = SMatrix::<f64, 8, 8>::identity() - e * e.transpose() / e.norm_squared();
     let l_hat = proj * l;
     let mut servo = Servo::<8>::new(gain(0.5), InteractionSource::UserDefined);

@@ -76,7 +76,7 @@ fn per_iteration_calls_allocate_nothing() {
             black_box(r.interaction());
             let g = Generic::<2>::new("user", SVector::from([0.1, 0.2]), SMatrix::<f64, 2, 6>::zeros()).unwrap();
             black_box(g.dim());
-            black_box(stack.interaction_full().tr_mul(stack.error_full()));
+            black_box(stack.interaction_full().tr_mul(&stack.error_full()));
             black_box(stack.interaction().tr_mul(&stack.error()));
             let tuv = theta_u(&rotation(&Vec3::new(0.3, 0.2, 0.1)));
             black_box(l_omega(&tuv, RotationKind::CdRc) * l_omega_inverse(&tuv, RotationKind::CdRc));

@@ -81,12 +81,12 @@ fn hybrid_iterations_allocate_nothing() {
                 black_box(classic.secondary(sec).unwrap());
             }
             black_box(classic.step_with_feedforward(&stack, &SVector::repeat(0.01), &secondaries[1]).unwrap());
-            black_box(classic.primary(stack.error_full(), 5, stack.interaction_full(), None).unwrap());
+            black_box(classic.primary(&stack.error_full(), 5, &stack.interaction_full(), None).unwrap());
             black_box(VirtualLink::from_stack(&stack).unwrap());
             black_box(classic.w_pinv_w());
             fill(&c, &cd, &mut points);
             black_box(large.step(&points, &secondaries[1]).unwrap());
-            black_box(norm_projector(points.error_full(), points.interaction_full()));
+            black_box(norm_projector(&points.error_full(), &points.interaction_full()));
             let q_dot = joint.step_joint(&points, &configuration, &Secondary::None).unwrap();
             let (q2, status) = joint.joint_limit_avoidance(&limits, &q).unwrap();
             black_box((q_dot, q2, status.active(), status.critical()));
@@ -133,8 +133,8 @@ fn tracking_and_estimation_iterations_allocate_nothing() {
         let mut pose = c;
         for _ in 0..5 {
             fill(&pose, &cd, &mut stack);
-            let e = *stack.error_full();
-            let l = *stack.interaction_full();
+            let e = stack.error_full();
+            let l = stack.interaction_full();
             black_box(integrator.update(&Vec6::repeat(0.1)).unwrap());
             black_box(raw.update(&e, &l, &v, 0.04).unwrap());
             black_box(cv.update(&e, &l, &v, 0.04).unwrap());

@@ -65,7 +65,7 @@ fn ibvs_iterations_allocate_nothing() {
                                 black_box(servo.step_sequenced(&stack, 0.04 * k as f64).unwrap());
                                 black_box(servo.step_with_feedforward(&stack, &Vec6::repeat(0.01)).unwrap());
                                 black_box(servo.diagnostics());
-                                black_box(servo.positivity(&stack, stack.interaction_full()).unwrap());
+                                black_box(servo.positivity(&stack, &stack.interaction_full()).unwrap());
                             }
                         });
                         assert_eq!(n, 0, "{source:?} {inversion:?} {level:?}: {n} heap calls");
@@ -81,7 +81,7 @@ fn user_defined_rank_deficient_and_error_paths_allocate_nothing() {
     let (c, cd) = poses();
     let mut stack = Stack::<8>::new();
     fill(&SQUARE, &c, &cd, &mut stack);
-    let l = *stack.interaction_full();
+    let l = stack.interaction_full();
     let cm = SMatrix::<f64, 6, 8>::from_fn(|i, j| if i == j % 6 { 1.0 } else { 0.1 });
     let mut aligned = Stack::<6>::new();
     fill(&[[-0.1, 0.0, 0.0], [0.0, 0.0, 0.0], [0.1, 0.0, 0.0]], &c, &cd, &mut aligned);

@@ -109,7 +109,7 @@ fn fewer_than_six_joints() {
     }
     let mut user = JointServo::<8, 4>::new(Gain::constant(0.5).unwrap(), InteractionSource::UserDefined).unwrap();
     assert!(matches!(user.step(&s, &cfg), Err(Error::NotSet { .. })));
-    user.set_user_interaction(s.interaction_full(), 8).unwrap();
+    user.set_user_interaction(&s.interaction_full(), 8).unwrap();
     assert!((user.step(&s, &cfg).unwrap() - q).amax() < 1e-15);
 }
 

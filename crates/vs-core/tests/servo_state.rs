@@ -82,7 +82,7 @@ fn servos() -> Vec<(&'static str, Servo<8>, Step)> {
     let mut user_c = Servo::<8>::new(g, InteractionSource::Current).with_inversion(Inversion::UserDefined).unwrap();
     user_c.set_combination(&stack.interaction_desired_full().transpose(), 8).unwrap();
     let mut user_l = Servo::<8>::new(Gain::visp_default(), InteractionSource::UserDefined);
-    user_l.set_user_interaction(stack.interaction_desired_full(), 8).unwrap();
+    user_l.set_user_interaction(&stack.interaction_desired_full(), 8).unwrap();
     vec![
         ("current", Servo::new(g, InteractionSource::Current), Step::Plain),
         ("desired", Servo::new(g, InteractionSource::Desired), Step::Plain),

@@ -87,8 +87,8 @@ fn run(law: Law, sigma: f64) -> Outcome {
             stack.push(&noisy, pd, Select::ALL).unwrap();
             clean.push(&pt, pd, Select::ALL).unwrap();
         }
-        let l = *stack.interaction_full();
-        let e = *stack.error_full();
+        let l = stack.interaction_full();
+        let e = stack.error_full();
         // ∂e/∂t in feature space (K = 8), mapped to the task function with C = L̂⁺.
         let d: Option<SVector<f64, 8>> = match law {
             Law::Plain | Law::Integrator => None,
@@ -111,7 +111,7 @@ fn run(law: Law, sigma: f64) -> Outcome {
         if k >= STEPS - 200 {
             // The target's part of ṡ: the camera moving by −cVo v_o.
             let ds_dt = clean.interaction_full() * (-(velocity_twist(&c_from_o) * v_o));
-            let ff_true = solver.solve(clean.interaction_full(), 8, &ds_dt).0;
+            let ff_true = solver.solve(&clean.interaction_full(), 8, &ds_dt).0;
             steady += clean.error().norm();
             ff_err2 += (ff - ff_true).norm_squared();
             ff_true2 += ff_true.norm_squared();

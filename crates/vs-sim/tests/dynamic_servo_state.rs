@@ -45,8 +45,8 @@ fn rows_of(stack: &Stack<8>) -> RowData {
     (
         stack.s_full().as_slice().to_vec(),
         stack.s_star_full().as_slice().to_vec(),
-        l(stack.interaction_full()),
-        l(stack.interaction_desired_full()),
+        l(&stack.interaction_full()),
+        l(&stack.interaction_desired_full()),
     )
 }
 

@@ -33,6 +33,12 @@ pub trait Feature {
     fn dim(&self) -> usize;
     /// Writes `s` into `s[..dim]` and the rows of `L_s` into `l[..dim]`.
     fn write(&self, s: &mut [f64], l: &mut [[f64; 6]]);
+    /// Whether [`Feature::write`] only ever writes finite values, because the constructor proved it: the
+    /// stack then skips its own finiteness check of `s` and `L_s`. `false` unless the implementation
+    /// guarantees it (a user feature is checked at every push).
+    fn writes_finite(&self) -> bool {
+        false
+    }
     /// Whether component `i` is an angle, whose error is wrapped to `(−π, π]`.
     fn is_angle(&self, i: usize) -> bool {
         let _ = i;

@@ -32,7 +32,8 @@ impl Point {
         if !(m * m).is_finite() {
             return Err(Error::NonFinite { input: "point (x, y): x² in L", value: m * m });
         }
-        if !(m / z).is_finite() {
+        // `m · (1/Z)` bounds `x/Z`, `y/Z` and `1/Z` as `write` computes them (`x · (1/Z)`).
+        if !(m * (1.0 / z)).is_finite() {
             return Err(Error::Degenerate { input: "Z", why: "the point is on the image plane: x/Z overflows in L" });
         }
         Ok(Self { x, y, z })
@@ -101,9 +102,20 @@ impl Feature for Point {
         2
     }
     #[inline]
+    fn writes_finite(&self) -> bool {
+        // `Point::new` checked x, y, Z and that x², xy, 1 + x² and x/Z (as computed here) are finite.
+        true
+    }
+    #[inline]
     fn write(&self, s: &mut [f64], l: &mut [[f64; 6]]) {
-        write_vec(&self.s(), s);
-        write_rows(&self.interaction(), l);
+        // [6.16] row by row, straight into the caller's rows.
+        let (x, y) = (self.x, self.y);
+        let iz = 1.0 / self.z;
+        if let ([sx, sy, ..], [lx, ly, ..]) = (s, l) {
+            (*sx, *sy) = (x, y);
+            *lx = [-iz, 0.0, x * iz, x * y, -(1.0 + x * x), y];
+            *ly = [0.0, -iz, y * iz, 1.0 + y * y, -x * y, -x];
+        }
     }
 }
 
