@@ -32,8 +32,9 @@ use nalgebra::{SMatrix, SVector};
 pub const VISP_RANK_TOLERANCE: f64 = 1e-6;
 
 /// Default bound on `κ_F` (≥ `cond₂ L`) under which the normal equations are used. The normal equations
-/// lose about `ε κ²` of relative accuracy: `1e3` keeps the fast path within ~1e-10 of the SVD in the worst
-/// case (typically ~1e-14 on servoing matrices, whose condition numbers are 10–200).
+/// lose about `ε κ²` of relative accuracy: at `1e3` the fast path stays within a few `1e-9` of the SVD in
+/// the worst case (2e-9 over 3000 random 4-point stacks, `tests/solve_decisions.rs`; typically ~1e-14 on
+/// servoing matrices, whose condition numbers are 10–200).
 pub const DEFAULT_FAST_CONDITION_LIMIT: f64 = 1e3;
 
 /// Largest number of Jacobi sweeps (convergence is quadratic; 6 columns need about 6–8).
