@@ -469,19 +469,18 @@ fn block_factor(g: &[[f64; 6]; 6], mu2: f64) -> Option<Blocks> {
     }
     let trace_inv = (pi[0][0] + pi[1][1] + pi[2][2]) + cross + (si[0][0] + si[1][1] + si[2][2]);
     let kappa = libm::sqrt(trace * trace_inv);
-    // `x · 0` is 0 for finite x, NaN otherwise (a NaN κ from a garbage inverse fails the test too).
-    let mut acc = 0.0;
-    for m in [&pi, &t, &si] {
-        for row in m {
-            for x in row {
-                acc += x * 0.0;
-            }
-        }
-    }
-    if !(kappa.is_finite() && kappa >= 1.0 && acc == 0.0) {
+    // A NaN κ (a garbage inverse with a negative trace) fails this test too. Every entry of the factors
+    // enters κ, A⁻¹ b and A⁻¹, so a non-finite factor makes them non-finite: the callers check those.
+    if !(kappa.is_finite() && kappa >= 1.0) {
         return None;
     }
     Some(Blocks { pi, t, si, kappa })
+}
+
+/// Whether every value is finite (`x · 0` is 0 for finite `x`, NaN otherwise).
+#[inline(always)]
+fn all_finite(values: &[f64]) -> bool {
+    values.iter().fold(0.0, |acc, x| acc + x * 0.0) == 0.0
 }
 
 impl Blocks {
@@ -529,7 +528,7 @@ impl Blocks {
 fn invert_gram(g: &[[f64; 6]; 6], mu2: f64, inv: &mut Mat6) -> Option<f64> {
     let blocks = block_factor(g, mu2)?;
     blocks.inverse(inv);
-    Some(blocks.kappa)
+    all_finite(inv.as_slice()).then_some(blocks.kappa)
 }
 
 /// How `L x = b` is solved: rank tolerance, optional damping and the fast-path limit.
@@ -639,10 +638,9 @@ impl Solver {
         if blocks.kappa > self.effective_fast_limit() {
             return None;
         }
-        if self.damping > 0.0 {
-            return Some((block_factor(g, self.damping * self.damping)?.solve(b), blocks.kappa));
-        }
-        Some((blocks.solve(b), blocks.kappa))
+        let x =
+            if self.damping > 0.0 { block_factor(g, self.damping * self.damping)?.solve(b) } else { blocks.solve(b) };
+        all_finite(x.as_slice()).then_some((x, blocks.kappa))
     }
 
     /// [`Solver::fast_inverse`] from the Gram matrix.
