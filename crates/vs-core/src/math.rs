@@ -44,33 +44,53 @@ pub fn try_skew(v: &Vec3) -> Result<Mat3> {
 /// `sin(x)/x`, exact at 0 and accurate to machine precision near it.
 #[inline]
 pub fn sinc(x: f64) -> f64 {
-    if x.abs() < 1e-4 {
-        let x2 = x * x;
-        1.0 - x2 / 6.0 * (1.0 - x2 / 20.0)
-    } else {
-        libm::sin(x) / x
-    }
+    sinc_with(x, || libm::sin(x))
 }
 
 /// `(1 − cos x)/x²`, accurate near 0.
 #[inline]
 pub fn one_minus_cos_over_sq(x: f64) -> f64 {
-    if x.abs() < 1e-4 {
-        let x2 = x * x;
-        0.5 - x2 / 24.0 * (1.0 - x2 / 30.0)
-    } else {
-        (1.0 - libm::cos(x)) / (x * x)
-    }
+    one_minus_cos_over_sq_with(x, || libm::cos(x))
 }
 
 /// `(1 − sinc x)/x²`, accurate near 0.
 #[inline]
 pub fn one_minus_sinc_over_sq(x: f64) -> f64 {
+    one_minus_sinc_over_sq_with(x, || libm::sin(x))
+}
+
+/// [`sinc`] with `sin x` given by `sin` (asked only where the series does not apply): a caller that needs
+/// several of these coefficients of one angle evaluates `sin x` and `cos x` once (`libm::sincos`, bit for
+/// bit `libm::sin` and `libm::cos` away from 0).
+#[inline]
+pub(crate) fn sinc_with(x: f64, sin: impl FnOnce() -> f64) -> f64 {
+    if x.abs() < 1e-4 {
+        let x2 = x * x;
+        1.0 - x2 / 6.0 * (1.0 - x2 / 20.0)
+    } else {
+        sin() / x
+    }
+}
+
+/// [`one_minus_cos_over_sq`] with `cos x` given by `cos` (as [`sinc_with`]).
+#[inline]
+pub(crate) fn one_minus_cos_over_sq_with(x: f64, cos: impl FnOnce() -> f64) -> f64 {
+    if x.abs() < 1e-4 {
+        let x2 = x * x;
+        0.5 - x2 / 24.0 * (1.0 - x2 / 30.0)
+    } else {
+        (1.0 - cos()) / (x * x)
+    }
+}
+
+/// [`one_minus_sinc_over_sq`] with `sin x` given by `sin` (as [`sinc_with`]).
+#[inline]
+pub(crate) fn one_minus_sinc_over_sq_with(x: f64, sin: impl FnOnce() -> f64) -> f64 {
     if x.abs() < 1e-3 {
         let x2 = x * x;
         1.0 / 6.0 - x2 / 120.0 * (1.0 - x2 / 42.0)
     } else {
-        (1.0 - libm::sin(x) / x) / (x * x)
+        (1.0 - sin() / x) / (x * x)
     }
 }
 

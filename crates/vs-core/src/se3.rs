@@ -1,8 +1,11 @@
 //! The SE(3) exponential of a constant twist and its inverse (ViSP's `vpExponentialMap`).
 
 use crate::error::{Error, Result, check_finite};
-use crate::math::{Mat3, Pose, Vec3, Vec6, one_minus_cos_over_sq, one_minus_sinc_over_sq, pose_from_parts, sinc, skew};
-use crate::theta_u::{rotation, theta_u, try_rotation};
+use crate::math::{
+    Mat3, Pose, Vec3, Vec6, one_minus_cos_over_sq, one_minus_cos_over_sq_with, one_minus_sinc_over_sq_with,
+    pose_from_parts, sinc, sinc_with, skew,
+};
+use crate::theta_u::{rodrigues, theta_u, try_rotation};
 
 /// The displacement `c(t)Mc(t+dt)` of a frame moving for `dt` with the constant twist `v = (v, ω)`
 /// expressed in that frame (ViSP's `vpExponentialMap::direct`). A camera integrates as
@@ -19,9 +22,16 @@ pub fn exp_se3(v: &Vec6, dt: f64) -> Pose {
     let p: Vec3 = v.fixed_rows::<3>(0) * dt;
     let theta = u.norm();
     let k = skew(&u);
+    // sin θ and cos θ once for the three coefficients (each is bit for bit the one of its own function).
+    let (sin, cos) = libm::sincos(theta);
+    let (a, b, c) = (
+        sinc_with(theta, || sin),
+        one_minus_cos_over_sq_with(theta, || cos),
+        one_minus_sinc_over_sq_with(theta, || sin),
+    );
     // t = (I + (1 − cos θ)/θ² [u]× + (1 − sinc θ)/θ² [u]×²) v dt  (V of the exponential).
-    let t = p + one_minus_cos_over_sq(theta) * (k * p) + one_minus_sinc_over_sq(theta) * (k * (k * p));
-    pose_from_parts(&t, &rotation(&u))
+    let t = p + b * (k * p) + c * (k * (k * p));
+    pose_from_parts(&t, &rodrigues(&k, a, b))
 }
 
 /// [`exp_se3`] of a user's twist: `v` and `dt` finite, and a finite displacement (a huge `v dt` overflows).

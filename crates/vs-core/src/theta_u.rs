@@ -104,8 +104,15 @@ pub const MAX_ANGLE: f64 = 1e15;
 /// The rotation of a `θu` vector (Rodrigues' formula), accurate for small `θ`.
 pub fn rotation(theta_u: &Vec3) -> Rotation3<f64> {
     let theta = theta_u.norm();
-    let k = skew(theta_u);
-    Rotation3::from_matrix_unchecked(Mat3::identity() + sinc(theta) * k + one_minus_cos_over_sq(theta) * k * k)
+    rodrigues(&skew(theta_u), sinc(theta), one_minus_cos_over_sq(theta))
+}
+
+/// Rodrigues' formula `I + sinc θ [θu]× + (1 − cos θ)/θ² [θu]×²` from `k = [θu]×` and the two coefficients
+/// (shared with `exp_se3`, which has them already).
+#[inline]
+pub(crate) fn rodrigues(k: &Mat3, sinc: f64, one_minus_cos_over_sq: f64) -> Rotation3<f64> {
+    let k = *k;
+    Rotation3::from_matrix_unchecked(Mat3::identity() + sinc * k + one_minus_cos_over_sq * k * k)
 }
 
 /// `1 − sinc θ / sinc²(θ/2)`, the coefficient of `[u]×²` in `L_ω`, written for `[θu]×²` (divided by θ²).
