@@ -105,12 +105,14 @@ impl Camera {
     }
 
     /// The pixel of normalized coordinates `(x, y)`, distorted if the camera has distortion.
+    #[inline]
     pub fn pixel(&self, x: f64, y: f64) -> Vec2 {
         let k = self.distortion.map_or(1.0, |d| 1.0 + d.k_ud * (x * x + y * y));
         self.intrinsics.to_pixel(x * k, y * k)
     }
 
     /// The normalized coordinates of pixel `(u, v)`, undistorted if the camera has distortion.
+    #[inline]
     pub fn normalized(&self, u: f64, v: f64) -> Vec2 {
         let n = self.intrinsics.to_normalized(u, v);
         let k = self.distortion.map_or(1.0, |d| 1.0 + d.k_du * n.norm_squared());
@@ -158,13 +160,17 @@ impl Camera {
     }
 
     /// Whether pixel `uv` lies inside the image `[0, width) × [0, height)`.
+    #[inline]
     pub fn in_image(&self, uv: &Vec2) -> bool {
         uv.x >= 0.0 && uv.y >= 0.0 && uv.x < f64::from(self.width) && uv.y < f64::from(self.height)
     }
 
     /// Field-of-view test: in front of the camera and inside the image.
+    #[inline]
     pub fn sees(&self, p_c: &Vec3) -> bool {
-        p_c.z > 0.0 && p_c.iter().all(|c| c.is_finite()) && self.in_image(&self.pixel(p_c.x / p_c.z, p_c.y / p_c.z))
+        p_c.z > 0.0
+            && p_c.as_slice().iter().all(|c| c.is_finite())
+            && self.in_image(&self.pixel(p_c.x / p_c.z, p_c.y / p_c.z))
     }
 
     /// A measured pixel: the projection plus noise from `rng`, rounded if asked.

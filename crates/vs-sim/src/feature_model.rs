@@ -57,12 +57,20 @@ impl Sensor {
     /// The image point of `p_o` seen from `c_from_o` as the controller builds it (noisy or not), with its
     /// modelled depth; `None` behind the camera.
     pub fn point(&mut self, c_from_o: &Pose, p_o: &Vec3, noisy: bool) -> Result<Option<Point>> {
-        let p_c = (c_from_o * Point3::from(*p_o)).coords;
+        self.point_c(&(c_from_o * Point3::from(*p_o)).coords, noisy)
+    }
+
+    /// [`Sensor::point`] of a point already in the camera frame, `p_c` (the loops move each object point
+    /// into the camera frame once per iteration, for this and for the field-of-view test).
+    #[inline]
+    pub fn point_c(&mut self, p_c: &Vec3, noisy: bool) -> Result<Option<Point>> {
         if !(p_c.z > 0.0) {
             return Ok(None);
         }
         let mut uv = self.camera.pixel(p_c.x / p_c.z, p_c.y / p_c.z);
-        if noisy {
+        // σ = 0 without rounding leaves the pixel as it is: no call (a NaN or negative σ still goes on to
+        // be refused there).
+        if noisy && (self.noise.sigma != 0.0 || self.noise.quantize) {
             add_noise(&mut uv, &self.noise, &mut self.rng)?;
         }
         Ok(Some(self.modelled(&uv, p_c.z)?))
@@ -70,6 +78,7 @@ impl Sensor {
 
     /// The point the controller builds from pixel `uv` of a point at true depth `z`: normalized with its
     /// intrinsics, depth scaled as it models it.
+    #[inline]
     pub fn modelled(&self, uv: &Vec2, z: f64) -> vs_core::Result<Point> {
         let cam = Camera { intrinsics: self.model, ..self.camera };
         let n = cam.normalized(uv.x, uv.y);
