@@ -5,7 +5,7 @@
 
 use crate::cancel::Cancel;
 use crate::error::Result;
-use crate::simulator::{Config, ControllerModel, Run, Status, check_non_negative, simulate_points};
+use crate::simulator::{Config, ControllerModel, Status, Summary, check_non_negative, simulate_points_into};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -98,20 +98,24 @@ pub struct Outcome {
     pub steps: usize,
 }
 
-fn outcome(run: Result<Run>, cd_from_o: &Pose, tol: f64) -> Outcome {
+/// The outcome of one run of a batch: [`simulate_points`](crate::simulator::simulate_points) keeping only
+/// what an [`Outcome`] reports (no record grows with the run).
+/// A run whose configuration could not be built (`cfg` an error) fails with that error.
+fn outcome(points_o: &[Vec3], c_from_o: &Pose, cd_from_o: &Pose, cfg: Result<Config>, tol: f64) -> Outcome {
+    let mut summary = Summary::new(tol);
+    let run = cfg.and_then(|cfg| simulate_points_into(points_o, c_from_o, cd_from_o, &cfg, &mut summary));
     match run {
-        Ok(r) => {
-            let final_error = r.len().checked_sub(1).and_then(|last| r.error_norm(last)).unwrap_or(f64::INFINITY);
-            let iterations = r.first_below(tol);
-            let dt = (r.final_pose.inverse().translation.vector - cd_from_o.inverse().translation.vector).norm();
+        Ok((final_pose, status)) => {
+            let iterations = summary.first_below;
+            let dt = (final_pose.inverse().translation.vector - cd_from_o.inverse().translation.vector).norm();
             Outcome {
                 converged: iterations.is_some()
-                    && matches!(r.status, Status::Completed | Status::Converged { .. } | Status::PointOccluded { .. }),
+                    && matches!(status, Status::Completed | Status::Converged { .. } | Status::PointOccluded { .. }),
                 iterations,
-                final_error,
+                final_error: summary.last_error.unwrap_or(f64::INFINITY),
                 final_translation_error: dt,
-                steps: r.len(),
-                status: r.status,
+                steps: summary.rows,
+                status,
             }
         }
         Err(e) => Outcome {
@@ -139,7 +143,7 @@ pub fn convergence_map(
     cfg.validate()?;
     Ok(run_each(initial.par_iter().enumerate(), progress, |(i, c_from_o)| {
         let cfg = Config { seed: run_seed(cfg.seed, i), ..cfg.clone() };
-        outcome(simulate_points(points_o, c_from_o, cd_from_o, &cfg), cd_from_o, tol)
+        outcome(points_o, c_from_o, cd_from_o, Ok(cfg), tol)
     }))
 }
 
@@ -193,14 +197,11 @@ pub fn calibration_study(
             truth.v0 + nc.sample(&mut rng),
         );
         let depth_scale = (1.0 + nd.sample(&mut rng)).max(0.05);
-        let run = model.map_err(crate::Error::from).and_then(|m| {
-            let cfg = Config {
-                model: ControllerModel { intrinsics: Some(m), depth_scale },
-                seed: run_seed(cfg.seed, i),
-                ..cfg.clone()
-            };
-            simulate_points(points_o, c_from_o, cd_from_o, &cfg)
+        let cfg = model.map_err(crate::Error::from).map(|m| Config {
+            model: ControllerModel { intrinsics: Some(m), depth_scale },
+            seed: run_seed(cfg.seed, i),
+            ..cfg.clone()
         });
-        outcome(run, cd_from_o, tol)
+        outcome(points_o, c_from_o, cd_from_o, cfg, tol)
     }))
 }

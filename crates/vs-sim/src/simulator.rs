@@ -17,6 +17,7 @@ use crate::scene::{Scene, Visibility};
 use nalgebra::Point3;
 use std::sync::Arc;
 use vs_core::diagnostics::Diagnostics;
+use vs_core::features::Select;
 use vs_core::features::point::Point;
 use vs_core::gain::Gain;
 use vs_core::hybrid::{HybridTask, Projector, Secondary};
@@ -426,8 +427,61 @@ impl Run {
 pub(crate) const INITIAL_ROWS: usize = 4096;
 
 impl Run {
+    /// An empty record of a run from `c_from_o`.
+    fn empty(c_from_o: &Pose) -> Self {
+        Self {
+            dim: 0,
+            features: Vec::new(),
+            desired: Vec::new(),
+            errors: Vec::new(),
+            velocities: Vec::new(),
+            primary: Vec::new(),
+            poses: Vec::new(),
+            visible: Vec::new(),
+            diagnostics: Vec::new(),
+            final_pose: *c_from_o,
+            status: Status::Completed,
+        }
+    }
+}
+
+/// One iteration of a run, as the loop hands it to its [`Record`]: views of the stack and of the loop's own
+/// buffers, nothing copied.
+pub(crate) struct Row<'a> {
+    /// `s`.
+    pub(crate) s: &'a [f64],
+    /// `e = s − s*`.
+    pub(crate) e: &'a [f64],
+    /// `‖e‖`.
+    pub(crate) error_norm: f64,
+    /// The twist sent.
+    pub(crate) v: &'a Vec6,
+    /// The primary task's part of it (with a secondary task).
+    pub(crate) primary: Option<Vec6>,
+    /// `cMo`.
+    pub(crate) pose: &'a Pose,
+    /// Whether each point is seen (empty when the record does not keep it, [`Record::VISIBILITY`]).
+    pub(crate) visible: &'a [bool],
+}
+
+/// What a run keeps of its iterations: everything ([`Run`], a single run) or only what a batch reports
+/// ([`Summary`]). Both grow nothing they do not keep.
+pub(crate) trait Record {
+    /// Whether the rows keep the visibility of the points (else it is computed only to test occlusion).
+    const VISIBILITY: bool;
+    /// Before row 0: `s*`, the rows to reserve and the number of points.
+    fn start(&mut self, s_star: &[f64], rows: usize, points: usize) -> Result<()>;
+    /// Appends row `k`; `diagnostics` is asked only by a record that keeps them.
+    fn row(&mut self, k: usize, row: &Row<'_>, diagnostics: impl FnOnce() -> Diagnostics) -> Result<()>;
+}
+
+impl Record for Run {
+    const VISIBILITY: bool = true;
+
     /// Reserves `rows` rows of every record (`points` visibility flags per row).
-    fn reserve(&mut self, rows: usize, points: usize) -> Result<()> {
+    fn start(&mut self, s_star: &[f64], rows: usize, points: usize) -> Result<()> {
+        self.dim = s_star.len();
+        self.desired = s_star.to_vec();
         let wide = rows.saturating_mul(self.dim);
         grow(&mut self.features, wide, 0)?;
         grow(&mut self.errors, wide, 0)?;
@@ -438,34 +492,66 @@ impl Run {
     }
 
     /// Appends iteration `k`'s row to every record, growing them with the run.
-    #[allow(clippy::too_many_arguments)]
-    fn record(
-        &mut self,
-        k: usize,
-        s: &[f64],
-        e: &[f64],
-        v: Vec6,
-        primary: Option<Vec6>,
-        pose: Pose,
-        visible: &[bool],
-        diag: Diagnostics,
-    ) -> Result<()> {
-        append(&mut self.features, s, k)?;
-        append(&mut self.errors, e, k)?;
-        append(&mut self.velocities, &[v], k)?;
-        if let Some(v1) = primary {
-            append(&mut self.primary, &[v1], k)?;
+    #[inline]
+    fn row(&mut self, k: usize, row: &Row<'_>, diagnostics: impl FnOnce() -> Diagnostics) -> Result<()> {
+        append(&mut self.features, row.s, k)?;
+        append(&mut self.errors, row.e, k)?;
+        append(&mut self.velocities, core::slice::from_ref(row.v), k)?;
+        if let Some(v1) = &row.primary {
+            append(&mut self.primary, core::slice::from_ref(v1), k)?;
         }
-        append(&mut self.poses, &[pose], k)?;
-        append(&mut self.visible, visible, k)?;
-        append(&mut self.diagnostics, &[diag], k)?;
+        append(&mut self.poses, core::slice::from_ref(row.pose), k)?;
+        append(&mut self.visible, row.visible, k)?;
+        grow(&mut self.diagnostics, 1, k)?;
+        self.diagnostics.push(diagnostics());
+        Ok(())
+    }
+}
+
+/// What a batch keeps of a run ([`crate::batch::Outcome`]): how many rows, the last `‖e‖` and the first
+/// row with `‖e‖ < tol`, the same values [`Run::len`], [`Run::error_norm`] and [`Run::first_below`] give.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Summary {
+    /// The tolerance of [`Summary::first_below`].
+    pub(crate) tol: f64,
+    /// Rows recorded.
+    pub(crate) rows: usize,
+    /// `‖e‖` of the last row.
+    pub(crate) last_error: Option<f64>,
+    /// The first row with `‖e‖ < tol`.
+    pub(crate) first_below: Option<usize>,
+}
+
+impl Summary {
+    /// Nothing recorded yet.
+    pub(crate) fn new(tol: f64) -> Self {
+        Self { tol, rows: 0, last_error: None, first_below: None }
+    }
+}
+
+impl Record for Summary {
+    const VISIBILITY: bool = false;
+
+    fn start(&mut self, _: &[f64], _: usize, _: usize) -> Result<()> {
+        Ok(())
+    }
+
+    #[inline]
+    fn row(&mut self, k: usize, row: &Row<'_>, _: impl FnOnce() -> Diagnostics) -> Result<()> {
+        self.rows = k.saturating_add(1);
+        self.last_error = Some(row.error_norm);
+        if self.first_below.is_none() && row.error_norm < self.tol {
+            self.first_below = Some(k);
+        }
         Ok(())
     }
 }
 
 /// Whether every entry of a pose is finite (a diverging loop first shows as an infinite or NaN pose).
+#[inline]
 pub(crate) fn is_finite_pose(pose: &Pose) -> bool {
-    pose.translation.vector.iter().chain(pose.rotation.matrix().iter()).all(|x| x.is_finite())
+    let finite = |xs: &[f64]| xs.iter().fold(true, |all, x| all & x.is_finite());
+    finite(pose.translation.vector.as_slice()) & finite(pose.rotation.matrix().as_slice())
 }
 
 /// The Euclidean norm of row `i` of a row-major `N × dim` buffer (`None` past its end).
@@ -477,11 +563,13 @@ pub(crate) fn row_norm(rows: &[f64], dim: usize, i: usize) -> Option<f64> {
 
 /// Reserves room for `extra` more elements, or [`Error::RecordTooLarge`] (the record of a run grows
 /// with it, so that a long `iterations` bound that is never reached costs nothing).
+#[inline]
 pub(crate) fn grow<T>(v: &mut Vec<T>, extra: usize, iteration: usize) -> Result<()> {
     v.try_reserve(extra).map_err(|_| Error::RecordTooLarge { iteration, elements: v.len().saturating_add(extra) })
 }
 
 /// Appends `items` to a record at iteration `iteration`, growing it first ([`grow`]).
+#[inline]
 pub(crate) fn append<T: Copy>(v: &mut Vec<T>, items: &[T], iteration: usize) -> Result<()> {
     grow(v, items.len(), iteration)?;
     v.extend_from_slice(items);
@@ -495,20 +583,49 @@ const MAX_POINTS: usize = 32;
 /// towards `cd_from_o` with any [`Law`]. Points behind the camera at the start are an error; later, the run
 /// stops and says so.
 pub fn simulate_points(points_o: &[Vec3], c_from_o: &Pose, cd_from_o: &Pose, cfg: &Config) -> Result<Run> {
+    let mut out = Run::empty(c_from_o);
+    (out.final_pose, out.status) = simulate_points_into(points_o, c_from_o, cd_from_o, cfg, &mut out)?;
+    Ok(out)
+}
+
+/// [`simulate_points`] into any [`Record`]: the final pose and how the run ended.
+pub(crate) fn simulate_points_into<R: Record>(
+    points_o: &[Vec3],
+    c_from_o: &Pose,
+    cd_from_o: &Pose,
+    cfg: &Config,
+    out: &mut R,
+) -> Result<(Pose, Status)> {
     let mut model = Points::new(points_o)?;
-    if cfg.law == Law::Ibvs {
-        if points_o.len() > MAX_POINTS {
-            return Err(Error::Invalid {
-                input: "points",
-                why: format!("at most {MAX_POINTS} points, got {}", points_o.len()),
-            });
-        }
-        return simulate(&mut model, c_from_o, cd_from_o, cfg);
+    if cfg.law != Law::Ibvs {
+        cfg.validate()?;
+        check_start(points_o, c_from_o, cd_from_o)?;
+        let mut ctl = PositionControl::new(cd_from_o, cfg);
+        return run(&mut ctl, &mut model, c_from_o, cfg, out);
     }
-    cfg.validate()?;
-    check_start(points_o, c_from_o, cd_from_o)?;
-    let mut ctl = PositionControl::new(cd_from_o, cfg);
-    run(&mut ctl, &mut model, c_from_o, cfg)
+    if points_o.len() > MAX_POINTS {
+        return Err(Error::Invalid {
+            input: "points",
+            why: format!("at most {MAX_POINTS} points, got {}", points_o.len()),
+        });
+    }
+    check_task(cfg, c_from_o, cd_from_o, points_o)?;
+    let mut sensor = Sensor::new(&cfg.camera, &cfg.model, &cfg.noise, cfg.seed);
+    // s* and L_{s*} of every point, measured once (as the points model measures them at c*Mo).
+    let mut desired = Vec::with_capacity(points_o.len());
+    for (index, p) in points_o.iter().enumerate() {
+        match sensor.point_c(&(cd_from_o * Point3::from(*p)).coords, false)? {
+            Some(point) => desired.push(point),
+            None => return Err(Error::PointBehindAt { pose: "cdMo", index, depth: f64::NAN }),
+        }
+    }
+    let measure = Measure::Points { desired };
+    match row_capacity("features", points_o.len().saturating_mul(2))? {
+        8 => task_run::<8, _, R>(&mut model, sensor, measure, c_from_o, cfg, out),
+        16 => task_run::<16, _, R>(&mut model, sensor, measure, c_from_o, cfg, out),
+        32 => task_run::<32, _, R>(&mut model, sensor, measure, c_from_o, cfg, out),
+        _ => task_run::<64, _, R>(&mut model, sensor, measure, c_from_o, cfg, out),
+    }
 }
 
 /// Runs the image-based closed loop of a free-flying camera on the features of `model`, from `c_from_o`
@@ -521,6 +638,27 @@ pub fn simulate<M: FeatureModel + ?Sized>(
     cd_from_o: &Pose,
     cfg: &Config,
 ) -> Result<Run> {
+    check_task(cfg, c_from_o, cd_from_o, model.points())?;
+    let mut sensor = Sensor::new(&cfg.camera, &cfg.model, &cfg.noise, cfg.seed);
+    let mut desired = Rows::default();
+    if let Observed::Behind(i) = model.observe(cd_from_o, &mut sensor, false, &mut desired)? {
+        return Err(Error::PointBehindAt { pose: "cdMo", index: i, depth: f64::NAN });
+    }
+    let rows = row_capacity("features", desired.len())?;
+    let measure = Measure::Rows { desired, current: Rows::default() };
+    let mut out = Run::empty(c_from_o);
+    (out.final_pose, out.status) = match rows {
+        8 => task_run::<8, M, Run>(model, sensor, measure, c_from_o, cfg, &mut out),
+        16 => task_run::<16, M, Run>(model, sensor, measure, c_from_o, cfg, &mut out),
+        32 => task_run::<32, M, Run>(model, sensor, measure, c_from_o, cfg, &mut out),
+        _ => task_run::<64, M, Run>(model, sensor, measure, c_from_o, cfg, &mut out),
+    }?;
+    Ok(out)
+}
+
+/// What every image-based run checks before it starts: the settings, a law this loop runs, rigid start and
+/// goal poses with every point of the model in front of the camera.
+fn check_task(cfg: &Config, c_from_o: &Pose, cd_from_o: &Pose, points_o: &[Vec3]) -> Result<()> {
     cfg.validate()?;
     if cfg.law != Law::Ibvs {
         return Err(Error::Invalid {
@@ -530,27 +668,17 @@ pub fn simulate<M: FeatureModel + ?Sized>(
     }
     crate::projection::check_pose("cMo", c_from_o)?;
     crate::projection::check_pose("cdMo", cd_from_o)?;
-    check_start(model.points(), c_from_o, cd_from_o)?;
-    let mut sensor = Sensor::new(&cfg.camera, &cfg.model, &cfg.noise, cfg.seed);
-    let mut desired = Rows::default();
-    if let Observed::Behind(i) = model.observe(cd_from_o, &mut sensor, false, &mut desired)? {
-        return Err(Error::PointBehindAt { pose: "cdMo", index: i, depth: f64::NAN });
-    }
-    match row_capacity("features", desired.len())? {
-        8 => task_run::<8, M>(model, sensor, desired, c_from_o, cfg),
-        16 => task_run::<16, M>(model, sensor, desired, c_from_o, cfg),
-        32 => task_run::<32, M>(model, sensor, desired, c_from_o, cfg),
-        _ => task_run::<64, M>(model, sensor, desired, c_from_o, cfg),
-    }
+    check_start(points_o, c_from_o, cd_from_o)
 }
 
-fn task_run<const K: usize, M: FeatureModel + ?Sized>(
+fn task_run<const K: usize, M: FeatureModel + ?Sized, R: Record>(
     model: &mut M,
     sensor: Sensor,
-    desired: Rows,
+    measure: Measure,
     c_from_o: &Pose,
     cfg: &Config,
-) -> Result<Run> {
+    out: &mut R,
+) -> Result<(Pose, Status)> {
     let law = match &cfg.secondary {
         None => TaskLaw::Servo(Servo::new(cfg.gain, cfg.interaction)),
         Some(sec) => TaskLaw::Hybrid(
@@ -558,8 +686,8 @@ fn task_run<const K: usize, M: FeatureModel + ?Sized>(
             Secondary::Velocity(sec.velocity),
         ),
     };
-    let mut ctl = TaskControl::<K> { sensor, law, stack: Stack::new(), desired, current: Rows::default() };
-    run(&mut ctl, model, c_from_o, cfg)
+    let mut ctl = TaskControl::<K> { sensor, law, stack: Stack::new(), measure };
+    run(&mut ctl, model, c_from_o, cfg, out)
 }
 
 /// Every point of the model in front of the camera at both poses.
@@ -577,18 +705,21 @@ fn check_start(points_o: &[Vec3], c_from_o: &Pose, cd_from_o: &Pose) -> Result<(
 
 /// What one evaluation of the law gave.
 enum Eval {
-    /// The twist and the diagnostics.
-    Velocity(Vec6, Diagnostics),
+    /// The twist.
+    Velocity(Vec6),
     /// Point `usize` is behind the camera.
     Behind(usize),
 }
 
 /// A law of the free flyer: measures through the model, stacks, steps vs-core's law.
 trait Control<M: FeatureModel + ?Sized> {
-    /// The law's twist at `pose` (measurements noisy or not).
-    fn eval(&mut self, model: &mut M, pose: &Pose, noisy: bool) -> Result<Eval>;
+    /// The law's twist at `pose` (measurements noisy or not); `points_c` are the model's
+    /// [`FeatureModel::points`] in the camera frame at `pose`.
+    fn eval(&mut self, model: &mut M, pose: &Pose, points_c: &[Vec3], noisy: bool) -> Result<Eval>;
     /// `s`, `s*` and `e` of the last evaluation.
     fn rows(&self) -> (&[f64], &[f64], &[f64]);
+    /// The diagnostics of the last evaluation.
+    fn diagnostics(&self) -> Diagnostics;
     /// The primary task's part of the last twist, when there is a secondary task.
     fn primary(&self) -> Option<Vec6>;
 }
@@ -612,37 +743,59 @@ enum TaskLaw<const K: usize> {
     Hybrid(HybridTask<K, 6>, Secondary<6>),
 }
 
+/// How the features of an image-based run reach the stack.
+enum Measure {
+    /// Any model: its rows of `s` and `L_s` ([`FeatureModel::observe`]) against those it gave at `c*Mo`.
+    Rows { desired: Rows, current: Rows },
+    /// A [`Points`] model: each point measured by the sensor from its camera-frame coordinates and pushed
+    /// onto the stack with its desired image (the same rows as [`Measure::Rows`], without the copies).
+    Points { desired: Vec<Point> },
+}
+
 /// The image-based controller on a feature model.
 struct TaskControl<const K: usize> {
     sensor: Sensor,
     law: TaskLaw<K>,
     stack: Stack<K>,
-    desired: Rows,
-    current: Rows,
+    measure: Measure,
 }
 
 impl<const K: usize, M: FeatureModel + ?Sized> Control<M> for TaskControl<K> {
-    fn eval(&mut self, model: &mut M, pose: &Pose, noisy: bool) -> Result<Eval> {
-        self.current.clear();
-        if let Observed::Behind(i) = model.observe(pose, &mut self.sensor, noisy, &mut self.current)? {
-            return Ok(Eval::Behind(i));
+    fn eval(&mut self, model: &mut M, pose: &Pose, points_c: &[Vec3], noisy: bool) -> Result<Eval> {
+        match &mut self.measure {
+            Measure::Rows { desired, current } => {
+                current.clear();
+                if let Observed::Behind(i) = model.observe(pose, &mut self.sensor, noisy, current)? {
+                    return Ok(Eval::Behind(i));
+                }
+                self.stack.clear();
+                stack_rows(&mut self.stack, current, desired)?;
+            }
+            Measure::Points { desired } => {
+                self.stack.clear();
+                for (i, (p_c, point_star)) in points_c.iter().zip(desired.iter()).enumerate() {
+                    let Some(point) = self.sensor.point_c(p_c, noisy)? else {
+                        return Ok(Eval::Behind(i));
+                    };
+                    self.stack.push(&point, point_star, Select::ALL)?;
+                }
+            }
         }
-        self.stack.clear();
-        stack_rows(&mut self.stack, &self.current, &self.desired)?;
-        Ok(match &mut self.law {
-            TaskLaw::Servo(servo) => {
-                let v = servo.step(&self.stack)?;
-                Eval::Velocity(v, *servo.diagnostics())
-            }
-            TaskLaw::Hybrid(task, secondary) => {
-                let v = task.step(&self.stack, secondary)?;
-                Eval::Velocity(v, hybrid_diagnostics(task, self.stack.len()))
-            }
-        })
+        Ok(Eval::Velocity(match &mut self.law {
+            TaskLaw::Servo(servo) => servo.step(&self.stack)?,
+            TaskLaw::Hybrid(task, secondary) => task.step(&self.stack, secondary)?,
+        }))
     }
 
     fn rows(&self) -> (&[f64], &[f64], &[f64]) {
         used(&self.stack)
+    }
+
+    fn diagnostics(&self) -> Diagnostics {
+        match &self.law {
+            TaskLaw::Servo(servo) => *servo.diagnostics(),
+            TaskLaw::Hybrid(task, _) => hybrid_diagnostics(task, self.stack.len()),
+        }
     }
 
     fn primary(&self) -> Option<Vec6> {
@@ -680,6 +833,7 @@ fn hybrid_diagnostics<const K: usize>(task: &HybridTask<K, 6>, rows: usize) -> D
 }
 
 /// `s`, `s*` and `e` of the used rows of a stack.
+#[inline]
 fn used<const N: usize>(st: &Stack<N>) -> (&[f64], &[f64], &[f64]) {
     (st.s().data.into_slice(), st.s_star().data.into_slice(), st.error().data.into_slice())
 }
@@ -692,7 +846,6 @@ struct PositionControl<'a> {
     stack: Stack<6>,
     cd_from_o: &'a Pose,
     desired_origin: Option<Point>,
-    scratch: Rows,
 }
 
 impl<'a> PositionControl<'a> {
@@ -708,17 +861,17 @@ impl<'a> PositionControl<'a> {
             stack: Stack::new(),
             cd_from_o,
             desired_origin,
-            scratch: Rows::default(),
         }
     }
 }
 
 impl<M: FeatureModel + ?Sized> Control<M> for PositionControl<'_> {
-    fn eval(&mut self, model: &mut M, pose: &Pose, noisy: bool) -> Result<Eval> {
+    fn eval(&mut self, _: &mut M, pose: &Pose, points_c: &[Vec3], noisy: bool) -> Result<Eval> {
         // The points are measured (noise draws, points behind the camera) as in the image-based runs.
-        self.scratch.clear();
-        if let Observed::Behind(i) = model.observe(pose, &mut self.sensor, noisy, &mut self.scratch)? {
-            return Ok(Eval::Behind(i));
+        for (i, p_c) in points_c.iter().enumerate() {
+            if self.sensor.point_c(p_c, noisy)?.is_none() {
+                return Ok(Eval::Behind(i));
+            }
         }
         position_stack(
             self.cfg.law,
@@ -728,12 +881,15 @@ impl<M: FeatureModel + ?Sized> Control<M> for PositionControl<'_> {
             self.desired_origin.as_ref(),
             &mut self.stack,
         )?;
-        let v = self.servo.step(&self.stack)?;
-        Ok(Eval::Velocity(v, *self.servo.diagnostics()))
+        Ok(Eval::Velocity(self.servo.step(&self.stack)?))
     }
 
     fn rows(&self) -> (&[f64], &[f64], &[f64]) {
         used(&self.stack)
+    }
+
+    fn diagnostics(&self) -> Diagnostics {
+        *self.servo.diagnostics()
     }
 
     fn primary(&self) -> Option<Vec6> {
@@ -741,64 +897,62 @@ impl<M: FeatureModel + ?Sized> Control<M> for PositionControl<'_> {
     }
 }
 
-/// The closed loop: measure, step the law, record, integrate.
-fn run<M: FeatureModel + ?Sized>(
+/// `points_o` in the camera frame at `c_from_o`, into `out`.
+#[inline]
+fn to_camera(c_from_o: &Pose, points_o: &[Vec3], out: &mut Vec<Vec3>) {
+    out.clear();
+    out.extend(points_o.iter().map(|p| (c_from_o * Point3::from(*p)).coords));
+}
+
+/// The closed loop: measure, step the law, record, integrate. Returns the final pose and how the run ended.
+fn run<M: FeatureModel + ?Sized, R: Record>(
     ctl: &mut dyn Control<M>,
     model: &mut M,
     c_from_o: &Pose,
     cfg: &Config,
-) -> Result<Run> {
+    out: &mut R,
+) -> Result<(Pose, Status)> {
     let npts = model.points().len();
-    let mut out = Run {
-        dim: 0,
-        features: Vec::new(),
-        desired: Vec::new(),
-        errors: Vec::new(),
-        velocities: Vec::new(),
-        primary: Vec::new(),
-        poses: Vec::new(),
-        visible: Vec::new(),
-        diagnostics: Vec::new(),
-        final_pose: *c_from_o,
-        status: Status::Completed,
-    };
     let mut pose = *c_from_o;
-    let mut visible = Vec::with_capacity(npts);
+    let mut status = Status::Completed;
+    // The loop's buffers, reused from one iteration to the next.
+    let (mut points_c, mut visible, mut scratch) = (Vec::with_capacity(npts), Vec::with_capacity(npts), Vec::new());
     for k in 0..cfg.iterations {
         if cfg.cancel.is_cancelled() {
-            out.status = Status::Cancelled { iteration: k };
+            status = Status::Cancelled { iteration: k };
             break;
         }
+        to_camera(&pose, model.points(), &mut points_c);
         visible.clear();
         match &cfg.occlusion {
             Some(occ) => {
                 let o_from_c = pose.inverse();
                 if let Some(point) = occ.check(&cfg.camera, &o_from_c, model.points().iter().copied(), &mut visible)? {
-                    out.status = Status::PointOccluded { iteration: k, point };
+                    status = Status::PointOccluded { iteration: k, point };
                     break;
                 }
             }
-            None => visible.extend(model.points().iter().map(|p| cfg.camera.sees(&(pose * Point3::from(*p)).coords))),
+            None if R::VISIBILITY => visible.extend(points_c.iter().map(|p| cfg.camera.sees(p))),
+            None => {}
         }
-        let (v, diag) = match ctl.eval(model, &pose, true) {
-            Ok(Eval::Velocity(v, d)) => (v, d),
+        let v = match ctl.eval(model, &pose, &points_c, true) {
+            Ok(Eval::Velocity(v)) => v,
             Ok(Eval::Behind(point)) => {
-                out.status = Status::PointBehindCamera { iteration: k, point };
+                status = Status::PointBehindCamera { iteration: k, point };
                 break;
             }
             Err(e) => {
-                out.status = Status::Failed { iteration: k, message: e.to_string() };
+                status = Status::Failed { iteration: k, message: e.to_string() };
                 break;
             }
         };
         let (s, s_star, e) = ctl.rows();
         if k == 0 {
-            out.dim = s.len();
-            out.desired = s_star.to_vec();
-            out.reserve(cfg.iterations.min(INITIAL_ROWS), npts)?;
+            out.start(s_star, cfg.iterations.min(INITIAL_ROWS), npts)?;
         }
-        out.record(k, s, e, v, ctl.primary(), pose, &visible, diag)?;
         let error_norm = e.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let row = Row { s, e, error_norm, v: &v, primary: ctl.primary(), pose: &pose, visible: &visible };
+        out.row(k, &row, || ctl.diagnostics())?;
         let next = match cfg.integration {
             Integration::Exponential => {
                 let mut next = exp_se3(&v, cfg.dt).inverse() * pose;
@@ -807,27 +961,28 @@ fn run<M: FeatureModel + ?Sized>(
                 }
                 next
             }
-            Integration::Continuous { substeps } => match continuous_step(ctl, model, &pose, cfg, substeps) {
-                Ok(next) => next,
-                Err(status) => {
-                    out.status = status.at(k.saturating_add(1));
-                    break;
+            Integration::Continuous { substeps } => {
+                match continuous_step(ctl, model, &pose, cfg, substeps, &mut scratch) {
+                    Ok(next) => next,
+                    Err(stop) => {
+                        status = stop.at(k.saturating_add(1));
+                        break;
+                    }
                 }
-            },
+            }
         };
         // A velocity too large to integrate: the run stops on the last pose it could reach.
         if !is_finite_pose(&next) {
-            out.status = Status::Diverged { iteration: k.saturating_add(1) };
+            status = Status::Diverged { iteration: k.saturating_add(1) };
             break;
         }
         pose = next;
         if cfg.stop_error.is_some_and(|tol| error_norm < tol) {
-            out.status = Status::Converged { iteration: k };
+            status = Status::Converged { iteration: k };
             break;
         }
     }
-    out.final_pose = pose;
-    Ok(out)
+    Ok((pose, status))
 }
 
 /// Why the continuous integration stopped.
@@ -858,13 +1013,15 @@ fn bracket(a: &Vec6, b: &Vec6) -> Vec6 {
 
 /// One control period of the closed loop as an ODE, `d(oMc)/dt = oMc · ξ(oMc)`, with the law evaluated
 /// continuously (noise-free): `substeps` steps of the Runge–Kutta–Munthe-Kaas method of order 4 on SE(3),
-/// `oMc ← oMc · exp(u)` with `u' = dexp⁻¹_{−u}(ξ)` truncated after the double bracket.
+/// `oMc ← oMc · exp(u)` with `u' = dexp⁻¹_{−u}(ξ)` truncated after the double bracket. `points_c` is a
+/// scratch buffer (the model's points in the camera frame at each stage).
 fn continuous_step<M: FeatureModel + ?Sized>(
     ctl: &mut dyn Control<M>,
     model: &mut M,
     c_from_o: &Pose,
     cfg: &Config,
     substeps: usize,
+    points_c: &mut Vec<Vec3>,
 ) -> core::result::Result<Pose, Stop> {
     let h = cfg.dt / substeps as f64;
     let mut o_from_c = c_from_o.inverse();
@@ -876,8 +1033,9 @@ fn continuous_step<M: FeatureModel + ?Sized>(
         let mut u = Vec6::zeros();
         for (stage, k_stage) in k.iter_mut().enumerate() {
             let pose = (o_from_c * exp_se3(&u, 1.0)).inverse();
-            let v = match ctl.eval(model, &pose, false) {
-                Ok(Eval::Velocity(v, _)) => v,
+            to_camera(&pose, model.points(), points_c);
+            let v = match ctl.eval(model, &pose, points_c, false) {
+                Ok(Eval::Velocity(v)) => v,
                 Ok(Eval::Behind(p)) => return Err(Stop::Behind(p)),
                 Err(e) => return Err(Stop::Failed(e.to_string())),
             };
