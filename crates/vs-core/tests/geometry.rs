@@ -126,3 +126,36 @@ fn bad_rotations_and_poses_are_typed_errors() {
     let ok = pose_from_matrix("cMo", &Pose::identity().to_homogeneous());
     assert!(ok.is_ok());
 }
+
+/// `exp_se3` evaluates `sin θ` and `cos θ` once; it stays bit for bit the composition of the public pieces
+/// (`rotation`, the coefficient functions, each with its own `sin`/`cos`), over angles from 0 through the
+/// series thresholds (1e-4, 1e-3), π/4 and far beyond (argument reduction).
+#[test]
+fn exp_se3_is_bit_for_bit_its_composition() {
+    use vs_core::math::{one_minus_cos_over_sq, one_minus_sinc_over_sq, pose_from_parts};
+    let reference = |v: &Vec6, dt: f64| {
+        let u: Vec3 = v.fixed_rows::<3>(3) * dt;
+        let p: Vec3 = v.fixed_rows::<3>(0) * dt;
+        let (theta, k) = (u.norm(), skew(&u));
+        let t = p + one_minus_cos_over_sq(theta) * (k * p) + one_minus_sinc_over_sq(theta) * (k * (k * p));
+        pose_from_parts(&t, &rotation(&u))
+    };
+    let mut state = 0x2545_f491_4f6c_dd1d_u64;
+    let mut uniform = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let mut angles = vec![0.0, 1e-4, 1e-3, std::f64::consts::FRAC_PI_4, PI, 1e6];
+    angles.extend((0..400).map(|i| 10f64.powf(-6.0 + 12.0 * i as f64 / 400.0)));
+    for (i, &theta) in angles.iter().enumerate() {
+        let axis = Vec3::new(uniform(), uniform(), uniform()).normalize();
+        let scale = if i % 3 == 0 { 1.0 } else { 1.0 + 1e-12 * uniform() };
+        let w = axis * theta * scale;
+        let v = Vec6::new(uniform(), uniform(), uniform(), w.x, w.y, w.z);
+        let (a, b) = (exp_se3(&v, 1.0).to_homogeneous(), reference(&v, 1.0).to_homogeneous());
+        let bits = |m: &nalgebra::Matrix4<f64>| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&a), bits(&b), "θ = {theta:e}");
+    }
+}
