@@ -201,12 +201,13 @@ pub fn out_pose<'py>(py: Python<'py>, p: &Pose) -> Bound<'py, PyArray2<f64>> {
 }
 
 /// Poses as a C-ordered `(N, 4, 4)` array.
-pub fn out_poses<'py>(py: Python<'py>, poses: &[Pose]) -> Bound<'py, PyArray3<f64>> {
-    let mut a = Array3::<f64>::zeros((poses.len(), 4, 4));
-    for (mut a_k, p) in a.outer_iter_mut().zip(poses) {
-        // The transpose's column-major order is the pose's row-major order.
-        let t = p.to_homogeneous().transpose();
-        a_k.iter_mut().zip(t.iter()).for_each(|(to, from)| *to = *from);
+pub fn out_poses<'py>(py: Python<'py>, poses: &[Pose]) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    let mut flat = Vec::with_capacity(poses.len().saturating_mul(16));
+    for p in poses {
+        // The transpose's column-major storage is the pose's row-major order.
+        flat.extend_from_slice(p.to_homogeneous().transpose().as_slice());
     }
-    a.into_pyarray(py)
+    Array3::from_shape_vec((poses.len(), 4, 4), flat)
+        .map(|a| a.into_pyarray(py))
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("internal: {e}")))
 }

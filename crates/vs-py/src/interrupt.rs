@@ -37,7 +37,10 @@ pub fn signal_cancel() -> (Cancel, Pending) {
     let seen = slot.clone();
     let polls = AtomicU32::new(0);
     let cancel = Cancel::polling(move || {
-        if !polls.fetch_add(1, Ordering::Relaxed).is_multiple_of(POLLS_PER_CHECK) {
+        // Only the run's own thread polls: a load and a store, not a locked read-modify-write per iteration.
+        let n = polls.load(Ordering::Relaxed);
+        polls.store(n.wrapping_add(1), Ordering::Relaxed);
+        if !n.is_multiple_of(POLLS_PER_CHECK) {
             return false;
         }
         let Ok(mut pending) = seen.lock() else { return true };

@@ -127,7 +127,7 @@ pub fn simulate_robot<'py>(
     d.set_item("features", out_flat(py, run.features.clone(), n, run.dim)?)?;
     d.set_item("error", out_flat(py, run.errors.clone(), n, run.dim)?)?;
     d.set_item("desired", PyArray1::from_slice(py, &run.desired))?;
-    let poses = out_poses(py, &run.c_from_o);
+    let poses = out_poses(py, &run.c_from_o)?;
     d.set_item("cMo", poses.reshape([n, cameras, 4, 4])?)?;
     let visible = out_flat(py, run.visible.clone(), n, pts.len().saturating_mul(cameras))?;
     d.set_item("visible", visible.reshape([n, cameras, pts.len()])?)?;

@@ -9,6 +9,7 @@ use crate::errors::{IntoPyResult, raise, shape_error, to_py};
 use crate::interrupt::{Report, signal_cancel, watched};
 use crate::projection::PyScene;
 use numpy::{PyArray1, PyArray2};
+use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use std::sync::Arc;
@@ -136,19 +137,20 @@ impl PyCamera {
 /// Sets `status` (the description), `status_kind`, `stop_iteration` and `behind_point` of a run's dict: the
 /// one place a `Status` is taken apart for Python.
 pub(crate) fn set_status(d: &Bound<'_, PyDict>, s: &Status) -> PyResult<()> {
+    let py = d.py();
     let (kind, point) = match s {
-        Status::Completed => ("completed", None),
-        Status::Converged { .. } => ("converged", None),
-        Status::PointBehindCamera { point, .. } => ("point_behind_camera", Some(*point)),
-        Status::PointOccluded { point, .. } => ("point_occluded", Some(*point)),
-        Status::Failed { .. } => ("failed", None),
-        Status::Diverged { .. } => ("diverged", None),
-        Status::Cancelled { .. } => ("cancelled", None),
+        Status::Completed => (intern!(py, "completed"), None),
+        Status::Converged { .. } => (intern!(py, "converged"), None),
+        Status::PointBehindCamera { point, .. } => (intern!(py, "point_behind_camera"), Some(*point)),
+        Status::PointOccluded { point, .. } => (intern!(py, "point_occluded"), Some(*point)),
+        Status::Failed { .. } => (intern!(py, "failed"), None),
+        Status::Diverged { .. } => (intern!(py, "diverged"), None),
+        Status::Cancelled { .. } => (intern!(py, "cancelled"), None),
     };
-    d.set_item("status", s.describe())?;
-    d.set_item("status_kind", kind)?;
-    d.set_item("stop_iteration", s.iteration())?;
-    d.set_item("behind_point", point)
+    d.set_item(intern!(py, "status"), s.describe())?;
+    d.set_item(intern!(py, "status_kind"), kind)?;
+    d.set_item(intern!(py, "stop_iteration"), s.iteration())?;
+    d.set_item(intern!(py, "behind_point"), point)
 }
 
 /// The scene argument of a run (`None`: no occlusion).
@@ -242,37 +244,34 @@ fn config(
     Ok(cfg)
 }
 
-/// A run's record as a dict of arrays (wrapped by the Python `Result`).
-fn run_dict<'py>(
-    py: Python<'py>,
-    run: &Run,
-    points: usize,
-    interaction: &str,
-    dt: f64,
-) -> PyResult<Bound<'py, PyDict>> {
+/// A run's record as a dict of arrays (wrapped by the Python `Result`): the records are moved into numpy,
+/// not copied; the keys are interned (made once per interpreter).
+fn run_dict<'py>(py: Python<'py>, run: Run, points: usize, interaction: &str, dt: f64) -> PyResult<Bound<'py, PyDict>> {
     let n = run.len();
     let d = PyDict::new(py);
     let six = |v: &[Vec6]| -> PyResult<Bound<'py, PyArray2<f64>>> {
-        out_flat(py, v.iter().flat_map(|x| x.iter().copied()).collect(), v.len(), 6)
+        let mut flat = Vec::with_capacity(v.len().saturating_mul(6));
+        v.iter().for_each(|x| flat.extend_from_slice(x.as_slice()));
+        out_flat(py, flat, v.len(), 6)
     };
-    d.set_item("velocity", six(&run.velocities)?)?;
-    d.set_item("primary", six(&run.primary)?)?;
-    d.set_item("features", out_flat(py, run.features.clone(), n, run.dim)?)?;
-    d.set_item("error", out_flat(py, run.errors.clone(), n, run.dim)?)?;
-    d.set_item("desired", PyArray1::from_slice(py, &run.desired))?;
-    d.set_item("cMo", out_poses(py, &run.poses))?;
-    d.set_item("final_cMo", out_pose(py, &run.final_pose))?;
-    d.set_item("visible", out_flat(py, run.visible.clone(), n, points)?)?;
+    d.set_item(intern!(py, "velocity"), six(&run.velocities)?)?;
+    d.set_item(intern!(py, "primary"), six(&run.primary)?)?;
+    d.set_item(intern!(py, "features"), out_flat(py, run.features, n, run.dim)?)?;
+    d.set_item(intern!(py, "error"), out_flat(py, run.errors, n, run.dim)?)?;
+    d.set_item(intern!(py, "desired"), PyArray1::from_vec(py, run.desired))?;
+    d.set_item(intern!(py, "cMo"), out_poses(py, &run.poses)?)?;
+    d.set_item(intern!(py, "final_cMo"), out_pose(py, &run.final_pose))?;
+    d.set_item(intern!(py, "visible"), out_flat(py, run.visible, n, points)?)?;
     set_status(&d, &run.status)?;
     let diag = |f: &dyn Fn(&vs_core::diagnostics::Diagnostics) -> f64| -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_vec(py, run.diagnostics.iter().map(f).collect())
     };
-    d.set_item("rank", diag(&|x| x.rank as f64))?;
-    d.set_item("condition", diag(&|x| x.condition))?;
-    d.set_item("lambda", diag(&|x| x.gain))?;
-    d.set_item("near_kernel", diag(&|x| f64::from(u8::from(x.near_kernel))))?;
-    d.set_item("interaction", interaction)?;
-    d.set_item("dt", dt)?;
+    d.set_item(intern!(py, "rank"), diag(&|x| x.rank as f64))?;
+    d.set_item(intern!(py, "condition"), diag(&|x| x.condition))?;
+    d.set_item(intern!(py, "lambda"), diag(&|x| x.gain))?;
+    d.set_item(intern!(py, "near_kernel"), diag(&|x| f64::from(u8::from(x.near_kernel))))?;
+    d.set_item(intern!(py, "interaction"), interaction)?;
+    d.set_item(intern!(py, "dt"), dt)?;
     Ok(d)
 }
 
@@ -328,8 +327,8 @@ pub fn simulate_points<'py>(
     let pending;
     (cfg.cancel, pending) = signal_cancel();
     let run = pending.result(py.detach(|| sim_points(&pts, &c_from_o, &cd_from_o, &cfg)))?.py()?;
-    let d = run_dict(py, &run, pts.len(), if cfg.law == Law::Ibvs { interaction } else { "current" }, dt)?;
-    d.set_item("law", cfg.law.name())?;
+    let d = run_dict(py, run, pts.len(), if cfg.law == Law::Ibvs { interaction } else { "current" }, dt)?;
+    d.set_item(intern!(py, "law"), cfg.law.name())?;
     Ok(d)
 }
 
@@ -536,7 +535,7 @@ pub fn simulate_task<'py>(
         let points = m.points().to_vec();
         (run, points)
     };
-    let d = run_dict(py, &run, points.len(), interaction, dt)?;
+    let d = run_dict(py, run, points.len(), interaction, dt)?;
     let flat: Vec<f64> = points.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
     d.set_item("points", out_flat(py, flat, points.len(), 3)?)?;
     d.set_item("law", if cfg.secondary.is_some() { "hybrid" } else { "ibvs" })?;
