@@ -905,8 +905,8 @@ fn to_camera(c_from_o: &Pose, points_o: &[Vec3], out: &mut Vec<Vec3>) {
 }
 
 /// The closed loop: measure, step the law, record, integrate. Returns the final pose and how the run ended.
-fn run<M: FeatureModel + ?Sized, R: Record>(
-    ctl: &mut dyn Control<M>,
+fn run<M: FeatureModel + ?Sized, C: Control<M>, R: Record>(
+    ctl: &mut C,
     model: &mut M,
     c_from_o: &Pose,
     cfg: &Config,
@@ -916,7 +916,7 @@ fn run<M: FeatureModel + ?Sized, R: Record>(
     let mut pose = *c_from_o;
     let mut status = Status::Completed;
     // The loop's buffers, reused from one iteration to the next.
-    let (mut points_c, mut visible, mut scratch) = (Vec::with_capacity(npts), Vec::with_capacity(npts), Vec::new());
+    let (mut points_c, mut visible, mut scratch) = (Vec::with_capacity(npts), Vec::new(), Vec::new());
     for k in 0..cfg.iterations {
         if cfg.cancel.is_cancelled() {
             status = Status::Cancelled { iteration: k };
@@ -1015,8 +1015,8 @@ fn bracket(a: &Vec6, b: &Vec6) -> Vec6 {
 /// continuously (noise-free): `substeps` steps of the Runge–Kutta–Munthe-Kaas method of order 4 on SE(3),
 /// `oMc ← oMc · exp(u)` with `u' = dexp⁻¹_{−u}(ξ)` truncated after the double bracket. `points_c` is a
 /// scratch buffer (the model's points in the camera frame at each stage).
-fn continuous_step<M: FeatureModel + ?Sized>(
-    ctl: &mut dyn Control<M>,
+fn continuous_step<M: FeatureModel + ?Sized, C: Control<M>>(
+    ctl: &mut C,
     model: &mut M,
     c_from_o: &Pose,
     cfg: &Config,
