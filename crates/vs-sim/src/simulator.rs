@@ -478,7 +478,7 @@ pub(crate) trait Record {
 impl Record for Run {
     const VISIBILITY: bool = true;
 
-    /// Reserves `rows` rows of every record (`points` visibility flags per row).
+    /// Sets `dim` and `s*`, and reserves `rows` rows of every record (`points` visibility flags per row).
     fn start(&mut self, s_star: &[f64], rows: usize, points: usize) -> Result<()> {
         self.dim = s_star.len();
         self.desired = s_star.to_vec();
