@@ -62,7 +62,7 @@ impl Sensor {
 
     /// [`Sensor::point`] of a point already in the camera frame, `p_c` (the loops move each object point
     /// into the camera frame once per iteration, for this and for the field-of-view test).
-    #[inline]
+    #[inline(always)]
     pub fn point_c(&mut self, p_c: &Vec3, noisy: bool) -> Result<Option<Point>> {
         if !(p_c.z > 0.0) {
             return Ok(None);
