@@ -5,6 +5,9 @@
 //! FNV-1a of its bits; a few values are also pinned as numbers, so that a change shows where it starts.
 //!
 //! A change of these values is a change of the results: a faster loop must leave them as they are.
+//! Re-pinned once, by issue 10's law (`LᵀL` accumulated row by row and solved by the block factors): the
+//! image-based and position-based runs moved in their last bits (|Δv| ≤ 1e-12 relative, within the normal
+//! equations' ε κ²; ViSP's runs still agree to 1e-13), the loop's own changes left every bit as it was.
 
 use nalgebra::Vector3;
 use std::sync::Arc;
@@ -185,21 +188,21 @@ fn free_flyer_runs() -> Vec<(&'static str, Run)> {
 #[test]
 fn the_free_flyer_runs_are_pinned() {
     let expected: [(&str, u64, usize); 16] = [
-        ("ibvs current", 0xe5bd_1807_85f4_3a5b, 400),
+        ("ibvs current", 0x9a2c_4d86_fc2d_e564, 400),
         ("ibvs desired", 0xa977_50a1_d85f_149b, 400),
-        ("ibvs mean", 0xeed4_09f2_c92f_6ced, 400),
-        ("ibvs noise quantized", 0x5619_0122_dfcd_abe0, 400),
-        ("ibvs calibration errors", 0x00a5_bf98_79d6_e77d, 400),
-        ("ibvs distortion", 0x9070_148e_f6d4_ffac, 400),
-        ("ibvs moving target", 0x8075_b8a8_f59a_e9a0, 400),
-        ("ibvs scene", 0x5f7d_19cc_8153_c298, 60),
-        ("ibvs stop", 0xb963_cf6b_691a_1534, 315),
-        ("ibvs continuous", 0x6e7d_a3cc_65e7_3a5a, 100),
-        ("pbvs_cdtc", 0x4d7b_cc00_2e69_6992, 400),
-        ("pbvs_cto", 0x5e95_086e_607a_0e1f, 400),
-        ("2.5d", 0x852c_5da8_0ac1_67f1, 400),
-        ("2.5d_second", 0x0934_d7bd_e0e7_c198, 400),
-        ("mixed lines moments", 0x5a5a_c4a8_8ef2_9da0, 150),
+        ("ibvs mean", 0x1520_d401_d4f9_6a46, 400),
+        ("ibvs noise quantized", 0x5aad_5a99_238a_9ebb, 400),
+        ("ibvs calibration errors", 0x751b_b5df_7645_631b, 400),
+        ("ibvs distortion", 0x85c8_8669_9400_cd6c, 400),
+        ("ibvs moving target", 0x63b1_9a82_3d6e_7318, 400),
+        ("ibvs scene", 0xadd2_a9b1_be1d_2d2c, 60),
+        ("ibvs stop", 0x8b0b_7cf1_be3c_94b3, 315),
+        ("ibvs continuous", 0xaeac_f4f0_117a_b3cb, 100),
+        ("pbvs_cdtc", 0x4a07_b3f2_7a4c_e4ae, 400),
+        ("pbvs_cto", 0x7571_9f76_4b87_c341, 400),
+        ("2.5d", 0xbd0c_7c2f_17ed_a955, 400),
+        ("2.5d_second", 0xd36a_70ec_18de_e9a5, 400),
+        ("mixed lines moments", 0x7cd4_5f9c_924f_aa97, 150),
         ("sphere hybrid", 0x2f19_ca51_a13c_fc0f, 400),
     ];
     let runs = free_flyer_runs();
@@ -216,32 +219,32 @@ fn scenario_a_values_are_pinned() {
     let bits = |xs: &[f64]| xs.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     // v(0) ≈ (−0.00941, 0.354, 0.0413, 0.317, −0.129, 0.889); the final camera centre ≈ (0, 0, 0.5001).
     let v0 = [
-        0xbf83436c93622880,
-        0x3fd6a2348d86b9b2,
-        0x3fa523125e575ca0,
-        0x3fd45130cf0ce0b4,
-        0xbfc089b19789d598,
-        0x3fec7473b7f09288,
+        0xbf83436c936235d4,
+        0x3fd6a2348d86b7f8,
+        0x3fa523125e575d41,
+        0x3fd45130cf0cdeb8,
+        0xbfc089b19789d550,
+        0x3fec7473b7f092bc,
     ];
     let v100 = [
-        0xbf833f79fc010ef4,
-        0x3f9bd56b4bee2a2f,
-        0x3f9ecaa0aaf83c25,
-        0x3fac1ba6b6838d11,
-        0x3f8300c64d30bdd0,
-        0x3fa04b361aeb1c68,
+        0xbf833f79fc0106d6,
+        0x3f9bd56b4bee11ed,
+        0x3f9ecaa0aaf83c89,
+        0x3fac1ba6b6837817,
+        0x3f8300c64d30b130,
+        0x3fa04b361aeb1c33,
     ];
     let e399 = [
         0x3f02833688e49000,
-        0xbee3228671c28000,
-        0xbf08b2c822690000,
+        0xbee3228671c2c000,
+        0xbf08b2c822695000,
         0x3f03fbcf364d5000,
         0xbf1cca237b21a000,
-        0xbf0f1eb6c951d000,
-        0x3eca2ecebf880000,
+        0xbf0f1eb6c951a000,
+        0x3eca2ecebf8c0000,
         0xbf1c0e5a2f5d4800,
     ];
-    let t = [0xbeee8ff2d67eb65d, 0xbeeb75c6e3d68fd1, 0x3fe000faffe11b99];
+    let t = [0xbeee8ff2d67eb6e2, 0xbeeb75c6e3d68d31, 0x3fe000faffe11b97];
     assert_eq!(bits(run.velocities[0].as_slice()), v0);
     assert_eq!(bits(run.velocities[100].as_slice()), v100);
     assert_eq!(bits(&run.errors[399 * 8..]), e399);
@@ -264,7 +267,7 @@ fn the_batches_are_pinned() {
     let cal = calibration_study(&square(), &c, &cd, &Config { seed: 3, ..Config::default() }, &study, &Progress::new())
         .unwrap();
     let got = [outcomes_hash(&map), outcomes_hash(&full), outcomes_hash(&cal)];
-    assert_eq!(got, [0xa5c6_04f2_1254_9909, 0x77ed_4ab8_4c5e_8e79, 0x777d_1e18_7905_686e]);
+    assert_eq!(got, [0x12be_1230_1a29_deca, 0x70d9_567e_2b20_1a70, 0xc87a_c087_240c_c64f]);
 }
 
 #[test]
