@@ -62,6 +62,7 @@ pub mod robot_loop;
 pub mod scenario;
 pub mod scene;
 pub mod simulator;
+mod sincos;
 mod urdf;
 
 pub use error::{Error, Result};

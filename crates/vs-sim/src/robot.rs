@@ -37,12 +37,13 @@
 
 use crate::error::{Error, Result};
 use crate::joint::{Joint, JointType, Mimic};
+use crate::sincos;
 use crate::urdf::{self, ChainSpec};
 pub use crate::urdf::{MAX_URDF_BYTES, MAX_URDF_DEPTH};
 use nalgebra::{Dim, Matrix, Matrix6xX, RawStorageMut, Rotation3, Translation3, U6, Unit};
 use std::collections::HashMap;
 use std::path::Path;
-use vs_core::math::{Mat3, Pose, Vec3, skew};
+use vs_core::math::{Mat3, Pose, Vec3, Vec6, skew};
 
 /// The shipped UR5e-like arm (6 revolute joints, `base_link` → `tool0`), authored from Universal Robots'
 /// published DH parameters (see the header of `data/ur5e_like.urdf`).
@@ -113,17 +114,92 @@ pub enum CameraMount {
     },
 }
 
-/// How a joint moves its frame, specialised for speed.
+/// The hot path's state: the rows `[R_m0, R_m1, R_m2, t_m]` of a rigid transform `[R | t]` (a row is two
+/// SSE2 registers). Rows are picked by index (`u[i & 3]`, hence a fourth row, unused), so a joint's axis
+/// costs no branch.
+type Rows = [[f64; 4]; 4];
+/// A 3-vector, and a 3 × 3 matrix by rows.
+type V3 = [f64; 3];
+type M3 = [V3; 3];
+
+/// `(i, j, e)` for `e = x, y, z`: cyclic, so that `e_i × e_j = e_e`.
+const CYCLIC: [(usize, usize, usize); 3] = [(1, 2, 0), (2, 0, 1), (0, 1, 2)];
+
+/// A rotation `R`, specialised for speed: `u ← R · u` by [`Rot::apply`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Rot {
+    Identity,
+    /// `R_e(θ)`, exactly: row and column `e` those of the identity, `[[c, −s], [s, c]]` in rows and columns
+    /// `(i, j)`. Two rows of `u` turn ([`turn`]). Never snapped: a URDF `rpy="1.5707963 0 0"` keeps its
+    /// `cos θ = 2.7e-8`.
+    About {
+        i: usize,
+        j: usize,
+        c: f64,
+        s: f64,
+    },
+    Any(M3),
+}
+
+impl Rot {
+    fn new(m: &Mat3) -> Self {
+        if *m == Mat3::identity() {
+            return Rot::Identity;
+        }
+        for (i, j, e) in CYCLIC {
+            let (c, s) = (m[(i, i)], m[(j, i)]);
+            let unit = |r: usize, k: usize| if r == k { 1.0 } else { 0.0 };
+            let frame_axis = (0..3).all(|k| m[(e, k)] == unit(e, k) && m[(k, e)] == unit(k, e));
+            if frame_axis && m[(i, j)] == -s && m[(j, j)] == c {
+                return Rot::About { i, j, c, s };
+            }
+        }
+        Rot::Any(core::array::from_fn(|r| core::array::from_fn(|k| m[(r, k)])))
+    }
+
+    /// `u ← self · u`.
+    #[inline(always)]
+    fn apply(&self, u: &mut Rows) {
+        match *self {
+            Rot::Identity => {}
+            Rot::About { i, j, c, s } => turn(u, i, j, c, s),
+            Rot::Any(m) => left_mul(u, &m),
+        }
+    }
+}
+
+/// A rigid transform `(R, t)`, specialised for speed ([`Rot`]): `u ← (R, t) · u` by [`Place::apply`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Place {
+    rot: Rot,
+    t: V3,
+}
+
+impl Place {
+    fn new(pose: &Pose) -> Self {
+        let t: V3 = pose.translation.vector.into();
+        Self { rot: Rot::new(pose.rotation.matrix()), t }
+    }
+
+    #[inline(always)]
+    fn apply(&self, u: &mut Rows) {
+        self.rot.apply(u);
+        for (row, t) in u.iter_mut().zip(self.t) {
+            row[3] += t;
+        }
+    }
+}
+
+/// How a joint moves its frame, specialised for speed (`q` the joint's value).
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Motion {
-    /// Rotation about `sign ·` the joint frame's `e_axis` (the common case: `<axis xyz="0 0 1"/>`). The
-    /// rotated frame is `M · R_e(sign · q)` with `M = R · R_placement`: two columns of `M` turn ([`turn`]).
-    RevoluteAligned { axis: usize, sign: f64 },
-    /// Rotation about any unit axis `a`: `R_placement · R_a(q) = r0 + sin q · r_sin + (1 − cos q) · r_vers`
-    /// (Rodrigues' formula premultiplied by the placement rotation `r0`).
-    Revolute { r_sin: Mat3, r_vers: Mat3 },
-    /// Translation by `q · axis_parent`.
-    Prismatic,
+    /// Rotation about `±e_a` (the common case, `<axis xyz="0 0 1"/>`): rows `i` and `j` turn by `±q`
+    /// ([`Kin::sign`]), `(i, j, a)` cyclic.
+    Turn { i: usize, j: usize, a: usize },
+    /// Rotation about any unit axis `n`: `I + sin q · [n]× + (1 − cos q) · [n]×²` (Rodrigues), `k2 = [n]×²`.
+    Rodrigues { n: V3, k2: M3 },
+    /// Translation by `q · n`.
+    Slide { n: V3 },
 }
 
 /// Where a moving joint's value comes from.
@@ -138,30 +214,44 @@ enum Drive {
 /// Per-joint constants of the hot path: the local transform of a moving joint is `placement · motion(q)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Kin {
-    /// The placement rotation.
-    r0: Mat3,
-    /// The placement translation.
-    t: Vec3,
-    /// The axis in the parent frame: `r0 · axis`.
-    axis_parent: Vec3,
+    placement: Place,
     motion: Motion,
     drive: Drive,
+    /// The Jacobian column the joint's twist goes to: its degree of freedom, or its driver's.
+    column: usize,
+    /// The factor of the twist there: [`Kin::sign`] times a mimic joint's multiplier.
+    scale: f64,
+    /// The sign of an axis `±e_a` (`Motion::Turn`), 1 otherwise.
+    sign: f64,
 }
 
 impl Kin {
     fn new(placement: &Pose, axis: &Unit<Vec3>, joint_type: JointType, drive: Drive) -> Self {
-        let r0 = *placement.rotation.matrix();
-        let motion = if joint_type == JointType::Prismatic {
-            Motion::Prismatic
-        } else if let Some(i) =
-            (0..3).find(|&i| axis[i].abs() == 1.0 && axis[(i + 1) % 3] == 0.0 && axis[(i + 2) % 3] == 0.0)
-        {
-            Motion::RevoluteAligned { axis: i, sign: axis[i] }
-        } else {
-            let k = skew(axis);
-            Motion::Revolute { r_sin: r0 * k, r_vers: r0 * k * k }
+        let n: V3 = axis.into_inner().into();
+        let aligned = CYCLIC.into_iter().find(|&(i, j, a)| n[a].abs() == 1.0 && n[i] == 0.0 && n[j] == 0.0);
+        let (motion, sign) = match (joint_type, aligned) {
+            (JointType::Prismatic, _) => (Motion::Slide { n }, 1.0),
+            (_, Some((i, j, a))) => (Motion::Turn { i, j, a }, n[a]),
+            (_, None) => {
+                let k = skew(axis);
+                (Motion::Rodrigues { n, k2: (k * k).transpose().into() }, 1.0)
+            }
         };
-        Self { r0, t: placement.translation.vector, axis_parent: r0 * axis.into_inner(), motion, drive }
+        let (column, multiplier) = match drive {
+            Drive::Free(k) => (k, 1.0),
+            Drive::Mimic { driver, multiplier, .. } => (driver, multiplier),
+        };
+        Self { placement: Place::new(placement), motion, drive, column, scale: sign * multiplier, sign }
+    }
+
+    /// The joint's value at `q` (`q` has `dof()` entries, checked by every caller, and every index of a drive
+    /// is below it).
+    #[inline(always)]
+    fn value(&self, q: &[f64]) -> f64 {
+        match self.drive {
+            Drive::Free(k) => q[k],
+            Drive::Mimic { driver, multiplier, offset } => multiplier * q[driver] + offset,
+        }
     }
 }
 
@@ -199,6 +289,8 @@ pub struct Robot {
     kin: Vec<Kin>,
     links: Vec<ChainLink>,
     tip_offset: Pose,
+    /// The rows of `tip_offset`, where the hot path starts.
+    tip: Rows,
     camera: Option<CameraMount>,
 }
 
@@ -320,6 +412,7 @@ impl Robot {
             kin,
             links,
             tip_offset: pending,
+            tip: rows_of(&pending),
             camera: None,
         })
     }
@@ -372,9 +465,14 @@ impl Robot {
     }
 
     /// Checks a joint vector: `n` entries, all finite.
+    #[inline]
     fn check_joint_vector(&self, input: &'static str, x: &[f64]) -> Result<()> {
         if x.len() != self.joints.len() {
             return Err(Error::JointCountMismatch { input, expected: self.joints.len(), got: x.len() });
+        }
+        // `0 · v` is ±0 for a finite `v` and NaN otherwise: one branch-free sweep, the position only on failure.
+        if x.iter().fold(0.0, |acc, v| acc + 0.0 * v) == 0.0 {
+            return Ok(());
         }
         match x.iter().position(|v| !v.is_finite()) {
             Some(index) => Err(Error::NonFiniteJointValue { input, index, value: x[index] }),
@@ -382,58 +480,64 @@ impl Robot {
         }
     }
 
-    /// The forward pass over the first `n` moving joints: returns `base_from_(child link of moving joint
-    /// n−1)` as `(R, t)` and calls `column(k, v, ω)` with the spatial (WORLD) twist a moving joint adds per
-    /// unit `q̇_k` of its degree of freedom `k` (a mimic joint: its own twist times its multiplier).
+    /// The pass from the tip down to the base over `kin`: `u` starts as `last_from_tip` (`last` the child
+    /// link of the last joint of `kin`) and ends as `base_from_tip`, each joint left-multiplying it by
+    /// `placement · motion(q)`, so that one pass gives the pose and the columns. On the way `u` is
+    /// `joint_from_tip = (A, b)`, and `column(kin, v, ω)` gets the joint's twist per unit `q̇` in tip axes
+    /// (pinocchio's LOCAL), before [`Kin::scale`]: `Ad(tip_from_joint)` of `(0, n)` (a rotation about `n`)
+    /// is `ω = Aᵀ n`, `v = −Aᵀ (b × n)`; of `(n, 0)` (a translation) `v = Aᵀ n` (`Aᵀ x = Σ x_m A_m`, the rows
+    /// of `A` weighted).
     #[inline(always)]
-    fn forward(&self, q: &[f64], n: usize, mut column: impl FnMut(usize, Vec3, Vec3)) -> (Mat3, Vec3) {
-        let mut r = Mat3::identity();
-        let mut t = Vec3::zeros();
-        for kin in &self.kin[..n] {
-            // `q` has `dof()` entries (checked by every caller) and every index of a drive is below it.
-            let (k, qk, scale) = match kin.drive {
-                Drive::Free(k) => (k, q[k], 1.0),
-                Drive::Mimic { driver, multiplier, offset } => (driver, multiplier * q[driver] + offset, multiplier),
-            };
-            // The joint origin: the axis passes through it.
-            t += r * kin.t;
-            let (v, w) = match kin.motion {
-                Motion::RevoluteAligned { axis, sign } => {
-                    let (s, c) = libm::sincos(qk);
-                    let m = r * kin.r0;
-                    let (turned, z) = match axis {
-                        0 => (turn::<1, 2>(&m, c, sign * s), m.column(0) * sign),
-                        1 => (turn::<2, 0>(&m, c, sign * s), m.column(1) * sign),
-                        _ => (turn::<0, 1>(&m, c, sign * s), m.column(2) * sign),
-                    };
-                    r = turned;
-                    // The base-origin point moves with t × axis.
-                    (t.cross(&z), z)
+    fn backward(
+        &self,
+        q: &[f64],
+        kin: &[Kin],
+        mut u: Rows,
+        mut column: impl FnMut(&Kin, &[f64; 4], &[f64; 4]),
+    ) -> Rows {
+        // Sines and cosines `LANES` joints at a time, from the tip.
+        let mut end = kin.len();
+        while end > 0 {
+            let start = end.saturating_sub(sincos::LANES);
+            let group = &kin[start..end];
+            let mut x = [0.0; sincos::LANES];
+            for (x, kin) in x.iter_mut().zip(group) {
+                *x = kin.value(q);
+            }
+            let (sin, cos) = sincos::sin_cos(&x);
+            for l in (0..group.len()).rev() {
+                let (kin, l) = (&group[l], l % sincos::LANES);
+                match kin.motion {
+                    Motion::Turn { i, j, a } => {
+                        turn(&mut u, i, j, cos[l], kin.sign * sin[l]);
+                        let (ui, uj) = (u[i & 3], u[j & 3]);
+                        // `b × e_a = b_j e_i − b_i e_j`.
+                        let v = core::array::from_fn(|k| ui[3] * uj[k] - uj[3] * ui[k]);
+                        column(kin, &v, &u[a & 3]);
+                    }
+                    Motion::Rodrigues { n, k2 } => {
+                        let (s, vers) = (sin[l], 1.0 - cos[l]);
+                        let k = skew(&Vec3::from(n));
+                        let g = core::array::from_fn(|r| {
+                            core::array::from_fn(|c| if r == c { 1.0 } else { 0.0 } + s * k[(r, c)] + vers * k2[r][c])
+                        });
+                        left_mul(&mut u, &g);
+                        let b: V3 = core::array::from_fn(|m| u[m][3]);
+                        let n_b: V3 = Vec3::from(n).cross(&Vec3::from(b)).into();
+                        column(kin, &weighted(&u, &n_b), &weighted(&u, &n));
+                    }
+                    Motion::Slide { n } => {
+                        for (row, n) in u.iter_mut().zip(n) {
+                            row[3] += x[l] * n;
+                        }
+                        column(kin, &weighted(&u, &n), &[0.0; 4]);
+                    }
                 }
-                Motion::Revolute { r_sin, r_vers } => {
-                    let (s, c) = libm::sincos(qk);
-                    let z = r * kin.axis_parent;
-                    r *= kin.r0 + r_sin * s + r_vers * (1.0 - c);
-                    (t.cross(&z), z)
-                }
-                Motion::Prismatic => {
-                    let z = r * kin.axis_parent;
-                    t += z * qk;
-                    r *= kin.r0;
-                    (z, Vec3::zeros())
-                }
-            };
-            column(k, v * scale, w * scale);
+                kin.placement.apply(&mut u);
+            }
+            end = start;
         }
-        (r, t)
-    }
-
-    /// `(R, t) · offset` as a pose.
-    #[inline(always)]
-    fn compose(r: &Mat3, t: &Vec3, offset: &Pose) -> Pose {
-        let t = t + r * offset.translation.vector;
-        let r = r * offset.rotation.matrix();
-        Pose::from_parts(Translation3::from(t), Rotation3::from_matrix_unchecked(r))
+        u
     }
 
     /// Forward kinematics: `base_from_tip` at `q` (URDF: each joint moves its child link by
@@ -443,8 +547,7 @@ impl Robot {
     /// ([`Error::NonFiniteJointValue`]). Limits are not enforced.
     pub fn fkine(&self, q: &[f64]) -> Result<Pose> {
         self.check_joint_vector("q", q)?;
-        let (r, t) = self.forward(q, self.kin.len(), |_, _, _| {});
-        Ok(Self::compose(&r, &t, &self.tip_offset))
+        Ok(pose_of(&self.backward(q, &self.kin, self.tip, |_, _, _| {})))
     }
 
     /// The pose `base_from_link` of any link of the chain (see [`link_names`](Self::link_names)) at `q`.
@@ -457,8 +560,7 @@ impl Robot {
             base: self.base_link.clone(),
             tip: self.tip_link.clone(),
         })?;
-        let (r, t) = self.forward(q, l.after, |_, _, _| {});
-        Ok(Self::compose(&r, &t, &l.offset))
+        Ok(pose_of(&self.backward(q, &self.kin[..l.after], rows_of(&l.offset), |_, _, _| {})))
     }
 
     /// The `6 × n` Jacobian of the tip in `frame`, written into `out` (any `6 × n` nalgebra matrix or view:
@@ -468,7 +570,8 @@ impl Robot {
     /// Rows 0–2 are the linear velocity, rows 3–5 the angular velocity; column `k` is joint `k`. For a
     /// revolute joint with unit axis `z_k` through `o_k` (base frame) the [`JacobianFrame::Base`] column is
     /// `(z_k × (p_tip − o_k), z_k)`, for a prismatic one `(z_k, 0)` (Siciliano et al., *Robotics*, §3.1);
-    /// a mimic joint's column, times its multiplier, is added to its driver's (the chain rule).
+    /// a mimic joint's column, times its multiplier, is added to its driver's (the chain rule). The columns
+    /// are computed in the tip frame, in the one pass that gives the pose (see `backward`), then rotated.
     ///
     /// Errors: as [`fkine`](Self::fkine), and [`Error::JointCountMismatch`] if `out` has not `n` columns.
     pub fn jacobian_into<C: Dim, S: RawStorageMut<f64, U6, C>>(
@@ -482,31 +585,29 @@ impl Robot {
         if out.ncols() != n {
             return Err(Error::JointCountMismatch { input: "jacobian columns", expected: n, got: out.ncols() });
         }
-        out.fill(0.0);
-        let (r, t) = self.forward(q, self.kin.len(), |k, v, w| {
-            let (v0, w0) = read_column(out, k);
-            write_column(out, k, &(v0 + v), &(w0 + w));
-        });
-        let pose = Self::compose(&r, &t, &self.tip_offset);
-        let p = pose.translation.vector;
-        let rot = pose.rotation.matrix();
-        match frame {
-            JacobianFrame::Spatial => {}
-            JacobianFrame::Base => {
-                for k in 0..n {
-                    let (v, w) = read_column(out, k);
-                    write_column(out, k, &(v + w.cross(&p)), &w);
-                }
-            }
-            JacobianFrame::Tip => {
-                for k in 0..n {
-                    let (v, w) = read_column(out, k);
-                    let v_tip = v + w.cross(&p);
-                    write_column(out, k, &rot.tr_mul(&v_tip), &rot.tr_mul(&w));
-                }
-            }
+        // A mimic joint adds to its driver's column.
+        let add = !self.mimics.is_empty();
+        if add {
+            out.fill(0.0);
         }
-        Ok(pose)
+        let u = self.backward(q, &self.kin, self.tip, |kin, v, w| {
+            let k = kin.column;
+            let scaled = |x: &[f64; 4]| -> [f64; 4] { core::array::from_fn(|i| kin.scale * x[i]) };
+            let (v, w) = if kin.scale == 1.0 { (*v, *w) } else { (scaled(v), scaled(w)) };
+            for i in 0..3 {
+                if add {
+                    out[(i, k)] += v[i];
+                    out[(i + 3, k)] += w[i];
+                } else {
+                    out[(i, k)] = v[i];
+                    out[(i + 3, k)] = w[i];
+                }
+            }
+        });
+        if frame != JacobianFrame::Tip {
+            rotate_columns(out, &u, frame == JacobianFrame::Spatial);
+        }
+        Ok(pose_of(&u))
     }
 
     /// [`jacobian_into`](Self::jacobian_into) into a new `6 × n` matrix (allocates; for setup code and tests).
@@ -650,10 +751,10 @@ impl Robot {
         };
         let r = c_from_e.rotation.matrix();
         let p = c_from_e.translation.vector;
-        for k in 0..out.ncols() {
-            let (v, w) = read_column(out, k);
-            let w_c = r * w;
-            write_column(out, k, &(r * v + p.cross(&w_c)), &w_c);
+        for mut col in out.column_iter_mut() {
+            let w = r * Vec3::new(col[3], col[4], col[5]);
+            let v = r * Vec3::new(col[0], col[1], col[2]) + p.cross(&w);
+            col.copy_from(&Vec6::new(v.x, v.y, v.z, w.x, w.y, w.z));
         }
         Ok(base_from_c)
     }
@@ -681,28 +782,75 @@ fn check_reach(joint: &str, placement: &Pose, reach: f64) -> Result<f64> {
     }
 }
 
-/// `m · R_e(θ)` for the rotation about the frame axis `e` with `(I, J, e)` cyclic: columns `I` and `J` turn,
-/// `c_I ← cos θ · c_I + sin θ · c_J`, `c_J ← cos θ · c_J − sin θ · c_I`.
-#[inline(always)]
-fn turn<const I: usize, const J: usize>(m: &Mat3, c: f64, s: f64) -> Mat3 {
-    let mut r = *m;
-    for row in 0..3 {
-        let (a, b) = (m[(row, I)], m[(row, J)]);
-        r[(row, I)] = c * a + s * b;
-        r[(row, J)] = c * b - s * a;
+/// `J ← diag(R, R) · J` for `(R, p)` the rows of `u` (tip-frame columns to base axes), and then if `spatial`
+/// `v ← v + p × ω`; two columns at a time (a lane each).
+#[inline(never)]
+fn rotate_columns<C: Dim, S: RawStorageMut<f64, U6, C>>(out: &mut Matrix<f64, U6, C, S>, u: &Rows, spatial: bool) {
+    #[inline(always)]
+    fn lanes<const L: usize>(x: [[f64; L]; 6], u: &Rows, spatial: bool) -> [[f64; L]; 6] {
+        let rot = |o: usize| -> [[f64; L]; 3] {
+            core::array::from_fn(|m| {
+                core::array::from_fn(|h| u[m][0] * x[o][h] + u[m][1] * x[o + 1][h] + u[m][2] * x[o + 2][h])
+            })
+        };
+        let (mut v, w) = (rot(0), rot(3));
+        if spatial {
+            v = core::array::from_fn(|i| {
+                let (a, b) = ((i + 1) % 3, (i + 2) % 3);
+                core::array::from_fn(|h| v[i][h] + (u[a][3] * w[b][h] - u[b][3] * w[a][h]))
+            });
+        }
+        [v[0], v[1], v[2], w[0], w[1], w[2]]
     }
-    r
+    let n = out.ncols();
+    let mut k = 0;
+    while k + 1 < n {
+        let x = lanes::<2>(core::array::from_fn(|i| [out[(i, k)], out[(i, k + 1)]]), u, spatial);
+        for (i, x) in x.iter().enumerate() {
+            (out[(i, k)], out[(i, k + 1)]) = (x[0], x[1]);
+        }
+        k += 2;
+    }
+    if k < n {
+        let x = lanes::<1>(core::array::from_fn(|i| [out[(i, k)]]), u, spatial);
+        for (i, x) in x.iter().enumerate() {
+            out[(i, k)] = x[0];
+        }
+    }
 }
 
+/// The rows of `pose`.
+fn rows_of(pose: &Pose) -> Rows {
+    let (r, t) = (pose.rotation.matrix(), &pose.translation.vector);
+    core::array::from_fn(|m| if m < 3 { [r[(m, 0)], r[(m, 1)], r[(m, 2)], t[m]] } else { [0.0; 4] })
+}
+
+/// The pose of `u`.
+fn pose_of(u: &Rows) -> Pose {
+    let r = Mat3::from_fn(|m, k| u[m][k]);
+    Pose::from_parts(Translation3::new(u[0][3], u[1][3], u[2][3]), Rotation3::from_matrix_unchecked(r))
+}
+
+/// `u ← R_e(θ) · u` for the rotation about the frame axis `e`, `(i, j, e)` cyclic: rows `i` and `j` turn,
+/// `u_i ← cos θ · u_i − sin θ · u_j`, `u_j ← sin θ · u_i + cos θ · u_j`.
 #[inline(always)]
-fn write_column<C: Dim, S: RawStorageMut<f64, U6, C>>(out: &mut Matrix<f64, U6, C, S>, k: usize, v: &Vec3, w: &Vec3) {
-    for i in 0..3 {
-        out[(i, k)] = v[i];
-        out[(i + 3, k)] = w[i];
+fn turn(u: &mut Rows, i: usize, j: usize, c: f64, s: f64) {
+    let (a, b) = (u[i & 3], u[j & 3]);
+    u[i & 3] = core::array::from_fn(|k| c * a[k] - s * b[k]);
+    u[j & 3] = core::array::from_fn(|k| s * a[k] + c * b[k]);
+}
+
+/// `u ← m · u`.
+#[inline(always)]
+fn left_mul(u: &mut Rows, m: &M3) {
+    let v = *u;
+    for (row, m) in u.iter_mut().zip(m) {
+        *row = core::array::from_fn(|k| m[0] * v[0][k] + m[1] * v[1][k] + m[2] * v[2][k]);
     }
 }
 
+/// `Σ x_m u_m` over the first three lanes of the rows of `u` (`Aᵀ x` for the rotation `A` of `u`).
 #[inline(always)]
-fn read_column<C: Dim, S: RawStorageMut<f64, U6, C>>(out: &Matrix<f64, U6, C, S>, k: usize) -> (Vec3, Vec3) {
-    (Vec3::new(out[(0, k)], out[(1, k)], out[(2, k)]), Vec3::new(out[(3, k)], out[(4, k)], out[(5, k)]))
+fn weighted(u: &Rows, x: &V3) -> [f64; 4] {
+    core::array::from_fn(|k| x[0] * u[0][k] + x[1] * u[1][k] + x[2] * u[2][k])
 }
