@@ -173,12 +173,14 @@ impl Rot {
 struct Place {
     rot: Rot,
     t: V3,
+    /// `[0, t_m]`: what the second pair of row `m` gets added ([`Robot::backward_dh`]).
+    t_pairs: [[f64; 2]; 3],
 }
 
 impl Place {
     fn new(pose: &Pose) -> Self {
         let t: V3 = pose.translation.vector.into();
-        Self { rot: Rot::new(pose.rotation.matrix()), t }
+        Self { rot: Rot::new(pose.rotation.matrix()), t, t_pairs: t.map(|t| [0.0, t]) }
     }
 
     #[inline(always)]
@@ -291,6 +293,8 @@ pub struct Robot {
     tip_offset: Pose,
     /// The rows of `tip_offset`, where the hot path starts.
     tip: Rows,
+    /// Whether the chain is in modified Denavit–Hartenberg form ([`Robot::backward_dh`]).
+    dh: bool,
     camera: Option<CameraMount>,
 }
 
@@ -403,6 +407,10 @@ impl Robot {
             links.push(ChainLink { name: js.child.clone(), after: kin.len(), offset: pending });
             parent_link = js.child;
         }
+        let dh = kin.iter().all(|k| {
+            matches!(k.motion, Motion::Turn { a: 2, .. })
+                && matches!(k.placement.rot, Rot::Identity | Rot::About { i: 1, j: 2, .. })
+        });
         Ok(Self {
             robot_name: spec.robot_name,
             base_link: spec.base_link,
@@ -413,6 +421,7 @@ impl Robot {
             links,
             tip_offset: pending,
             tip: rows_of(&pending),
+            dh,
             camera: None,
         })
     }
@@ -488,13 +497,13 @@ impl Robot {
     /// is `ω = Aᵀ n`, `v = −Aᵀ (b × n)`; of `(n, 0)` (a translation) `v = Aᵀ n` (`Aᵀ x = Σ x_m A_m`, the rows
     /// of `A` weighted).
     #[inline(always)]
-    fn backward(
-        &self,
-        q: &[f64],
-        kin: &[Kin],
-        mut u: Rows,
-        mut column: impl FnMut(&Kin, &[f64; 4], &[f64; 4]),
-    ) -> Rows {
+    fn backward<F: FnMut(&Kin, &[f64; 4], &[f64; 4])>(&self, q: &[f64], kin: &[Kin], u: Rows, column: F) -> Rows {
+        if self.dh { Self::backward_dh(q, kin, u, column) } else { Self::backward_any(q, kin, u, column) }
+    }
+
+    /// [`backward`](Self::backward) for any chain: rows picked by index, in memory.
+    #[inline(always)]
+    fn backward_any(q: &[f64], kin: &[Kin], mut u: Rows, mut column: impl FnMut(&Kin, &[f64; 4], &[f64; 4])) -> Rows {
         // Sines and cosines `LANES` joints at a time, from the tip.
         let mut end = kin.len();
         while end > 0 {
@@ -538,6 +547,46 @@ impl Robot {
             end = start;
         }
         u
+    }
+
+    /// [`backward`](Self::backward) for a chain in modified Denavit–Hartenberg form (Craig: every moving
+    /// joint turns about `±z`, every placement rotation is the identity or about `x`): rows by constant
+    /// index, in registers (a row is two pairs). The column is taken in the joint's child frame, before its
+    /// turn (the same twist: the turn keeps the axis and the origin): `ω = A_2`, `v = b_0 A_1 − b_1 A_0`.
+    #[inline(always)]
+    fn backward_dh(q: &[f64], kin: &[Kin], u: Rows, mut column: impl FnMut(&Kin, &[f64; 4], &[f64; 4])) -> Rows {
+        type Pair = [f64; 2];
+        let turn = |a: [Pair; 2], b: [Pair; 2], c: f64, s: f64| -> ([Pair; 2], [Pair; 2]) {
+            let a2 = core::array::from_fn(|h| core::array::from_fn(|k| c * a[h][k] - s * b[h][k]));
+            let b2 = core::array::from_fn(|h| core::array::from_fn(|k| s * a[h][k] + c * b[h][k]));
+            (a2, b2)
+        };
+        let mut r: [[Pair; 2]; 3] = core::array::from_fn(|m| [[u[m][0], u[m][1]], [u[m][2], u[m][3]]]);
+        let mut end = kin.len();
+        while end > 0 {
+            let start = end.saturating_sub(sincos::LANES);
+            let group = &kin[start..end];
+            let mut x = [0.0; sincos::LANES];
+            for (x, kin) in x.iter_mut().zip(group) {
+                *x = kin.value(q);
+            }
+            let (sin, cos) = sincos::sin_cos(&x);
+            for l in (0..group.len()).rev() {
+                let (kin, l) = (&group[l], l % sincos::LANES);
+                let (b0, b1) = (r[0][1][1], r[1][1][1]);
+                let v = core::array::from_fn(|k| b0 * r[1][k / 2][k % 2] - b1 * r[0][k / 2][k % 2]);
+                column(kin, &v, &[r[2][0][0], r[2][0][1], r[2][1][0], r[2][1][1]]);
+                (r[0], r[1]) = turn(r[0], r[1], cos[l], kin.sign * sin[l]);
+                if let Rot::About { c, s, .. } = kin.placement.rot {
+                    (r[1], r[2]) = turn(r[1], r[2], c, s);
+                }
+                for (row, t) in r.iter_mut().zip(&kin.placement.t_pairs) {
+                    row[1] = [row[1][0] + t[0], row[1][1] + t[1]];
+                }
+            }
+            end = start;
+        }
+        core::array::from_fn(|m| if m < 3 { [r[m][0][0], r[m][0][1], r[m][1][0], r[m][1][1]] } else { [0.0; 4] })
     }
 
     /// Forward kinematics: `base_from_tip` at `q` (URDF: each joint moves its child link by
@@ -853,4 +902,55 @@ fn left_mul(u: &mut Rows, m: &M3) {
 #[inline(always)]
 fn weighted(u: &Rows, x: &V3) -> [f64; 4] {
     core::array::from_fn(|k| x[0] * u[0][k] + x[1] * u[1][k] + x[2] * u[2][k])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Modified Denavit–Hartenberg form, with an axis `−z`, a mimic joint and a continuous joint.
+    const DH: &str = r#"<robot name="dh">
+      <link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="l4"/><link name="tip"/>
+      <joint name="a" type="revolute"><parent link="base"/><child link="l1"/>
+        <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="1"/></joint>
+      <joint name="b" type="revolute"><parent link="l1"/><child link="l2"/>
+        <origin xyz="0.1 0 0" rpy="1.5707963267948966 0 0"/><axis xyz="0 0 -1"/><limit lower="-3" upper="3" velocity="1"/></joint>
+      <joint name="c" type="revolute"><parent link="l2"/><child link="l3"/>
+        <origin xyz="0 -0.2 0.05" rpy="-0.7 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="1"/>
+        <mimic joint="a" multiplier="-0.5" offset="0.3"/></joint>
+      <joint name="d" type="continuous"><parent link="l3"/><child link="l4"/>
+        <origin xyz="0.05 0.1 0.2" rpy="1.5707963 0 0"/><axis xyz="0 0 1"/></joint>
+      <joint name="t" type="fixed"><parent link="l4"/><child link="tip"/><origin xyz="0 0 0.1" rpy="0.1 0.2 0.3"/></joint>
+    </robot>"#;
+
+    fn pose_error(a: &Pose, b: &Pose) -> f64 {
+        (a.to_homogeneous() - b.to_homogeneous()).amax()
+    }
+
+    #[test]
+    fn the_dh_pass_agrees_with_the_generic_one() {
+        for (urdf, base, tip) in [(DH, "base", "tip"), (PANDA_LIKE_URDF, "panda_link0", "panda_hand")] {
+            let dh = Robot::from_urdf_str(urdf, base, tip).unwrap();
+            assert!(dh.dh, "{base} → {tip} is in DH form");
+            let any = Robot { dh: false, ..dh.clone() };
+            let n = dh.dof();
+            for s in 0..50 {
+                let q: Vec<f64> = (0..n).map(|k| ((s * 7 + k * 3) % 17) as f64 * 0.37 - 3.0).collect();
+                assert!(pose_error(&dh.fkine(&q).unwrap(), &any.fkine(&q).unwrap()) < 1e-15);
+                for link in dh.link_names().map(str::to_owned).collect::<Vec<_>>() {
+                    let e = pose_error(&dh.link_pose(&q, &link).unwrap(), &any.link_pose(&q, &link).unwrap());
+                    assert!(e < 1e-15, "{link}: {e:e}");
+                }
+                for frame in [JacobianFrame::Tip, JacobianFrame::Base, JacobianFrame::Spatial] {
+                    let ((p_dh, j_dh), (p_any, j_any)) =
+                        (dh.jacobian(&q, frame).unwrap(), any.jacobian(&q, frame).unwrap());
+                    assert!(pose_error(&p_dh, &p_any) < 1e-15);
+                    assert!((j_dh - j_any).amax() < 1e-15, "{frame:?} at {q:?}");
+                }
+            }
+        }
+        assert!(Robot::ur5e_like().unwrap().dh);
+        let about_y = Robot::from_urdf_str(&DH.replace(r#"xyz="0 0 -1""#, r#"xyz="0 1 0""#), "base", "tip").unwrap();
+        assert!(!about_y.dh, "an axis y is not DH form");
+    }
 }
