@@ -7,7 +7,8 @@
 //! A change of these values is a change of the results: a faster loop must leave them as they are.
 //! Re-pinned once, by issue 10's law (`LᵀL` accumulated row by row and solved by the block factors): the
 //! image-based and position-based runs moved in their last bits (|Δv| ≤ 1e-12 relative, within the normal
-//! equations' ε κ²; ViSP's runs still agree to 1e-13), the loop's own changes left every bit as it was.
+//! equations' ε κ²; ViSP's runs still agree to 1e-13), the loop's own changes left every bit as it was; the robot loop moved with issue 10's kinematics (one
+//! pass from the tip, a table sincos within 1 ulp: poses and Jacobians still equal pinocchio's to 1e-15).
 
 use nalgebra::Vector3;
 use std::sync::Arc;
@@ -289,5 +290,5 @@ fn the_robot_loop_is_pinned() {
     h.bools(&run.clamped);
     run.rank.iter().for_each(|&r| h.usize(r));
     h.text(&run.status.describe());
-    assert_eq!((h.0, run.len()), (0x6a27_e3a4_c9ca_42e7, 400));
+    assert_eq!((h.0, run.len()), (0x76d5_fc2c_2932_c965, 400));
 }
