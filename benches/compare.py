@@ -156,7 +156,8 @@ def run_python(quick: bool) -> dict[str, float]:
     P = square()
     t1 = median_ns(lambda: vs.simulate_points(P, cMo, cdMo, "ibvs", iterations=1), number // 20, repeat)
     t400 = median_ns(lambda: vs.simulate_points(P, cMo, cdMo, "ibvs"), max(5, number // 1000), repeat)
-    got["py_simulate_points_per_iteration"] = t400 / 400
+    # Per iteration: the fixed cost of a call (conversions, the result) cancels in (T(400) − T(1)) / 399.
+    got["py_simulate_points_per_iteration"] = (t400 - t1) / 399
     got["py_simulate_points_fixed"] = t1
     return got
 
@@ -176,7 +177,7 @@ ROWS = [
      "pinocchio Python computeFrameJacobian(LOCAL)", False),
     ("same, with out=", "py:py_robot_jacobian_tip_out", "py:py_pinocchio_jacobian_local",
      "pinocchio Python computeFrameJacobian(LOCAL)", False),
-    ("simulate_points per iteration, from Python", "py:py_simulate_points_per_iteration",
+    ("simulate_points per iteration from Python, (T(400) − T(1)) / 399", "py:py_simulate_points_per_iteration",
      "simulate_points_per_iteration", "the Rust loop, same run (ratio: Python / Rust)", False),
     ("convergence_map, iterations/s on every core", "convergence_map_iterations_per_s", None, "", True),
 ]
