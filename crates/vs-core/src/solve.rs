@@ -263,29 +263,24 @@ impl<const K: usize, const C: usize> Svd<K, C> {
     }
 }
 
-/// The upper triangle (`g[i][j]`, `i ≤ j`) of the Gram matrix `LᵀL`: 21 column dot products (the lower
-/// triangle is left at zero), exploiting its symmetry.
+/// The upper triangle (`g[i][j]`, `i ≤ j`) of the Gram matrix `LᵀL` ([`normal_rows`] over the rows of `a`;
+/// the three entries below the diagonal that come along are unused).
 #[inline]
 pub fn gram<const K: usize>(a: &Interaction<K>) -> [[f64; 6]; 6] {
-    let c = columns(a);
-    let mut g = [[0.0f64; 6]; 6];
-    for j in 0..6 {
-        for i in 0..=j {
-            g[i][j] = dot(&c[i], &c[j]);
-        }
-    }
-    g
+    normal_rows(matrix_rows(a, K, None)).0
 }
 
-/// `Lᵀ b` with the same column dot products as [`gram`].
-#[inline]
-pub fn tr_mul<const K: usize>(a: &Interaction<K>, b: &SVector<f64, K>) -> Vec6 {
-    let c = columns(a);
-    let b: [f64; K] = core::array::from_fn(|i| b[i]);
-    Vec6::from_fn(|j, _| dot(&c[j], &b))
+/// The first `n` rows of `a` with the entries of `b` (zeros without `b`), for [`normal_rows`].
+#[inline(always)]
+fn matrix_rows<'a, const K: usize>(
+    a: &'a Interaction<K>,
+    n: usize,
+    b: Option<&'a SVector<f64, K>>,
+) -> impl Iterator<Item = ([f64; 6], f64)> + 'a {
+    (0..n.min(K)).map(move |r| (core::array::from_fn(|j| a[(r, j)]), b.map_or(0.0, |b| b[r])))
 }
 
-/// The upper triangle of `LᵀL` (as [`gram`]) and `Lᵀb`, accumulated over the pairs `(r, b_r)` of the rows
+/// The upper triangle of `LᵀL` and `Lᵀb`, accumulated over the pairs `(r, b_r)` of the rows
 /// of `L` (and their number): `LᵀL = Σ r rᵀ`, `Lᵀb = Σ b_r r`, each entry summed in row order. The loops
 /// have constant bounds (whole pairs of columns: rows 0–1 of `G` from column 0, 2–3 from column 2, 4–5 from
 /// column 4; the three entries below the diagonal that come along are unused) so that they unroll.
@@ -318,35 +313,15 @@ pub fn normal_rows(rows: impl Iterator<Item = ([f64; 6], f64)>) -> ([[f64; 6]; 6
     (g, Vec6::from(lb), n)
 }
 
-/// The columns of `a` as fixed-size arrays (their length known to the compiler: unrolled, no bounds checks).
+/// The inverse of a symmetric 3×3 (upper triangle read) by its adjugate; `None` unless
+/// `det > (tr/3)·floor² ≥ 0` (a positive definite matrix whose eigenvalues are all `≥ floor` passes:
+/// `det ≥ λ_max floor²` and `λ_max ≥ tr/3`).
 #[inline(always)]
-fn columns<const K: usize>(a: &Interaction<K>) -> [[f64; K]; 6] {
-    core::array::from_fn(|j| core::array::from_fn(|i| a[(i, j)]))
-}
-
-/// A dot product with two interleaved partial sums (vectorizes to packed multiply-adds).
-#[inline(always)]
-fn dot<const K: usize>(a: &[f64; K], b: &[f64; K]) -> f64 {
-    let (mut s0, mut s1) = (0.0, 0.0);
-    let mut i = 0;
-    while i + 1 < K {
-        s0 += a[i] * b[i];
-        s1 += a[i + 1] * b[i + 1];
-        i += 2;
-    }
-    if i < K {
-        s0 += a[i] * b[i];
-    }
-    s0 + s1
-}
-
-/// The inverse of a symmetric 3×3 (upper triangle read) by its adjugate; `None` unless `det > 0`.
-#[inline(always)]
-fn inv3_sym(m: &[[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
+fn inv3_sym(m: &[[f64; 3]; 3], floor2: f64) -> Option<[[f64; 3]; 3]> {
     let (a, b, c, d, e, f) = (m[0][0], m[0][1], m[0][2], m[1][1], m[1][2], m[2][2]);
     let (ca, cb, cc) = (d * f - e * e, c * e - b * f, b * e - c * d);
     let det = a * ca + b * cb + c * cc;
-    if !(det > 0.0) {
+    if !(det > (a + d + f) / 3.0 * floor2) {
         return None;
     }
     let k = 1.0 / det;
@@ -381,7 +356,7 @@ impl NormalFactor {
     /// Inverts `G + μ²I` from the upper triangle of a Gram matrix `G = LᵀL` ([`gram`]).
     pub fn from_gram(g: &[[f64; 6]; 6], mu2: f64) -> Option<Self> {
         let mut inv = Mat6::zeros();
-        let kappa = invert_gram(g, mu2, &mut inv)?;
+        let kappa = invert_gram(g, mu2, f64::INFINITY, &mut inv)?;
         Some(Self { inv, kappa })
     }
 
@@ -426,10 +401,16 @@ struct Blocks {
     kappa: f64,
 }
 
-/// [`Blocks`] of `G + μ²I` from the upper triangle of `G`; `None` when a block determinant is `≤ 0` or a
-/// factor is not finite (the caller then needs the SVD).
+/// [`Blocks`] of `G + μ²I` from the upper triangle of `G`; `None` when a block determinant is below
+/// `(tr/3)·m²` of its block, `m = tr(A) / (6 limit²)` ([`inv3_sym`]), or `κ_F` is not finite (the caller
+/// then needs the SVD).
+///
+/// The floor only refuses what `κ_F ≤ limit` would refuse: if `cond₂ L ≤ limit`, every eigenvalue of `A`,
+/// of `P` and of `Sc` (interlacing; `Sc⁻¹` is a block of `A⁻¹`) is at least `λ_max(A) / limit² ≥ m`. Without it a numerically singular block (two zero singular values in
+/// one block make its adjugate and determinant both rounding noise) can pass `det > 0` with a garbage
+/// inverse whose trace is small, and `κ_F` is then no bound at all. `limit = ∞` keeps `det > 0` alone.
 #[inline(always)]
-fn block_factor(g: &[[f64; 6]; 6], mu2: f64) -> Option<Blocks> {
+fn block_factor(g: &[[f64; 6]; 6], mu2: f64, limit: f64) -> Option<Blocks> {
     let mut p = [[0.0; 3]; 3];
     let mut q = [[0.0; 3]; 3];
     let mut sm = [[0.0; 3]; 3];
@@ -444,7 +425,9 @@ fn block_factor(g: &[[f64; 6]; 6], mu2: f64) -> Option<Blocks> {
         sm[i][i] += mu2;
     }
     let trace = p[0][0] + p[1][1] + p[2][2] + sm[0][0] + sm[1][1] + sm[2][2];
-    let pi = inv3_sym(&p)?;
+    let m = trace / (6.0 * limit * limit);
+    let floor2 = if m > 0.0 { m * m } else { 0.0 };
+    let pi = inv3_sym(&p, floor2)?;
     // T = P⁻¹ Q.
     let mut t = [[0.0; 3]; 3];
     for i in 0..3 {
@@ -459,7 +442,7 @@ fn block_factor(g: &[[f64; 6]; 6], mu2: f64) -> Option<Blocks> {
             sc[i][j] = sm[i][j] - (q[0][i] * t[0][j] + q[1][i] * t[1][j] + q[2][i] * t[2][j]);
         }
     }
-    let si = inv3_sym(&sc)?;
+    let si = inv3_sym(&sc, floor2)?;
     // tr(Tᵀ T Sc⁻¹) = Σ_ij (TᵀT)_ij (Sc⁻¹)_ij, both symmetric.
     let mut cross = 0.0;
     for i in 0..3 {
@@ -525,8 +508,8 @@ impl Blocks {
 /// Writes `(G + μ²I)⁻¹` into `inv` (see [`NormalFactor`]) and returns `κ_F = √(tr(A) tr(A⁻¹))`, or `None`
 /// when a block determinant is `≤ 0` or the result is not finite.
 #[inline(always)]
-fn invert_gram(g: &[[f64; 6]; 6], mu2: f64, inv: &mut Mat6) -> Option<f64> {
-    let blocks = block_factor(g, mu2)?;
+fn invert_gram(g: &[[f64; 6]; 6], mu2: f64, limit: f64, inv: &mut Mat6) -> Option<f64> {
+    let blocks = block_factor(g, mu2, limit)?;
     blocks.inverse(inv);
     all_finite(inv.as_slice()).then_some(blocks.kappa)
 }
@@ -634,12 +617,16 @@ impl Solver {
     /// decisions, by the same block factors), without forming the inverse.
     #[inline(always)]
     fn fast_solve_of_gram(&self, g: &[[f64; 6]; 6], b: &Vec6) -> Option<(Vec6, f64)> {
-        let blocks = block_factor(g, 0.0)?;
-        if blocks.kappa > self.effective_fast_limit() {
+        let limit = self.effective_fast_limit();
+        let blocks = block_factor(g, 0.0, limit)?;
+        if blocks.kappa > limit {
             return None;
         }
-        let x =
-            if self.damping > 0.0 { block_factor(g, self.damping * self.damping)?.solve(b) } else { blocks.solve(b) };
+        let x = if self.damping > 0.0 {
+            block_factor(g, self.damping * self.damping, f64::INFINITY)?.solve(b)
+        } else {
+            blocks.solve(b)
+        };
         all_finite(x.as_slice()).then_some((x, blocks.kappa))
     }
 
@@ -647,12 +634,12 @@ impl Solver {
     #[inline(always)]
     fn fast_inverse_of_gram(&self, g: &[[f64; 6]; 6], inv: &mut Mat6) -> Option<f64> {
         let limit = self.effective_fast_limit();
-        let kappa = invert_gram(g, 0.0, inv)?;
+        let kappa = invert_gram(g, 0.0, limit, inv)?;
         if kappa > limit {
             return None;
         }
         if self.damping > 0.0 {
-            invert_gram(g, self.damping * self.damping, inv)?;
+            invert_gram(g, self.damping * self.damping, f64::INFINITY, inv)?;
         }
         Some(kappa)
     }
@@ -696,14 +683,7 @@ impl Solver {
         rows: usize,
         b: &SVector<f64, K>,
     ) -> (Vec6, SolveInfo, f64) {
-        let mut inv = Mat6::zeros();
-        let g = tr_mul(a, b);
-        if let Some(kappa) = self.fast_inverse(a, rows, &mut inv) {
-            let x = inv * g;
-            return (x, Self::fast_info(kappa), g.dot(&x));
-        }
-        let (x, info) = self.solve_svd(a, rows, b);
-        (x, info, g.dot(&x))
+        self.solve_rows::<K, _>(|| matrix_rows(a, rows, Some(b)))
     }
 
     /// [`Solver::solve_projected`] for `L` and `b` given as the pairs `(row r of L, b_r)` of its used rows

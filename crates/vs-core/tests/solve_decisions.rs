@@ -1,6 +1,6 @@
 //! The solver's decision between the normal-equation fast path and the SVD, on well-posed, ill-conditioned
 //! and rank-deficient 4-point stacks: the law (which accumulates `LᵀL` from the stack's rows) and the
-//! matrix API (`Solver::solve_projected` on the padded `K × 6` matrix) decide alike, the fast path only runs
+//! matrix API (`Solver::solve_projected` on the padded `K × 6` matrix) decide and solve alike, bit for bit, the fast path only runs
 //! when the exact condition number allows it (`cond ≤ κ_F ≤ 6 cond`, `κ_F ≤ limit`), and both agree with
 //! the SVD's solution.
 
@@ -58,7 +58,9 @@ fn the_fast_path_runs_exactly_where_the_condition_allows_and_agrees_with_the_svd
             };
             let e = st.error_full();
             let (x_matrix, info_matrix) = Solver::new().solve(&l, 8, &e);
+            // One mechanism (`normal_rows`, the block factors) behind both: the same decision and the same bits.
             assert_eq!(d.method, info_matrix.method, "case {case}: the law and the matrix API decide alike");
+            assert_eq!(-v, x_matrix, "case {case}: the law and the matrix API solve alike");
             let exact = svd(&l);
             let cond = exact.condition(8);
             let x_svd = Solver::new().svd_only().solve(&l, 8, &e).0;

@@ -5,8 +5,9 @@
 //! FNV-1a of its bits; a few values are also pinned as numbers, so that a change shows where it starts.
 //!
 //! A change of these values is a change of the results: a faster loop must leave them as they are.
-//! Re-pinned once, by issue 10's law (`LᵀL` accumulated row by row and solved by the block factors): the
-//! image-based and position-based runs moved in their last bits (|Δv| ≤ 1e-12 relative, within the normal
+//! Re-pinned by issue 10's law (`LᵀL` accumulated row by row and solved by the block factors): the
+//! image-based and position-based runs moved in their last bits (the desired-L̂ run when the matrix API
+//! took the same row-by-row Gram) (|Δv| ≤ 1e-12 relative, within the normal
 //! equations' ε κ²; ViSP's runs still agree to 1e-13), the loop's own changes left every bit as it was; the robot loop moved with issue 10's kinematics (one
 //! pass from the tip, a table sincos within 1 ulp: poses and Jacobians still equal pinocchio's to 1e-15).
 
@@ -190,7 +191,7 @@ fn free_flyer_runs() -> Vec<(&'static str, Run)> {
 fn the_free_flyer_runs_are_pinned() {
     let expected: [(&str, u64, usize); 16] = [
         ("ibvs current", 0x9a2c_4d86_fc2d_e564, 400),
-        ("ibvs desired", 0xa977_50a1_d85f_149b, 400),
+        ("ibvs desired", 0x8e6e_b484_39af_b3c2, 400),
         ("ibvs mean", 0x1520_d401_d4f9_6a46, 400),
         ("ibvs noise quantized", 0x5aad_5a99_238a_9ebb, 400),
         ("ibvs calibration errors", 0x751b_b5df_7645_631b, 400),
