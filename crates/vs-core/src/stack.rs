@@ -221,16 +221,6 @@ impl<const K: usize> Stack<K> {
         (0..self.len.min(K))
             .map(|r| (core::array::from_fn(|j| 0.5 * (self.l[(r, j)] + self.l_star[(r, j)])), self.e[r]))
     }
-    /// Column `j` of `L_s`, used rows (the law reads them in place).
-    #[inline]
-    pub fn interaction_column(&self, j: usize) -> &[f64] {
-        &self.l.as_slice()[j * K..j * K + self.len]
-    }
-    /// Column `j` of `L_{s*}`, used rows.
-    #[inline]
-    pub fn interaction_desired_column(&self, j: usize) -> &[f64] {
-        &self.l_star.as_slice()[j * K..j * K + self.len]
-    }
     /// The whole `K`-row `s`, zeros past `len` (a copy).
     #[inline]
     pub fn s_full(&self) -> SVector<f64, K> {

@@ -80,9 +80,16 @@ impl Point {
     /// `[−1/Z, 0, x/Z, xy, −(1+x²), y; 0, −1/Z, y/Z, 1+y², −xy, −x]`.
     #[inline]
     pub fn interaction(&self) -> Interaction<2> {
+        let rows = self.rows();
+        Interaction::<2>::from_fn(|i, j| rows[i][j])
+    }
+
+    /// The two rows of [`Point::interaction`] [6.16].
+    #[inline]
+    fn rows(&self) -> [[f64; 6]; 2] {
         let (x, y) = (self.x, self.y);
         let iz = 1.0 / self.z;
-        Interaction::<2>::new(-iz, 0.0, x * iz, x * y, -(1.0 + x * x), y, 0.0, -iz, y * iz, 1.0 + y * y, -x * y, -x)
+        [[-iz, 0.0, x * iz, x * y, -(1.0 + x * x), y], [0.0, -iz, y * iz, 1.0 + y * y, -x * y, -x]]
     }
 
     /// `s − s*`.
@@ -108,13 +115,9 @@ impl Feature for Point {
     }
     #[inline]
     fn write(&self, s: &mut [f64], l: &mut [[f64; 6]]) {
-        // [6.16] row by row, straight into the caller's rows.
-        let (x, y) = (self.x, self.y);
-        let iz = 1.0 / self.z;
         if let ([sx, sy, ..], [lx, ly, ..]) = (s, l) {
-            (*sx, *sy) = (x, y);
-            *lx = [-iz, 0.0, x * iz, x * y, -(1.0 + x * x), y];
-            *ly = [0.0, -iz, y * iz, 1.0 + y * y, -x * y, -x];
+            (*sx, *sy) = (self.x, self.y);
+            [*lx, *ly] = self.rows();
         }
     }
 }
