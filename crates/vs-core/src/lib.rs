@@ -32,6 +32,7 @@ pub mod estimation;
 pub mod features;
 pub mod gain;
 pub mod hybrid;
+pub mod image;
 pub mod intrinsics;
 pub mod law;
 pub mod limits;
