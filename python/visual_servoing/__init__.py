@@ -4,7 +4,8 @@ numpy in, numpy out; poses are 4×4 float64 arrays (``cMo`` maps object points i
 twists are ``(v, ω)``, linear part first, in the frame their name says; errors are ``e = s − s*`` and laws
 ``v = −λ …``. Bad input raises :class:`VisualServoingError`, a subclass of :class:`ValueError`, with the
 core's message, as the subclass of its family where one applies: :class:`ShapeError`,
-:class:`NonFiniteError`, :class:`DegenerateGeometryError`, :class:`UrdfError`, :class:`SolverError`.
+:class:`NonFiniteError`, :class:`DegenerateGeometryError`, :class:`UrdfError`, :class:`SolverError`,
+:class:`TrackingError`.
 
 - geometry: :func:`theta_u`, :func:`rotation`, :func:`pose`, :func:`twist_transform`, :func:`exp_se3`…
 - :mod:`visual_servoing.features`: every feature as a :class:`Feature` object (``.s``, ``.L``, angles);
@@ -67,6 +68,7 @@ from ._vs import (
     NonFiniteError,
     ShapeError,
     SolverError,
+    TrackingError,
     UrdfError,
     VisualServoingError,
     __version__,
@@ -154,6 +156,7 @@ __all__ = [
     "DegenerateGeometryError",
     "UrdfError",
     "SolverError",
+    "TrackingError",
     "calibrate_eye_in_hand",
     "calibrate_eye_to_hand",
     "calibration_study",

@@ -42,6 +42,7 @@ __all__ = [
     "DegenerateGeometryError",
     "UrdfError",
     "SolverError",
+    "TrackingError",
     "calibrate_eye_in_hand",
     "calibrate_eye_to_hand",
     "calibration_study",
@@ -88,6 +89,9 @@ class UrdfError(VisualServoingError):
 
 class SolverError(VisualServoingError):
     """A numerical method that failed on valid input: no convergence, a rank loss, RANSAC without consensus."""
+
+class TrackingError(VisualServoingError):
+    """Measurement that lost what it followed: a blob lost or merged with another, a model point matched by no blob."""
 
 # ---- geometry
 
@@ -143,6 +147,14 @@ class Moments:
 class _Moments(ModuleType):
     def polygon(self, vertices: _ArrayLike) -> Moments: ...
     def points(self, points: _ArrayLike) -> Moments: ...
+    def image(
+        self,
+        image: npt.NDArray[np.uint8],
+        threshold: Optional[int],
+        intrinsics: _Intrinsics,
+        order: int = 3,
+        background: str = "black",
+    ) -> Moments: ...
 
 moments: _Moments
 

@@ -128,7 +128,7 @@ def test_servo_and_simulation_junk():
 
 
 def test_the_exception_tree_maps_each_family_of_core_error():
-    tree = (vs.ShapeError, vs.NonFiniteError, vs.DegenerateGeometryError, vs.UrdfError, vs.SolverError)
+    tree = (vs.ShapeError, vs.NonFiniteError, vs.DegenerateGeometryError, vs.UrdfError, vs.SolverError, vs.TrackingError)
     for cls in tree:
         assert issubclass(cls, vs.VisualServoingError) and issubclass(cls, ValueError)
         assert cls.__module__ == "visual_servoing"

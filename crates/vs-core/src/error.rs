@@ -181,6 +181,9 @@ pub enum ErrorKind {
     /// A numerical method that failed on valid input: no convergence, a rank loss the law cannot
     /// handle, RANSAC without a consensus.
     Solver,
+    /// Measurement that lost what it followed: a blob lost or merged with another, a model point that no
+    /// blob matches unambiguously (vs-sim).
+    Tracking,
 }
 
 impl Error {

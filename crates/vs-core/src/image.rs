@@ -78,6 +78,22 @@ impl<'a, T: Copy> ImageView<'a, T> {
         self.row(i).and_then(|r| r.get(j).copied())
     }
 
+    /// The `height × width` sub-image whose top-left pixel is `(i0, j0)` (a view, nothing copied).
+    pub fn window(&self, i0: usize, j0: usize, height: usize, width: usize) -> Result<Self> {
+        let fits = |start: usize, len: usize, size: usize| start.checked_add(len).is_some_and(|end| end <= size);
+        if !(fits(i0, height, self.height) && fits(j0, width, self.width)) {
+            return Err(Error::OutOfRange {
+                input: "image window",
+                why: "must lie inside the image",
+                value: (i0.max(j0)) as f64,
+            });
+        }
+        let start = i0 * self.stride + j0;
+        let data = self.data.get(start..).unwrap_or(&[]);
+        let len = if height == 0 { 0 } else { (height - 1) * self.stride + width };
+        Self::with_stride(data.get(..len).unwrap_or(data), width, height, self.stride)
+    }
+
     /// The rows in order.
     pub fn rows(&self) -> impl Iterator<Item = &'a [T]> + '_ {
         (0..self.height).filter_map(|i| self.row(i))

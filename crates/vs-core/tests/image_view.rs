@@ -34,3 +34,20 @@ fn bad_sizes_are_typed_errors() {
     assert!(matches!(ImageView::with_stride(&data, 4, 3, 3), Err(Error::OutOfRange { input: "image stride", .. })));
     assert!(matches!(ImageView::new(&data, usize::MAX, 2), Err(Error::SizeMismatch { .. })));
 }
+
+#[test]
+fn windows_are_views_of_the_sub_image() {
+    let data: Vec<u8> = (0..20).collect();
+    let im = ImageView::new(&data, 5, 4).expect("view");
+    let w = im.window(1, 2, 2, 3).expect("window");
+    assert_eq!((w.width(), w.height()), (3, 2));
+    assert_eq!(w.row(0), Some(&data[7..10]));
+    assert_eq!(w.get(1, 2), Some(14));
+    assert_eq!(w.get(2, 0), None);
+    let ww = w.window(1, 1, 1, 2).expect("window of a window");
+    assert_eq!(ww.row(0), Some(&data[13..15]));
+    assert_eq!(im.window(0, 0, 4, 5).expect("whole"), im);
+    assert!(matches!(im.window(3, 0, 2, 1), Err(Error::OutOfRange { input: "image window", .. })));
+    assert!(matches!(im.window(0, 4, 1, 2), Err(Error::OutOfRange { .. })));
+    assert!(im.window(0, 0, 0, 1).is_err());
+}

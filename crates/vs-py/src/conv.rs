@@ -7,9 +7,10 @@ use nalgebra::{SMatrix, SVector};
 use numpy::ndarray::{Array2, Array3, ArrayView, ArrayView2, Dimension, Ix1, Ix2, Ix3};
 use numpy::{
     AllowTypeChange, Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayDescrMethods, PyArrayLike,
-    PyUntypedArray, PyUntypedArrayMethods,
+    PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
+use vs_core::image::ImageView;
 use vs_core::math::{Mat4, Pose, Vec3, pose_from_matrix};
 
 /// An array-like of float64 of `D` dimensions, any dtype and layout accepted (converted once; a float64
@@ -210,4 +211,32 @@ pub fn out_poses<'py>(py: Python<'py>, poses: &[Pose]) -> PyResult<Bound<'py, Py
     Array3::from_shape_vec((poses.len(), 4, 4), flat)
         .map(|a| a.into_pyarray(py))
         .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("internal: {e}")))
+}
+
+/// Calls `f` with a view of the `(h, w)` uint8 image `ob` named `name`: read in place when C-contiguous,
+/// else copied once. Any other dtype or shape is a `ShapeError` naming the argument (no silent cast to
+/// 8 bits).
+pub fn with_gray_u8<T>(
+    ob: &Bound<'_, PyAny>,
+    name: &str,
+    f: impl FnOnce(&ImageView<'_, u8>) -> PyResult<T>,
+) -> PyResult<T> {
+    let arr = ob.cast::<PyArray2<u8>>().map_err(|_| {
+        let what = ob.cast::<PyUntypedArray>().map_or_else(
+            |_| format!("a {}", ob.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string())),
+            |a| format!("an array of shape {:?} and dtype {}", a.shape(), a.dtype()),
+        );
+        shape_error(format!("{name}: expected a 2-D uint8 array (h, w), got {what}"))
+    })?;
+    let ro = arr.try_readonly().map_err(|e| shape_error(format!("{name}: {e}")))?;
+    let a = ro.as_array();
+    let (h, w) = a.dim();
+    let named = |e: vs_core::Error| raise(e.kind(), format!("{name}: {e}"));
+    match a.as_slice() {
+        Some(px) => f(&ImageView::new(px, w, h).map_err(named)?),
+        None => {
+            let px: Vec<u8> = a.iter().copied().collect();
+            f(&ImageView::new(&px, w, h).map_err(named)?)
+        }
+    }
 }

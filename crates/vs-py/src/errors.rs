@@ -1,6 +1,6 @@
 //! The exception tree: every error of the library is a `VisualServoingError` (a `ValueError`) carrying the
 //! core's message, raised as the subclass of its [`ErrorKind`]: `ShapeError`, `NonFiniteError`,
-//! `DegenerateGeometryError`, `UrdfError` or `SolverError` (values out of their domain raise the base
+//! `DegenerateGeometryError`, `UrdfError`, `SolverError` or `TrackingError` (values out of their domain raise the base
 //! class). An internal bug is a `RuntimeError`, never one of these.
 
 use pyo3::create_exception;
@@ -30,6 +30,12 @@ create_exception!(
 );
 create_exception!(
     visual_servoing,
+    TrackingError,
+    VisualServoingError,
+    "Measurement that lost what it followed: a blob lost or merged with another, a model point matched by no blob."
+);
+create_exception!(
+    visual_servoing,
     SolverError,
     VisualServoingError,
     "A numerical method that failed on valid input: no convergence, a rank loss, RANSAC without consensus."
@@ -45,6 +51,7 @@ pub fn raise(kind: ErrorKind, message: impl Into<String>) -> PyErr {
         ErrorKind::Degenerate => DegenerateGeometryError::new_err(m),
         ErrorKind::Urdf => UrdfError::new_err(m),
         ErrorKind::Solver => SolverError::new_err(m),
+        ErrorKind::Tracking => TrackingError::new_err(m),
     }
 }
 

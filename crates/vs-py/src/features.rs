@@ -209,10 +209,11 @@ pub mod features {
         Intrinsics::new(px, py, u0, v0).py()
     }
 
-    /// The plane of `m`'s object, checked to put each of its vertices in front of the camera.
+    /// The plane of `m`'s object, checked to put each of its vertices in front of the camera (an image
+    /// region has none: the moment features check its centroid).
     fn depth_plane(m: &PyMoments, a: f64, b: f64, c: f64) -> PyResult<DepthPlane> {
         let plane = DepthPlane::new(a, b, c).py()?;
-        plane.check_in_front(&m.vertices).py()?;
+        plane.check_in_front(m.vertex_rows()).py()?;
         Ok(plane)
     }
 

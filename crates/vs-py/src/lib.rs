@@ -31,7 +31,7 @@ mod _vs {
     use crate::control::{PyDiagnostics, PyGain, PyServo};
     #[pymodule_export]
     use crate::errors::{
-        DegenerateGeometryError, NonFiniteError, ShapeError, SolverError, UrdfError, VisualServoingError,
+        DegenerateGeometryError, NonFiniteError, ShapeError, SolverError, TrackingError, UrdfError, VisualServoingError,
     };
     #[pymodule_export]
     use crate::estimation::{PyDepthEstimator, PyOnlineInteraction, interaction_from_samples, learn_interaction};

@@ -343,6 +343,45 @@ pub enum Error {
         elements: usize,
     },
 
+    /// A tracked blob with no blob in its search window.
+    #[error("blob {index} is lost: no blob within {radius} pixels of its last position ({u:.2}, {v:.2})")]
+    BlobLost {
+        /// Which tracked blob.
+        index: usize,
+        /// Its last column.
+        u: f64,
+        /// Its last row.
+        v: f64,
+        /// The search radius (pixels).
+        radius: usize,
+    },
+
+    /// A tracked blob that became one with another: both found the same blob, or its area jumped.
+    #[error("blob {first} merged with {}: area {area} pixels, was {last_area}", second.map_or_else(|| "a neighbour".to_string(), |s| format!("blob {s}")))]
+    BlobsMerged {
+        /// The tracked blob.
+        first: usize,
+        /// The other tracked blob it merged with, when it is one of the tracked ones.
+        second: Option<usize>,
+        /// The area found (pixels).
+        area: usize,
+        /// The area in the previous frame.
+        last_area: usize,
+    },
+
+    /// A model point whose predicted pixel no blob matches unambiguously.
+    #[error("predicted point {index} at ({u:.2}, {v:.2}) matches no blob: {}", nearest.map_or_else(|| "there is none".to_string(), |d| format!("the nearest is {d:.2} pixels away, beyond max_distance or nearer to another point")))]
+    UnmatchedPoint {
+        /// Which point.
+        index: usize,
+        /// Its predicted column.
+        u: f64,
+        /// Its predicted row.
+        v: f64,
+        /// The distance to the nearest blob, if any.
+        nearest: Option<f64>,
+    },
+
     /// A simulator input outside its domain (image size, noise level, run settings...).
     #[error("{input} is invalid: {why}")]
     Invalid {
@@ -383,6 +422,7 @@ impl Error {
                 ErrorKind::Degenerate
             }
             Error::NotConverged { .. } | Error::RansacFailed { .. } => ErrorKind::Solver,
+            Error::BlobLost { .. } | Error::BlobsMerged { .. } | Error::UnmatchedPoint { .. } => ErrorKind::Tracking,
             Error::LinkNotOnChain { .. } | Error::NoCamera | Error::InvalidOption { .. } | Error::Invalid { .. } => {
                 ErrorKind::Invalid
             }

@@ -48,6 +48,7 @@
 #![deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::todo, clippy::unimplemented)]
 
 pub mod batch;
+pub mod blob;
 pub mod camera;
 pub mod cancel;
 pub mod dynamic;

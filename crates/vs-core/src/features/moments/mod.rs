@@ -5,7 +5,8 @@
 //!
 //! * [`Moments`] holds `m_ij` and `μ_ij` for `i + j ≤` [`MAX_ORDER`], computed exactly from a polygon in
 //!   normalized image coordinates (Green's theorem, [`MomentKind::Dense`]) or from a set of points
-//!   (`m_ij = Σ xᵏ^i yᵏ^j`, [`MomentKind::Discrete`]). Nothing is allocated.
+//!   (`m_ij = Σ xᵏ^i yᵏ^j`, [`MomentKind::Discrete`]), or sampled from an image region
+//!   ([`Moments::from_image`], ViSP's `DENSE_FULL_OBJECT`). Nothing is allocated.
 //! * The interaction matrices are the closed forms of Chaumette (IEEE T-RO 20(4), 2004) for an object
 //!   lying on the plane `1/Z = A x + B y + C` ([`DepthPlane`]): dense objects have weights `i + j + 3`
 //!   (the surface element also moves), discrete point sets `i + j`. They need moments of order
@@ -45,6 +46,7 @@
 //! ```
 
 mod feature;
+mod image;
 mod interaction;
 mod object;
 
@@ -52,6 +54,7 @@ pub use feature::{
     MomentAlpha, MomentArea, MomentAreaNormalized, MomentBasic, MomentCentered, MomentCentroid,
     MomentCentroidNormalized,
 };
+pub use image::{IMAGE_MOMENTS_ORDER, Region};
 pub use object::{ALPHA_SYMMETRY_THRESHOLD, AlphaReference, MomentKind, Moments, Normalization};
 
 use crate::error::{Error, Result, check_depth, check_finite};

@@ -10,7 +10,7 @@ use core::f64::consts::PI;
 /// `t[i][j]` = a moment of order `i + j ≤ MAX_ORDER` (entries with `i + j > MAX_ORDER` stay 0).
 pub(crate) type Table = [[f64; MAX_ORDER + 1]; MAX_ORDER + 1];
 
-const ZERO: Table = [[0.0; MAX_ORDER + 1]; MAX_ORDER + 1];
+pub(super) const ZERO: Table = [[0.0; MAX_ORDER + 1]; MAX_ORDER + 1];
 
 /// `k!` for `k ≤ MAX_ORDER + 2` (exact in `f64`).
 const FACT: [f64; MAX_ORDER + 3] = {
@@ -227,7 +227,7 @@ impl Moments {
         Self::checked(MomentKind::Discrete, MAX_ORDER, m, mu, xg, yg, "point set moments")
     }
 
-    fn checked(
+    pub(super) fn checked(
         kind: MomentKind,
         order: usize,
         m: Table,
@@ -391,7 +391,7 @@ fn get(t: &Table, i: usize, j: usize, order: usize) -> Option<f64> {
 }
 
 /// An order `1..=MAX_ORDER`.
-fn check_order_arg(order: usize) -> Result<usize> {
+pub(super) fn check_order_arg(order: usize) -> Result<usize> {
     if (1..=MAX_ORDER).contains(&order) {
         Ok(order)
     } else {
@@ -402,10 +402,16 @@ fn check_order_arg(order: usize) -> Result<usize> {
 /// `t[i][j] += x^i y^j` for `i + j ≤ MAX_ORDER`.
 #[inline]
 fn accumulate_point(t: &mut Table, x: f64, y: f64) {
+    accumulate_weighted(t, x, y, 1.0, MAX_ORDER);
+}
+
+/// `t[i][j] += w x^i y^j` for `i + j ≤ order` (`w = 1` adds `x^i y^j` exactly).
+#[inline]
+pub(super) fn accumulate_weighted(t: &mut Table, x: f64, y: f64, w: f64, order: usize) {
     let (px, py) = (powers(x), powers(y));
-    for i in 0..=MAX_ORDER {
-        for j in 0..=MAX_ORDER - i {
-            t[i][j] += px[i] * py[j];
+    for i in 0..=order.min(MAX_ORDER) {
+        for j in 0..=order.min(MAX_ORDER) - i {
+            t[i][j] += w * px[i] * py[j];
         }
     }
 }
