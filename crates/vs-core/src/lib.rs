@@ -38,6 +38,7 @@ pub mod law;
 pub mod limits;
 pub mod math;
 pub mod pbvs;
+pub mod photometric;
 pub mod robot;
 pub mod se3;
 #[cfg(feature = "serde")]

@@ -313,6 +313,38 @@ pub fn normal_rows(rows: impl Iterator<Item = ([f64; 6], f64)>) -> ([[f64; 6]; 6
     (g, Vec6::from(lb), n)
 }
 
+/// [`normal_rows`] with a weight per row: the upper triangle of `LᵀWL = Σ w r rᵀ` and `LᵀWb = Σ w b_r r`
+/// over the triples `(r, b_r, w_r)` (same loop shape; `w r` is formed once per row).
+#[inline(always)]
+pub fn weighted_normal_rows(rows: impl Iterator<Item = ([f64; 6], f64, f64)>) -> ([[f64; 6]; 6], Vec6, usize) {
+    let mut g = [[0.0f64; 6]; 6];
+    let mut lb = [0.0f64; 6];
+    let mut n = 0;
+    for (r, bi, w) in rows {
+        let wr: [f64; 6] = core::array::from_fn(|k| w * r[k]);
+        for k in 0..2 {
+            for j in 0..6 {
+                g[k][j] += wr[k] * r[j];
+            }
+        }
+        for k in 2..4 {
+            for j in 2..6 {
+                g[k][j] += wr[k] * r[j];
+            }
+        }
+        for k in 4..6 {
+            for j in 4..6 {
+                g[k][j] += wr[k] * r[j];
+            }
+        }
+        for k in 0..6 {
+            lb[k] += bi * wr[k];
+        }
+        n += 1;
+    }
+    (g, Vec6::from(lb), n)
+}
+
 /// The inverse of a symmetric 3×3 (upper triangle read) by its adjugate; `None` unless
 /// `det > (tr/3)·floor² ≥ 0` (a positive definite matrix whose eigenvalues are all `≥ floor` passes:
 /// `det ≥ λ_max floor²` and `λ_max ≥ tr/3`).

@@ -8,9 +8,12 @@
 
 pub mod affine;
 pub mod cylinder;
+pub mod dct;
+pub mod eigenspace;
 pub mod ellipse;
 pub mod generic;
 pub mod line;
+pub mod luminance;
 pub mod moments;
 pub mod point;
 pub mod polar;
