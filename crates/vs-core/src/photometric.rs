@@ -163,20 +163,20 @@ fn check_gain_mu(gain: f64, mu: f64, switch: Option<MuSwitch>) -> Result<()> {
 /// Whether a full 6×6 matrix is symmetric and finite with a non-negative diagonal (a Gram matrix).
 fn check_hessian(h: &[[f64; 6]; 6]) -> Result<()> {
     check_finite("PhotometricState.hessian", h.as_flattened())?;
-    for i in 0..6 {
-        if !(h[i][i] >= 0.0) {
+    for (i, row) in h.iter().enumerate() {
+        if !(row[i] >= 0.0) {
             return Err(Error::OutOfRange {
                 input: "PhotometricState.hessian",
                 why: "diagonal (a Gram matrix LᵀL) must be ≥ 0",
-                value: h[i][i],
+                value: row[i],
             });
         }
-        for j in 0..i {
-            if h[i][j] != h[j][i] {
+        for (hij, hji) in row.iter().zip(h.iter().map(|r| r[i])).take(i) {
+            if *hij != hji {
                 return Err(Error::OutOfRange {
                     input: "PhotometricState.hessian",
                     why: "must be symmetric",
-                    value: h[i][j] - h[j][i],
+                    value: hij - hji,
                 });
             }
         }

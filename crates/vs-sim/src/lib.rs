@@ -47,6 +47,7 @@
 #![deny(missing_docs)]
 #![deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::todo, clippy::unimplemented)]
 
+pub mod basis;
 pub mod batch;
 pub mod camera;
 pub mod cancel;

@@ -29,6 +29,7 @@ const LINTED: &[&str] = &[
     "vs-sim/src/projection.rs",
     "vs-sim/src/scene.rs",
     "vs-sim/src/camera.rs",
+    "vs-sim/src/basis.rs",
     "vs-py/src/conv.rs",
     "vs-py/src/features.rs",
     "vs-py/src/sim.rs",

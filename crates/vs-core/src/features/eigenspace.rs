@@ -34,7 +34,7 @@ impl<'a> Subspace<'a> {
     /// The basis `basis` (`k · n` entries, `k ≥ 1`: vector `j` is `basis[j·n..(j+1)·n]`) with mean `mean`
     /// (`n` entries; `None`: zero). Checks the sizes and that every entry is finite (a set-up pass).
     pub fn new(basis: &'a [f64], mean: Option<&'a [f64]>, n: usize) -> Result<Self> {
-        if n == 0 || basis.is_empty() || basis.len() % n != 0 {
+        if n == 0 || basis.is_empty() || !basis.len().is_multiple_of(n) {
             return Err(Error::SizeMismatch {
                 input: "subspace basis (k vectors of n entries)",
                 expected: n.max(1) * (basis.len() / n.max(1)).max(1),
