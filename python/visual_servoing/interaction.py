@@ -3,6 +3,10 @@
 :mod:`visual_servoing.features` is the one feature namespace; every function here is an alias with the
 same name and arguments that returns only the matrix: ``interaction.point(x, y, Z)`` is
 ``features.point(x, y, Z).L`` (``ṡ = L_s v``, ``v = (v, ω)`` the camera twist in the camera frame).
+
+One exception: :func:`luminance` returns ``(s, L)``. A luminance feature is the image itself (one row per
+pixel inside the border), so there is no small feature object to alias, and ``s`` is what a photometric
+loop needs along with ``L`` (issue 11 fixes that signature).
 """
 
 from __future__ import annotations
@@ -14,6 +18,7 @@ import numpy as np
 from . import _vs
 
 __all__ = [
+    "luminance",
     "point",
     "pixel_point",
     "line",
@@ -55,6 +60,19 @@ def _alias(name: str) -> Callable[..., np.ndarray]:
         f"``features.{name}(...).L``.\n\n{feature.__doc__ or ''}"
     )
     return interaction
+
+
+def luminance(
+    image: Any, Z: Any, intrinsics: tuple[float, float, float, float], border: int = _vs.DEFAULT_LUMINANCE_BORDER
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(s, L)`` of the luminance feature (ViSP's ``vpFeatureLuminance``, Collewet & Marchand).
+
+    ``image``: ``(h, w)`` array (uint8 or float; read as float64). ``Z``: the depth, a float or an ``(h, w)``
+    depth map. ``intrinsics = (px, py, u0, v0)``. ``s`` (n,): the pixels ``I(i, j)`` of rows
+    ``border..h − border`` and columns ``border..w − border``, row by row; ``L`` (n, 6):
+    ``L_I = −(I_x L_x + I_y L_y)`` with ViSP's 7-tap gradient, so ``border ≥ 3`` (default 10, ViSP's).
+    """
+    return _vs.luminance(image, Z, intrinsics, border)
 
 
 point = _alias("point")

@@ -157,7 +157,9 @@ def test_interaction_functions_are_aliases_of_the_features():
     np.testing.assert_array_equal(vs.interaction.point(0.1, -0.2, 0.5), f.L)
     m = vs.moments.polygon([[0, 0], [0.1, 0], [0.1, 0.05], [0, 0.05]])
     np.testing.assert_array_equal(vs.interaction.area(m, 0, 0, 2.0), vs.features.area(m, 0, 0, 2.0).L)
-    for name in vs.interaction.__all__:
+    # luminance is the one function of its own: it returns (s, L) (the image is the feature).
+    assert "(s, L)" in vs.interaction.luminance.__doc__
+    for name in (n for n in vs.interaction.__all__ if n != "luminance"):
         assert callable(getattr(vs.features, name)), name
         assert f"features.{name}" in getattr(vs.interaction, name).__doc__
 

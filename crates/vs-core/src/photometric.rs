@@ -45,6 +45,27 @@ pub enum HessianSource {
     Desired,
 }
 
+impl HessianSource {
+    /// `"current"` or `"desired"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            HessianSource::Current => "current",
+            HessianSource::Desired => "desired",
+        }
+    }
+}
+
+impl core::str::FromStr for HessianSource {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "current" => Ok(HessianSource::Current),
+            "desired" => Ok(HessianSource::Desired),
+            _ => Err(Error::UnknownName { input: "photometric H source", accepted: "\"current\", \"desired\"" }),
+        }
+    }
+}
+
 /// A change of `μ` after a number of steps (ViSP's example: `μ = 0.0001` from its 90th iteration on).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]

@@ -14,6 +14,7 @@ mod joint_servo;
 mod moments;
 mod parts;
 mod pbvs;
+mod photometric;
 mod pose;
 mod projection;
 mod robot;
@@ -48,6 +49,8 @@ mod _vs {
     #[pymodule_export]
     use crate::pbvs::{PyPbvs, PyTwoHalfD, PyTwoHalfDSecond};
     #[pymodule_export]
+    use crate::photometric::{PyLuminanceBasis, PyPhotometricServo, luminance};
+    #[pymodule_export]
     use crate::pose::{calibrate_eye_in_hand, calibrate_eye_to_hand, estimate_pose, refine_pose};
     #[pymodule_export]
     use crate::projection::{PyScene, project_circle, project_cylinder, project_line, project_polygon, project_sphere};
@@ -61,6 +64,10 @@ mod _vs {
     use crate::sim::{PyCamera, calibration_study, convergence_map, simulate_points, simulate_task};
     #[pymodule_export]
     use crate::tracking::{PyIntegrator, PyKalmanFilter, PyRateEstimator, PyTracker};
+
+    /// ViSP's luminance border, the default of `interaction.luminance`.
+    #[pymodule_export]
+    const DEFAULT_LUMINANCE_BORDER: usize = vs_core::features::luminance::DEFAULT_BORDER;
 
     #[pymodule_export]
     #[allow(non_upper_case_globals)]
