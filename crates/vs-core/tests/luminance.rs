@@ -2,6 +2,8 @@
 //! the bilinear renders, border 10, Z = 0.6), the other pixel types and depth maps, the compressed
 //! luminance (eigenspace and DCT coefficients: `L_c` by finite differences along `L`), and bad input.
 
+#![allow(clippy::needless_range_loop)] // index loops over the 6 columns read as the maths
+
 use nalgebra::DMatrix;
 use serde_json::Value;
 use vs_core::Error;
@@ -106,7 +108,8 @@ fn float_views_and_depth_maps_agree_with_u8() {
     let (w, h, pixels) = read_pgm(&format!("{}/render_1_bilinear.pgm", data_dir()));
     let lum = Luminance::new(camera(), 10).expect("luminance");
     let n = 40 * 60;
-    let run = |f: &dyn Fn(&mut [f64], &mut [[f64; 6]]) -> vs_core::Result<usize>| {
+    type Write<'a> = &'a dyn Fn(&mut [f64], &mut [[f64; 6]]) -> vs_core::Result<usize>;
+    let run = |f: Write<'_>| {
         let (mut s, mut l) = (vec![0.0; n], vec![[0.0; 6]; n]);
         assert_eq!(f(&mut s, &mut l), Ok(n));
         (s, l)
