@@ -76,6 +76,9 @@ impl JacobianFrame {
     /// The accepted names, in the order of [`JacobianFrame::name`].
     pub const NAMES: &'static str = "\"base\", \"tip\", \"spatial\"";
 
+    /// Every frame, in the order of [`JacobianFrame::NAMES`].
+    pub const ALL: [JacobianFrame; 3] = [JacobianFrame::Base, JacobianFrame::Tip, JacobianFrame::Spatial];
+
     /// The name: `"base"`, `"tip"` or `"spatial"`.
     pub fn name(&self) -> &'static str {
         match self {
@@ -928,6 +931,16 @@ mod tests {
     }
 
     #[test]
+    fn every_frame_parses_from_its_name_in_the_order_of_names() {
+        let names: Vec<String> = JacobianFrame::ALL.iter().map(|f| format!("{:?}", f.name())).collect();
+        assert_eq!(names.join(", "), JacobianFrame::NAMES);
+        for f in JacobianFrame::ALL {
+            assert_eq!(f.name().parse::<JacobianFrame>().unwrap(), f);
+        }
+        assert!("world".parse::<JacobianFrame>().is_err());
+    }
+
+    #[test]
     fn the_dh_pass_agrees_with_the_generic_one() {
         for (urdf, base, tip) in [(DH, "base", "tip"), (PANDA_LIKE_URDF, "panda_link0", "panda_hand")] {
             let dh = Robot::from_urdf_str(urdf, base, tip).unwrap();
@@ -941,7 +954,7 @@ mod tests {
                     let e = pose_error(&dh.link_pose(&q, &link).unwrap(), &any.link_pose(&q, &link).unwrap());
                     assert!(e < 1e-15, "{link}: {e:e}");
                 }
-                for frame in [JacobianFrame::Tip, JacobianFrame::Base, JacobianFrame::Spatial] {
+                for frame in JacobianFrame::ALL {
                     let ((p_dh, j_dh), (p_any, j_any)) =
                         (dh.jacobian(&q, frame).unwrap(), any.jacobian(&q, frame).unwrap());
                     assert!(pose_error(&p_dh, &p_any) < 1e-15);
