@@ -2,7 +2,7 @@
 //! types (or row slices), and results come back as C-ordered float64 arrays.
 #![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
-use crate::errors::{IntoPyResult, raise, shape_error};
+use crate::errors::{IntoPyResult, internal, raise, shape_error};
 use nalgebra::{SMatrix, SVector};
 use numpy::ndarray::{Array2, Array3, ArrayView, ArrayView2, Dimension, Ix1, Ix2, Ix3};
 use numpy::{
@@ -187,7 +187,7 @@ pub fn out_flat<'py, T: Element>(
 ) -> PyResult<Bound<'py, PyArray2<T>>> {
     Array2::from_shape_vec((n, c), data)
         .map(|a| a.into_pyarray(py))
-        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("internal: {e}")))
+        .map_err(internal)
 }
 
 /// A fixed-size vector as a 1-D array.
@@ -209,5 +209,5 @@ pub fn out_poses<'py>(py: Python<'py>, poses: &[Pose]) -> PyResult<Bound<'py, Py
     }
     Array3::from_shape_vec((poses.len(), 4, 4), flat)
         .map(|a| a.into_pyarray(py))
-        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("internal: {e}")))
+        .map_err(internal)
 }

@@ -58,6 +58,11 @@ pub fn shape_error(err: impl std::fmt::Display) -> PyErr {
     raise(ErrorKind::Shape, err.to_string())
 }
 
+/// An internal error (a bug, never bad input), as a `RuntimeError`.
+pub fn internal(err: impl std::fmt::Display) -> PyErr {
+    pyo3::exceptions::PyRuntimeError::new_err(format!("internal: {err}"))
+}
+
 /// An error that knows its family.
 pub trait Classified: std::fmt::Display {
     /// The family, which picks the exception class.

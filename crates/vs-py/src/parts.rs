@@ -2,8 +2,7 @@
 //! `from_parts(config, state)` that goes through the Rust `from_parts` (which checks both), and pickles as
 //! `(Class.from_parts, to_parts())` — a few hundred bytes whatever the history.
 
-use crate::errors::to_py;
-use pyo3::exceptions::PyRuntimeError;
+use crate::errors::{internal, to_py};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use serde::Serialize;
@@ -12,7 +11,7 @@ use serde::de::DeserializeOwned;
 /// `(config_json, state_json)`.
 pub fn to_parts<C: Serialize, S: Serialize>(config: &C, state: &S) -> PyResult<(String, String)> {
     // A configuration or state always serializes: a failure here is a bug, not bad input.
-    let json = |v: Result<String, serde_json::Error>| v.map_err(|e| PyRuntimeError::new_err(format!("internal: {e}")));
+    let json = |v: Result<String, serde_json::Error>| v.map_err(internal);
     Ok((json(serde_json::to_string(config))?, json(serde_json::to_string(state))?))
 }
 
