@@ -135,6 +135,7 @@ def run_python(quick: bool) -> dict[str, float]:
         out = np.zeros((6, 7))
         robot.jacobian(q, "tip", out=out)
         got["py_robot_jacobian_tip_out"] = median_ns(lambda: robot.jacobian(q, "tip", out=out), number, repeat)
+        got["py_robot_jacobian_tip_out_positional"] = median_ns(lambda: robot.jacobian(q, "tip", out), number, repeat)
     except TypeError:
         pass
     try:
@@ -176,6 +177,8 @@ ROWS = [
     ("Robot.jacobian(q, 'tip') from Python", "py:py_robot_jacobian_tip", "py:py_pinocchio_jacobian_local",
      "pinocchio Python computeFrameJacobian(LOCAL)", False),
     ("same, with out=", "py:py_robot_jacobian_tip_out", "py:py_pinocchio_jacobian_local",
+     "pinocchio Python computeFrameJacobian(LOCAL)", False),
+    ("same, out given by position", "py:py_robot_jacobian_tip_out_positional", "py:py_pinocchio_jacobian_local",
      "pinocchio Python computeFrameJacobian(LOCAL)", False),
     ("simulate_points per iteration from Python, (T(400) − T(1)) / 399", "py:py_simulate_points_per_iteration",
      "simulate_points_per_iteration", "the Rust loop, same run (ratio: Python / Rust)", False),

@@ -150,3 +150,117 @@ def test_integration_overflow_is_an_error():
     q, s = r.integrate([0.0, 0.0], [1.0, 1.0], 0.5)
     np.testing.assert_allclose(q, [0.5, 0.5])
     assert s == 1.0
+
+
+Q_PANDA = np.array([0.1, -0.4, 0.2, -2.0, 0.1, 1.7, 0.6])
+
+
+def _camera_panda():
+    r = vs.Robot.panda_like()
+    r.set_camera(eMc=vs.pose([0.0, 0.05, 0.1], [0.0, 0.0, np.pi / 2]))
+    return r
+
+
+@pytest.mark.parametrize("frame", ["base", "tip", "spatial"])
+def test_jacobian_into_out_is_the_same_jacobian_in_the_same_array(frame):
+    r = vs.Robot.panda_like()
+    out = np.full((6, 7), np.nan)  # every entry must be written
+    for got in (r.jacobian(Q_PANDA, frame, out=out), r.jacobian(Q_PANDA, frame, out)):
+        assert got is out
+        np.testing.assert_array_equal(out, r.jacobian(Q_PANDA, frame))
+    out[:] = np.nan
+    np.testing.assert_array_equal(r.jacobian(Q_PANDA, out=out), r.jacobian(Q_PANDA, "base"))
+
+
+def test_camera_jacobian_into_out():
+    r = _camera_panda()
+    out = np.full((6, 7), np.nan)
+    assert r.camera_jacobian(Q_PANDA, out=out) is out
+    np.testing.assert_array_equal(out, r.camera_jacobian(Q_PANDA))
+    out[:] = np.nan
+    assert r.camera_jacobian(Q_PANDA, out) is out
+    np.testing.assert_array_equal(out, r.camera_jacobian(Q_PANDA))
+
+
+def test_out_of_a_mimic_chain_is_overwritten_not_added_to():
+    r = vs.Robot(CHAIN.format(limit=LIMIT, mimic='<mimic joint="j1" multiplier="-0.5" offset="0.2"/>'), "base", "tip")
+    out = np.full((6, 1), 3.0)
+    np.testing.assert_array_equal(r.jacobian([0.7], "tip", out=out), r.jacobian([0.7], "tip"))
+    zero = vs.Robot(CHAIN.format(limit=LIMIT, mimic=""), "l2", "tip")
+    empty = np.zeros((6, 0))
+    assert zero.jacobian([], out=empty) is empty
+
+
+def _readonly(shape):
+    a = np.zeros(shape)
+    a.flags.writeable = False
+    return a
+
+
+@pytest.mark.parametrize("bad,message", [
+    (np.zeros((6, 7), np.float32), r"out: expected a float64 array of shape \(6, 7\), got an array of shape \(6, 7\) and dtype float32"),
+    (np.zeros((6, 7), np.int64), r"out: expected a float64 array of shape \(6, 7\), got .*dtype int64"),
+    (np.zeros((6, 7), complex), r"out: expected a float64 array of shape \(6, 7\), got .*dtype complex128"),
+    ([[0.0] * 7] * 6, r"out: expected a float64 array of shape \(6, 7\), got a list"),
+    (np.zeros(42), r"out: expected a float64 array of shape \(6, 7\), got an array of shape \(42,\)"),
+    (np.zeros((6, 6)), r"out: expected shape \(6, 7\), got \(6, 6\)"),
+    (np.zeros((7, 6)), r"out: expected shape \(6, 7\), got \(7, 6\)"),
+    (np.zeros((7, 6)).T, r"out: expected a C-contiguous array"),
+    (np.zeros((6, 14))[:, ::2], r"out: expected a C-contiguous array"),
+    (_readonly((6, 7)), r"out: expected a writeable array, got a read-only one"),
+])
+def test_a_bad_out_is_a_shape_error_naming_out(bad, message):
+    r, c = vs.Robot.panda_like(), _camera_panda()
+    before = np.array(bad, dtype=complex, copy=True)
+    for call in (lambda: r.jacobian(Q_PANDA, "tip", out=bad), lambda: r.jacobian(Q_PANDA, "tip", bad),
+                 lambda: c.camera_jacobian(Q_PANDA, out=bad)):
+        with pytest.raises(vs.ShapeError, match=message):
+            call()
+    np.testing.assert_array_equal(np.asarray(bad), before)  # nothing written
+
+
+def test_a_bad_q_with_out_raises_what_it_raises_without():
+    r = vs.Robot.panda_like()
+    out = np.full((6, 7), 5.0)
+    for q, error, message in [(np.zeros(6), vs.ShapeError, "q: the chain has 7 degrees of freedom, got 6"),
+                              (np.zeros(17), vs.ShapeError, "q: the chain has 7 degrees of freedom, got 17"),
+                              (np.zeros(7, complex), vs.ShapeError, "q: expected an array of real numbers, got dtype complex128"),
+                              ([0, 0, np.nan, 0, 0, 0, 0], vs.NonFiniteError, "q"),
+                              ("abc", vs.ShapeError, "q: expected a 1-D array of numbers")]:
+        for kw in ({}, {"out": out}):
+            with pytest.raises(error, match=message):
+                r.jacobian(q, "tip", **kw)
+    np.testing.assert_array_equal(out, 5.0)
+
+
+@pytest.mark.parametrize("q", [
+    list(Q_PANDA), tuple(Q_PANDA), Q_PANDA.astype(np.float32), np.round(Q_PANDA * 10).astype(np.int64),
+    np.repeat(Q_PANDA, 2)[::2], Q_PANDA.astype(">f8"), Q_PANDA[np.newaxis, :][0], np.asfortranarray(Q_PANDA),
+])
+def test_q_of_any_layout_and_dtype_gives_the_jacobian_of_its_float64_values(q):
+    r, c = vs.Robot.panda_like(), _camera_panda()
+    q64 = np.array(q, dtype=np.float64)
+    assert q64.flags.c_contiguous and q64.dtype == np.float64
+    for frame in ("base", "tip"):
+        np.testing.assert_array_equal(r.jacobian(q, frame), r.jacobian(q64, frame))
+        np.testing.assert_array_equal(r.jacobian(q, frame, out=np.zeros((6, 7))), r.jacobian(q64, frame))
+    np.testing.assert_array_equal(c.camera_jacobian(q), c.camera_jacobian(q64))
+
+
+def test_q_that_is_a_row_of_out_is_read_before_out_is_written():
+    r = vs.Robot.panda_like()
+    out = np.zeros((6, 7))
+    out[0] = Q_PANDA
+    want = r.jacobian(Q_PANDA, "tip")
+    np.testing.assert_array_equal(r.jacobian(out[0], "tip", out=out), want)
+
+
+def test_frame_names_built_at_run_time_and_bad_frames():
+    r = vs.Robot.panda_like()
+    name = "".join(["t", "i", "p"])  # not the interned literal
+    np.testing.assert_array_equal(r.jacobian(Q_PANDA, name), r.jacobian(Q_PANDA, "tip"))
+    np.testing.assert_array_equal(r.jacobian(Q_PANDA, frame="spatial"), r.jacobian(Q_PANDA, "spatial"))
+    with pytest.raises(vs.VisualServoingError, match='Jacobian frame must be one of "base", "tip", "spatial"'):
+        r.jacobian(Q_PANDA, "TIP")
+    with pytest.raises(TypeError):
+        r.jacobian(Q_PANDA, 1)

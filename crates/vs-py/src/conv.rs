@@ -6,17 +6,26 @@ use crate::errors::{IntoPyResult, internal, raise, shape_error};
 use nalgebra::{SMatrix, SVector};
 use numpy::ndarray::{Array2, Array3, ArrayView, ArrayView2, Dimension, Ix1, Ix2, Ix3};
 use numpy::{
-    AllowTypeChange, Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayDescrMethods, PyArrayLike,
-    PyUntypedArray, PyUntypedArrayMethods,
+    AllowTypeChange, BorrowError, Element, IntoPyArray, PyArray, PyArray1, PyArray2, PyArray3, PyArrayDescrMethods,
+    PyArrayLike, PyArrayMethods, PyReadonlyArray, PyReadwriteArray2, PyUntypedArray, PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
+use std::borrow::Cow;
 use vs_core::math::{Mat4, Pose, Vec3, pose_from_matrix};
 
 /// An array-like of float64 of `D` dimensions, any dtype and layout accepted (converted once; a float64
 /// array is read in place). Extraction never fails: what cannot be read as one is kept as the reason, and
 /// reported when the array is read under its argument's name ([`ArrayIn::view`]), as a `ShapeError` that
 /// names the argument and says what was given.
-pub struct ArrayIn<'py, D: Dimension>(Result<PyArrayLike<'py, f64, D, AllowTypeChange>, String>);
+pub struct ArrayIn<'py, D: Dimension>(Result<Read<'py, D>, String>);
+
+/// How an [`ArrayIn`] holds its data.
+enum Read<'py, D: Dimension> {
+    /// A float64 array of `D` dimensions, borrowed as it is.
+    InPlace(PyReadonlyArray<'py, f64, D>),
+    /// Anything else numpy could convert (one new float64 array).
+    Converted(PyArrayLike<'py, f64, D, AllowTypeChange>),
+}
 
 /// A 1-D array-like.
 pub type In1<'py> = ArrayIn<'py, Ix1>;
@@ -27,7 +36,8 @@ impl<D: Dimension> ArrayIn<'_, D> {
     /// The array's view, or the `ShapeError` of argument `name`.
     pub fn view(&self, name: &str) -> PyResult<ArrayView<'_, f64, D>> {
         match &self.0 {
-            Ok(a) => Ok(a.as_array()),
+            Ok(Read::InPlace(a)) => Ok(a.as_array()),
+            Ok(Read::Converted(a)) => Ok(a.as_array()),
             Err(what) => Err(shape_error(format!("{name}: {what}"))),
         }
     }
@@ -42,6 +52,13 @@ impl<'a, 'py, D: Dimension + 'py> FromPyObject<'a, 'py> for ArrayIn<'py, D> {
     type Error = PyErr;
 
     fn extract(ob: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        // The common case first: a float64 array of `D` dimensions is read where it is (what `PyArrayLike`
+        // does first too, without the dtype checks below, which a float64 array passes).
+        if let Ok(a) = ob.cast::<PyArray<f64, D>>()
+            && let Ok(a) = a.try_readonly()
+        {
+            return Ok(Self(Ok(Read::InPlace(a))));
+        }
         // numpy would cast these to float64 silently: a complex array loses its imaginary part, booleans
         // become 0 and 1.
         if let Ok(arr) = ob.cast::<PyUntypedArray>() {
@@ -50,20 +67,65 @@ impl<'a, 'py, D: Dimension + 'py> FromPyObject<'a, 'py> for ArrayIn<'py, D> {
                 return Ok(Self(Err(format!("expected an array of real numbers, got dtype {dtype}"))));
             }
         }
-        Ok(Self(PyArrayLike::<f64, D, AllowTypeChange>::extract(ob).map_err(|_| {
+        Ok(Self(PyArrayLike::<f64, D, AllowTypeChange>::extract(ob).map(Read::Converted).map_err(|_| {
             let ndim = D::NDIM.unwrap_or(0);
-            let what = ob
-                .py()
-                .import("numpy")
-                .and_then(|np| np.call_method1("asarray", (ob,)))
-                .and_then(|a| {
-                    Ok(format!("an array of shape {} and dtype {}", a.getattr("shape")?, a.getattr("dtype")?))
-                })
-                .unwrap_or_else(|e| {
-                    format!("{} ({e})", ob.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string()))
-                });
-            format!("expected a {ndim}-D array of numbers, got {what}")
+            format!("expected a {ndim}-D array of numbers, got {}", describe(ob))
         })))
+    }
+}
+
+/// What `ob` is, for a message: `an array of shape (2, 3) and dtype int64`, or its type's name.
+fn describe(ob: Borrowed<'_, '_, PyAny>) -> String {
+    ob.py()
+        .import("numpy")
+        .and_then(|np| np.call_method1("asarray", (ob,)))
+        .and_then(|a| Ok(format!("an array of shape {} and dtype {}", a.getattr("shape")?, a.getattr("dtype")?)))
+        .unwrap_or_else(|e| format!("{} ({e})", ob.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string())))
+}
+
+/// How many entries a [`SmallIn1`] copies without converting.
+const SMALL: usize = 16;
+
+/// A short 1-D argument of the hot path (a joint vector): a contiguous float64 array of at most 16 entries
+/// is copied as it is (no conversion, no borrow flags, nothing allocated); anything else is read as an
+/// [`In1`], with the same results and errors.
+pub struct SmallIn1<'py>(Small<'py>);
+
+enum Small<'py> {
+    Copied { data: [f64; SMALL], len: usize },
+    Any(In1<'py>),
+}
+
+impl SmallIn1<'_> {
+    /// The entries, or the `ShapeError` of argument `name`.
+    pub fn slice(&self, name: &str) -> PyResult<Cow<'_, [f64]>> {
+        match &self.0 {
+            Small::Copied { data, len } => Ok(Cow::Borrowed(data.get(..*len).unwrap_or_default())),
+            Small::Any(a) => slice_any(a, name),
+        }
+    }
+}
+
+impl<'a, 'py> FromPyObject<'a, 'py> for SmallIn1<'py> {
+    type Error = PyErr;
+
+    fn extract(ob: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        if let Ok(a) = ob.cast::<PyArray1<f64>>()
+            && a.len() <= SMALL
+        {
+            // SAFETY: the slice lives only for the copy on the next line, which runs no other code, so nothing
+            // can write the array meanwhile; and vs-py never holds a `&mut` to array data while Python code
+            // runs (it takes them by `readwrite`, for a Rust call that calls nothing back). numpy's safe
+            // `to_vec` makes the same copy, into a `Vec`.
+            #[allow(unsafe_code)]
+            let read = unsafe { a.as_slice() };
+            if let Ok(from) = read {
+                let mut data = [0.0; SMALL];
+                data.iter_mut().zip(from).for_each(|(to, from)| *to = *from);
+                return Ok(Self(Small::Copied { data, len: from.len() }));
+            }
+        }
+        Ok(Self(Small::Any(ob.extract()?)))
     }
 }
 
@@ -81,6 +143,16 @@ pub fn vector<const N: usize>(a: &In1<'_>, name: &str) -> PyResult<SVector<f64, 
 /// Reads a 1-D vector of any length named `name`.
 pub fn vec_any(a: &In1<'_>, name: &str) -> PyResult<Vec<f64>> {
     Ok(a.view(name)?.iter().copied().collect())
+}
+
+/// Reads a 1-D vector of any length named `name`: in place when it is contiguous (a float64 array given
+/// as it is, or any array-like converted), else copied.
+pub fn slice_any<'a>(a: &'a In1<'_>, name: &str) -> PyResult<Cow<'a, [f64]>> {
+    let view = a.view(name)?;
+    Ok(match view.to_slice() {
+        Some(s) => Cow::Borrowed(s),
+        None => Cow::Owned(view.iter().copied().collect()),
+    })
 }
 
 /// Reads an `R × C` matrix named `name`.
@@ -185,9 +257,38 @@ pub fn out_flat<'py, T: Element>(
     n: usize,
     c: usize,
 ) -> PyResult<Bound<'py, PyArray2<T>>> {
-    Array2::from_shape_vec((n, c), data)
-        .map(|a| a.into_pyarray(py))
-        .map_err(internal)
+    Array2::from_shape_vec((n, c), data).map(|a| a.into_pyarray(py)).map_err(internal)
+}
+
+/// The array `out` given to be written in place: a C-contiguous, writeable float64 array of shape
+/// `(r, c)`, borrowed for writing (so it cannot share memory with an argument being read); else the
+/// `ShapeError` of argument `name` saying what was given.
+pub fn out_buffer<'py>(
+    out: &Bound<'py, PyAny>,
+    name: &str,
+    r: usize,
+    c: usize,
+) -> PyResult<PyReadwriteArray2<'py, f64>> {
+    let Ok(a) = out.cast::<PyArray2<f64>>() else {
+        let what = match out.cast::<PyUntypedArray>() {
+            Ok(_) => describe(out.as_borrowed()),
+            Err(_) => format!("a {}", out.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string())),
+        };
+        return Err(shape_error(format!("{name}: expected a float64 array of shape ({r}, {c}), got {what}")));
+    };
+    if a.shape() != [r, c] {
+        let got = a.shape().iter().map(usize::to_string).collect::<Vec<_>>().join(", ");
+        return Err(shape_error(format!("{name}: expected shape ({r}, {c}), got ({got})")));
+    }
+    if !a.is_c_contiguous() {
+        return Err(shape_error(format!("{name}: expected a C-contiguous array, got strides {:?}", a.strides())));
+    }
+    a.try_readwrite().map_err(|e| {
+        shape_error(match e {
+            BorrowError::NotWriteable => format!("{name}: expected a writeable array, got a read-only one"),
+            _ => format!("{name}: the array is in use (it shares memory with another argument)"),
+        })
+    })
 }
 
 /// A fixed-size vector as a 1-D array.
@@ -207,7 +308,5 @@ pub fn out_poses<'py>(py: Python<'py>, poses: &[Pose]) -> PyResult<Bound<'py, Py
         // The transpose's column-major storage is the pose's row-major order.
         flat.extend_from_slice(p.to_homogeneous().transpose().as_slice());
     }
-    Array3::from_shape_vec((poses.len(), 4, 4), flat)
-        .map(|a| a.into_pyarray(py))
-        .map_err(internal)
+    Array3::from_shape_vec((poses.len(), 4, 4), flat).map(|a| a.into_pyarray(py)).map_err(internal)
 }

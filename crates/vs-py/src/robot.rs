@@ -6,12 +6,13 @@
 //! from another thread meanwhile neither fails ("Already borrowed") nor changes that run.
 #![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
-use crate::conv::{In1, In2, out_flat, out_pose, pose as read_pose, vec_any};
-use crate::errors::{IntoPyResult, to_py};
+use crate::conv::{In1, In2, SmallIn1, out_buffer, out_flat, out_pose, pose as read_pose, vec_any};
+use crate::errors::{IntoPyResult, internal, to_py};
 use nalgebra::{Dim, Matrix, Matrix6xX, MatrixViewMut6xX, RawStorageMut, U6};
-use numpy::{PyArray1, PyArray2};
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::PyTuple;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyString, PyTuple};
 use std::sync::{Arc, Mutex, PoisonError};
 use vs_sim::robot::{PANDA_LIKE_URDF, UR5E_LIKE_URDF};
 use vs_sim::{CameraMount, JacobianFrame, JointType, Robot};
@@ -26,8 +27,22 @@ pub struct PyRobot {
     urdf: String,
 }
 
-fn frame(name: &str) -> PyResult<JacobianFrame> {
-    name.parse().py()
+/// A Jacobian frame argument, by name. A name Python interned (a literal such as `"tip"`) is recognised by
+/// identity, without reading its text; any other string is parsed by Rust, whose error it raises.
+struct FrameName(JacobianFrame);
+
+impl<'a, 'py> FromPyObject<'a, 'py> for FrameName {
+    type Error = PyErr;
+
+    fn extract(ob: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        static INTERNED: PyOnceLock<[Py<PyString>; 3]> = PyOnceLock::new();
+        let py = ob.py();
+        let names = INTERNED.get_or_init(py, || JacobianFrame::ALL.map(|f| PyString::intern(py, f.name()).unbind()));
+        if let Some(&f) = names.iter().zip(&JacobianFrame::ALL).find_map(|(n, f)| ob.is(n).then_some(f)) {
+            return Ok(Self(f));
+        }
+        Ok(Self(ob.cast::<PyString>()?.to_cow()?.parse().py()?))
+    }
 }
 
 /// Reads the joint vector argument `name`.
@@ -73,20 +88,49 @@ impl PyRobot {
         change(Arc::make_mut(&mut model)).py()
     }
 
-    /// The (6, dof) Jacobian, row-major.
-    fn jac_into(&self, q: &[f64], f: JacobianFrame, camera: bool) -> PyResult<Vec<f64>> {
+    /// The (6, dof) Jacobian (the tip's in frame `f`, or the camera's) at `q`, written into `out` when it is
+    /// given (a C-contiguous writeable float64 (6, dof) array, returned), else into a new array.
+    fn jacobian_out<'py>(
+        &self,
+        py: Python<'py>,
+        q: &SmallIn1<'py>,
+        f: JacobianFrame,
+        camera: bool,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = q.slice("q")?;
         let chain = self.chain();
         let n = chain.dof();
-        let mut buf = vec![0.0; n.saturating_mul(6)];
-        if n == 0 {
-            // nalgebra's strided view needs a non-empty buffer; a 6 × 0 matrix checks `q` the same way.
-            jacobian_into(&chain, q, f, camera, &mut Matrix6xX::zeros(0))?;
-        } else {
-            // A row-major (6, n) view of the buffer: element (i, j) at i·n + j.
-            let mut view = MatrixViewMut6xX::from_slice_with_strides_mut(&mut buf, n, n, 1);
-            jacobian_into(&chain, q, f, camera, &mut view)?;
+        match out {
+            Some(out) => {
+                let mut w = out_buffer(out, "out", 6, n)?;
+                fill(&chain, &q, f, camera, w.as_slice_mut().map_err(internal)?)?;
+                Ok(Bound::clone(&w))
+            }
+            None => {
+                let a = PyArray2::<f64>::zeros(py, [6, n], false);
+                // SAFETY: `a` was created above and has not been shared: nothing else can read or write its
+                // data while this slice lives (numpy's borrow flags would only check that, at a cost per call).
+                #[allow(unsafe_code)]
+                let buf = unsafe { a.as_slice_mut() }.map_err(internal)?;
+                fill(&chain, &q, f, camera, buf)?;
+                Ok(a)
+            }
         }
-        Ok(buf)
+    }
+}
+
+/// The (6, dof) Jacobian into `buf`, row-major (`6 · dof` entries).
+fn fill(chain: &Robot, q: &[f64], f: JacobianFrame, camera: bool, buf: &mut [f64]) -> PyResult<()> {
+    let n = chain.dof();
+    if n == 0 {
+        // nalgebra's strided view needs a non-empty buffer; a 6 × 0 matrix checks `q` the same way.
+        jacobian_into(chain, q, f, camera, &mut Matrix6xX::zeros(0))
+    } else if buf.len() == n.saturating_mul(6) {
+        // A row-major (6, n) view of the buffer: element (i, j) at i·n + j.
+        jacobian_into(chain, q, f, camera, &mut MatrixViewMut6xX::from_slice_with_strides_mut(buf, n, n, 1))
+    } else {
+        Err(internal(format!("a buffer of {} for a (6, {n}) Jacobian", buf.len())))
     }
 }
 
@@ -217,12 +261,20 @@ impl PyRobot {
 
     /// The (6, dof) Jacobian of the tip: `frame="base"` (tip origin's velocity and ω in base axes, the
     /// geometric Jacobian), `"tip"` (body twist in tip axes, ViSP's eJe) or `"spatial"`; linear rows first.
-    #[pyo3(signature = (q, frame = "base"))]
-    fn jacobian<'py>(&self, py: Python<'py>, q: In1<'py>, frame: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let f = self::frame(frame)?;
-        let buf = self.jac_into(&joints(&q, "q")?, f, false)?;
-        let n = buf.len() / 6;
-        out_flat(py, buf, 6, n)
+    ///
+    /// `out`: a C-contiguous writeable float64 (6, dof) array to write the Jacobian into; it is returned.
+    #[pyo3(
+        signature = (q, frame = FrameName(JacobianFrame::Base), out = None),
+        text_signature = "($self, q, frame=\"base\", out=None)"
+    )]
+    fn jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: SmallIn1<'py>,
+        frame: FrameName,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.jacobian_out(py, &q, frame.0, false, out)
     }
 
     /// Whether every joint is within its position limits.
@@ -288,11 +340,15 @@ impl PyRobot {
     }
 
     /// `cVe · eJe` (6, dof): eye-in-hand, `J q̇` is the camera twist in the camera frame (the `v` of the
-    /// interaction matrices); eye-to-hand, the tip's twist in the camera frame.
-    fn camera_jacobian<'py>(&self, py: Python<'py>, q: In1<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let buf = self.jac_into(&joints(&q, "q")?, JacobianFrame::Tip, true)?;
-        let n = buf.len() / 6;
-        out_flat(py, buf, 6, n)
+    /// interaction matrices); eye-to-hand, the tip's twist in the camera frame. `out` as for `jacobian`.
+    #[pyo3(signature = (q, out = None))]
+    fn camera_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: SmallIn1<'py>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.jacobian_out(py, &q, JacobianFrame::Tip, true, out)
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
