@@ -149,11 +149,15 @@ pub fn vec_any(a: &In1<'_>, name: &str) -> PyResult<Vec<f64>> {
 /// Reads a 1-D vector of any length named `name`: in place when it is contiguous (a float64 array given
 /// as it is, or any array-like converted), else copied.
 pub fn slice_any<'a>(a: &'a In1<'_>, name: &str) -> PyResult<Cow<'a, [f64]>> {
-    let view = a.view(name)?;
-    Ok(match view.to_slice() {
+    Ok(contiguous(a.view(name)?))
+}
+
+/// A view's elements in row-major order: borrowed when the view is C-contiguous, else copied once.
+pub fn contiguous<'a, D: Dimension>(view: ArrayView<'a, f64, D>) -> Cow<'a, [f64]> {
+    match view.to_slice() {
         Some(s) => Cow::Borrowed(s),
         None => Cow::Owned(view.iter().copied().collect()),
-    })
+    }
 }
 
 /// Reads an `R × C` matrix named `name`.

@@ -1,7 +1,7 @@
 //! `visual_servoing.interaction.luminance` (through `_vs.luminance`), `visual_servoing.PhotometricServo`
 //! and `visual_servoing.LuminanceBasis`: numpy ↔ vs-core's luminance, photometric law and vs-sim's bases.
 
-use crate::conv::{In1, In2, out_rows6};
+use crate::conv::{In1, In2, contiguous, out_rows6};
 use crate::errors::{IntoPyResult, shape_error};
 use crate::parts::{part, reduce, to_parts};
 use numpy::ndarray::ArrayView2;
@@ -18,13 +18,9 @@ use vs_core::photometric::{
 use vs_sim::basis::Basis;
 
 /// A 2-D view's pixels row-major (borrowed when C-contiguous) with its `(width, height)`.
-fn pixels<'a>(view: &'a ArrayView2<'_, f64>) -> (Cow<'a, [f64]>, usize, usize) {
+fn pixels<'a>(view: &ArrayView2<'a, f64>) -> (Cow<'a, [f64]>, usize, usize) {
     let (h, w) = view.dim();
-    let data = match view.as_slice() {
-        Some(s) => Cow::Borrowed(s),
-        None => Cow::Owned(view.iter().copied().collect()),
-    };
-    (data, w, h)
+    (contiguous(*view), w, h)
 }
 
 /// A 2-D array named `name` as rows of 6.
