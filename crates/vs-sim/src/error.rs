@@ -343,6 +343,18 @@ pub enum Error {
         elements: usize,
     },
 
+    /// An image file that could not be read or written (missing, unreadable, an unknown or corrupt format,
+    /// an extension that names no supported format). The codec's message is kept as text.
+    #[error("cannot {operation} image file `{}`: {message}", path.display())]
+    ImageFile {
+        /// The file.
+        path: PathBuf,
+        /// `"read"` or `"write"`.
+        operation: &'static str,
+        /// What went wrong.
+        message: String,
+    },
+
     /// A simulator input outside its domain (image size, noise level, run settings...).
     #[error("{input} is invalid: {why}")]
     Invalid {
@@ -383,9 +395,11 @@ impl Error {
                 ErrorKind::Degenerate
             }
             Error::NotConverged { .. } | Error::RansacFailed { .. } => ErrorKind::Solver,
-            Error::LinkNotOnChain { .. } | Error::NoCamera | Error::InvalidOption { .. } | Error::Invalid { .. } => {
-                ErrorKind::Invalid
-            }
+            Error::LinkNotOnChain { .. }
+            | Error::NoCamera
+            | Error::InvalidOption { .. }
+            | Error::Invalid { .. }
+            | Error::ImageFile { .. } => ErrorKind::Invalid,
         }
     }
 }

@@ -18,6 +18,10 @@
 //!   refined by virtual visual servoing), both poses of the planar ambiguity, and RANSAC.
 //! - [`projection`]: 3-D lines, circles, spheres, cylinders and planar polygons of the object frame, projected
 //!   from `cMo` into vs-core's line, ellipse, cylinder-limb and moment features.
+//! - [`image`]: grayscale images (the `image` crate's `GrayImage`), lent to vs-core as `ImageView`s, read
+//!   and written as PGM or PNG; [`render`]: ray-cast images of textured planes (ViSP's `vpImageSimulator`),
+//!   polygons, discs and dots, anti-aliased, depth-ordered, through the camera's distortion, with blur and
+//!   seeded noise, into a caller-owned buffer.
 //! - [`scenario`]: the canonical task of every reference run — the 4-point square, scenario A's `cMo` and
 //!   `cdMo`, gain 0.5, `dt` = 0.04 s, 400 iterations and the 640 × 480 camera.
 //! - [`scene`]: targets and obstacles (on parry3d): visibility of feature points (field of view and
@@ -54,9 +58,11 @@ pub mod dynamic;
 pub mod error;
 pub mod feature_model;
 pub mod hand_eye;
+pub mod image;
 pub mod joint;
 pub mod pose_estimation;
 pub mod projection;
+pub mod render;
 pub mod robot;
 pub mod robot_loop;
 pub mod scenario;

@@ -73,7 +73,7 @@ fn check_radius(input: &'static str, r: f64) -> Result<()> {
 }
 
 /// A unit vector orthogonal to the unit vector `n`.
-fn orthogonal(n: &Vec3) -> Vec3 {
+pub(crate) fn orthogonal(n: &Vec3) -> Vec3 {
     let a = if n.x.abs() <= n.y.abs() && n.x.abs() <= n.z.abs() {
         Vec3::x()
     } else if n.y.abs() <= n.z.abs() {

@@ -1,0 +1,294 @@
+//! The image renderer: ray casting of [`Target`]s (textured planes with ViSP 3.5's `vpImageSimulator`
+//! semantics, filled polygons, discs, dots) through a [`Camera`] (its radial distortion included), into a
+//! caller-owned buffer.
+//!
+//! - Pixel `(i, j)` (row `i`, column `j`) is sampled at the ray through its centre `(u, v) = (j, i)`,
+//!   `(x, y) = camera.normalized(u, v)` (ViSP's convention and distortion model). Where several targets meet
+//!   a ray the nearest (smallest depth `Z > 0`) wins; where none does the pixel is the background, 0.
+//! - Anti-aliasing by supersampling of edge pixels: a pixel whose 8 neighbours' centres all see the same
+//!   target as its own centre keeps its centre's value; an edge pixel (between two targets, or a target and
+//!   the background) is the mean of `s × s` samples on a regular grid over the pixel's square, rounded (each
+//!   sample nearest-wins), i.e. its area coverage to `1/s²`. A feature narrower than a pixel spacing that no
+//!   centre sees is missed. `s = 1` is ViSP's render: centre samples only, no anti-aliasing.
+//! - Then the sensor ([`sensor`]): optional Gaussian blur, seeded Gaussian noise, rounding to `u8`.
+//! - Rows are drawn in parallel (rayon) for images of [`PARALLEL_MIN_PIXELS`] pixels or more when
+//!   [`RenderOptions::parallel`] is set; each pixel depends only on its inputs (noise on its row's stream),
+//!   so the image is the same bit for bit either way.
+//!
+//! One difference from ViSP 3.5: ViSP never draws the image's last row and last column (its `getRoi` clamps
+//! the region to `height − 1`, `width − 1`, then loops below those bounds), nor the pixels past the
+//! truncated bounding box of the projected corners; every pixel here is drawn.
+//!
+//! A target behind the camera draws nothing (not an error: a loop may move a target out of view); one that
+//! crosses the image plane draws its part in front. Garbage is an error before anything is drawn: a pose
+//! that is not rigid or not finite, an output buffer of the wrong size, options out of range.
+#![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
+
+pub mod sensor;
+pub mod target;
+pub mod texture;
+
+pub use target::{Disc, Dot, Polygon, Target, TexturedPlane};
+pub use texture::Interpolation;
+
+use crate::camera::Camera;
+use crate::error::{Error, Result};
+use crate::image::{GrayImage, check_size};
+use crate::projection::check_pose;
+use rayon::prelude::*;
+use target::{Placed, hit};
+use vs_core::math::Pose;
+
+/// Samples per side of an edge pixel by default (16 samples: coverage to 1/16).
+pub const DEFAULT_SAMPLES: u32 = 4;
+/// The most samples per side of an edge pixel.
+pub const MAX_SAMPLES: u32 = 16;
+/// The largest blur standard deviation (pixels).
+pub const MAX_BLUR_SIGMA: f64 = 100.0;
+/// Images of at least this many pixels are drawn with rows in parallel (when asked).
+pub const PARALLEL_MIN_PIXELS: usize = 1 << 16;
+
+/// The id of the background in the per-pixel target buffer.
+const BACKGROUND: u32 = u32::MAX;
+
+/// How to render.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RenderOptions {
+    /// Samples per side of an edge pixel, `1..=`[`MAX_SAMPLES`]; 1 for no anti-aliasing (ViSP).
+    pub samples: u32,
+    /// Standard deviation of the Gaussian blur (pixels), `0..=`[`MAX_BLUR_SIGMA`]; 0 for none.
+    pub blur_sigma: f64,
+    /// Standard deviation of the additive Gaussian noise (grey levels), finite and ≥ 0; 0 for none.
+    pub noise_sigma: f64,
+    /// Seed of the noise.
+    pub seed: u64,
+    /// Draw the rows of large images in parallel (the result is the same).
+    pub parallel: bool,
+}
+
+impl RenderOptions {
+    /// ViSP's `vpImageSimulator`: one sample at each pixel centre, no blur, no noise.
+    pub const VISP: Self = Self { samples: 1, blur_sigma: 0.0, noise_sigma: 0.0, seed: 0, parallel: true };
+
+    /// Checks every option.
+    pub fn validate(&self) -> Result<()> {
+        if !(1..=MAX_SAMPLES).contains(&self.samples) {
+            return Err(Error::InvalidOption {
+                option: "samples",
+                why: "must be 1..=16 samples per side of a pixel",
+                value: f64::from(self.samples),
+            });
+        }
+        if !(self.blur_sigma >= 0.0 && self.blur_sigma <= MAX_BLUR_SIGMA) {
+            return Err(Error::InvalidOption {
+                option: "blur",
+                why: "the blur's standard deviation must be in [0, 100] pixels",
+                value: self.blur_sigma,
+            });
+        }
+        if !(self.noise_sigma >= 0.0 && self.noise_sigma.is_finite()) {
+            return Err(Error::InvalidOption {
+                option: "noise",
+                why: "the noise's standard deviation must be finite and ≥ 0 (grey levels)",
+                value: self.noise_sigma,
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Default for RenderOptions {
+    /// [`DEFAULT_SAMPLES`] per side, no blur, no noise, parallel.
+    fn default() -> Self {
+        Self { samples: DEFAULT_SAMPLES, ..Self::VISP }
+    }
+}
+
+/// A renderer for one camera: its per-pixel scratch is allocated once, so [`Renderer::render`] allocates
+/// nothing per frame (once it has seen as many targets).
+#[derive(Debug, Clone)]
+pub struct Renderer {
+    camera: Camera,
+    options: RenderOptions,
+    placed: Vec<Placed>,
+    ids: Vec<u32>,
+    kernel: Vec<f32>,
+    work: Vec<f32>,
+    scratch: Vec<f32>,
+}
+
+impl Renderer {
+    /// A renderer of `camera`'s image (checked: intrinsics, size ≤ [`crate::image::MAX_PIXELS`]) with
+    /// `options` (checked).
+    pub fn new(camera: Camera, options: RenderOptions) -> Result<Self> {
+        camera.validate()?;
+        check_size("image size", camera.width, camera.height)?;
+        options.validate()?;
+        let n = (camera.width as usize).saturating_mul(camera.height as usize);
+        let filtered = options.blur_sigma > 0.0 || options.noise_sigma > 0.0;
+        let kernel = if options.blur_sigma > 0.0 { sensor::gaussian_kernel(options.blur_sigma) } else { Vec::new() };
+        let float_len = if filtered { n } else { 0 };
+        Ok(Self {
+            camera,
+            options,
+            placed: Vec::new(),
+            ids: vec![BACKGROUND; n],
+            kernel,
+            work: vec![0.0; float_len],
+            scratch: vec![0.0; if options.blur_sigma > 0.0 { n } else { 0 }],
+        })
+    }
+
+    /// The camera.
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+    /// The options.
+    pub fn options(&self) -> &RenderOptions {
+        &self.options
+    }
+
+    /// Renders `targets` (object frame) seen from `c_from_o` into `out` (`height` rows of `width` pixels,
+    /// row-major).
+    ///
+    /// Errors, before anything is written: `out` of the wrong length (`LengthMismatch`), a pose that is not
+    /// rigid or not finite (naming `cMo`), more than `u32::MAX − 1` targets.
+    pub fn render(&mut self, targets: &[Target], c_from_o: &Pose, out: &mut [u8]) -> Result<()> {
+        let width = self.camera.width as usize;
+        let n = self.ids.len();
+        if out.len() != n {
+            return Err(Error::LengthMismatch {
+                first: "output image pixels",
+                first_len: out.len(),
+                second: "camera width × height",
+                second_len: n,
+            });
+        }
+        check_pose("cMo", c_from_o)?;
+        if targets.len() >= BACKGROUND as usize {
+            return Err(Error::Invalid { input: "targets", why: format!("at most {} targets", BACKGROUND - 1) });
+        }
+        let camera = self.camera;
+        self.placed.clear();
+        self.placed.extend(targets.iter().map(|t| {
+            t.place(c_from_o, |x, y| {
+                let p = camera.pixel(x, y);
+                (p.x, p.y)
+            })
+        }));
+        let parallel = self.options.parallel && n >= PARALLEL_MIN_PIXELS;
+        let scene = Scene { camera: &camera, targets, placed: &self.placed };
+
+        // Pass 1: the centre of every pixel.
+        let centres = |(i, (row, ids)): (usize, (&mut [u8], &mut [u32]))| {
+            for (j, (px, id)) in row.iter_mut().zip(ids.iter_mut()).enumerate() {
+                let (k, value) = scene.sample(j as f64, i as f64);
+                *px = value;
+                *id = k;
+            }
+        };
+        if parallel {
+            out.par_chunks_mut(width).zip(self.ids.par_chunks_mut(width)).enumerate().for_each(centres);
+        } else {
+            out.chunks_mut(width).zip(self.ids.chunks_mut(width)).enumerate().for_each(centres);
+        }
+
+        // Pass 2: the edge pixels, supersampled.
+        let s = self.options.samples;
+        if s > 1 {
+            let ids: &[u32] = &self.ids;
+            let height = camera.height as usize;
+            let edges = |(i, row): (usize, &mut [u8])| {
+                for (j, px) in row.iter_mut().enumerate() {
+                    if is_edge(ids, width, height, i, j) {
+                        *px = scene.coverage(j as f64, i as f64, s);
+                    }
+                }
+            };
+            if parallel {
+                out.par_chunks_mut(width).enumerate().for_each(edges);
+            } else {
+                out.chunks_mut(width).enumerate().for_each(edges);
+            }
+        }
+
+        // The sensor.
+        let o = self.options;
+        if o.blur_sigma > 0.0 || o.noise_sigma > 0.0 {
+            self.work.iter_mut().zip(out.iter()).for_each(|(w, &p)| *w = f32::from(p));
+            if o.blur_sigma > 0.0 {
+                sensor::blur(&mut self.work, &mut self.scratch, width, &self.kernel, parallel);
+            }
+            sensor::quantize(&self.work, out, width, o.noise_sigma, o.seed, parallel);
+        }
+        Ok(())
+    }
+
+    /// [`Renderer::render`] into a new image.
+    pub fn render_image(&mut self, targets: &[Target], c_from_o: &Pose) -> Result<GrayImage> {
+        let mut out = vec![0u8; self.ids.len()];
+        self.render(targets, c_from_o, &mut out)?;
+        crate::image::from_pixels("rendered image", self.camera.width, self.camera.height, out)
+    }
+}
+
+/// One textured plane seen by `camera` from `c_from_o` as ViSP's `vpImageSimulator::getImage(I, cam)` draws
+/// it ([`RenderOptions::VISP`]: no anti-aliasing, blur or noise; background 0).
+pub fn render_plane(plane: &TexturedPlane, camera: &Camera, c_from_o: &Pose) -> Result<GrayImage> {
+    let targets = [Target::Plane(plane.clone())];
+    Renderer::new(*camera, RenderOptions::VISP)?.render_image(&targets, c_from_o)
+}
+
+/// What a frame samples: the camera and the targets placed for it.
+struct Scene<'a> {
+    camera: &'a Camera,
+    targets: &'a [Target],
+    placed: &'a [Placed],
+}
+
+impl Scene<'_> {
+    /// The nearest target on the ray through pixel `(u, v)` and its grey level, or the background.
+    #[inline]
+    fn sample(&self, u: f64, v: f64) -> (u32, u8) {
+        let xy = self.camera.normalized(u, v);
+        let mut best = (BACKGROUND, 0u8);
+        let mut nearest = f64::INFINITY;
+        for (k, (placed, target)) in self.placed.iter().zip(self.targets).enumerate() {
+            if let Some((z, value)) = hit(placed, target, xy.x, xy.y, u, v)
+                && z < nearest
+            {
+                nearest = z;
+                best = (k as u32, value);
+            }
+        }
+        best
+    }
+
+    /// The mean of `s × s` samples over the square of pixel `(u, v)`, rounded.
+    #[allow(clippy::arithmetic_side_effects, reason = "s ≤ 16: at most 256 samples of ≤ 255 each, and 2 s ≤ 32")]
+    fn coverage(&self, u: f64, v: f64, s: u32) -> u8 {
+        let step = 1.0 / f64::from(s);
+        let mut sum = 0u32;
+        for a in 0..s {
+            let dv = (f64::from(a) + 0.5) * step - 0.5;
+            for b in 0..s {
+                let du = (f64::from(b) + 0.5) * step - 0.5;
+                sum += u32::from(self.sample(u + du, v + dv).1);
+            }
+        }
+        let n = s * s;
+        ((sum + n / 2) / n) as u8
+    }
+}
+
+/// Whether a neighbour of pixel `(i, j)` (8-connected, inside the image) sees another target than its centre.
+#[inline]
+fn is_edge(ids: &[u32], width: usize, height: usize, i: usize, j: usize) -> bool {
+    let at = |r: usize, c: usize| ids.get(r.saturating_mul(width).saturating_add(c)).copied();
+    let own = at(i, j);
+    let rows = i.saturating_sub(1)..=i.saturating_add(1).min(height.saturating_sub(1));
+    rows.into_iter().any(|r| {
+        let cols = j.saturating_sub(1)..=j.saturating_add(1).min(width.saturating_sub(1));
+        cols.into_iter().any(|c| at(r, c) != own)
+    })
+}

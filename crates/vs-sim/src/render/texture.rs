@@ -1,0 +1,94 @@
+//! The texel fetch of a textured plane, with ViSP 3.5's `vpImageSimulator::getPixel` semantics: texture
+//! coordinates `(u, v) ∈ (0, 1)²` (`u` along top-left → top-right, `v` along top-left → bottom-left) address
+//! texel row `i = v (H − 1)`, column `j = u (W − 1)`; `"simple"` reads texel `(⌊i⌋, ⌊j⌋)`, `"bilinear"`
+//! weighs the four texels round `(i, j)` in `f64` and rounds half away from zero (ViSP's default simulator,
+//! `COLORED`, reads its texture through `vpImage<vpRGBa>::getValue(double, double)`; its neighbour past the
+//! last row or column is that row or column again).
+//!
+//! Not reproduced: that colour path then turns the RGBA value back into grey as `⌊0.2126 g + 0.7152 g +
+//! 0.0722 g⌋`, which is `g − 1` for 62 of the 256 grey levels (the three weights sum to just under 1 in
+//! `f64`); here a grey texel stays what it is.
+#![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
+
+use crate::error::{Error, Result};
+use std::str::FromStr;
+
+/// How a textured plane reads its texture (ViSP's `vpImageSimulator::vpInterpolationType`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Interpolation {
+    /// The nearest texel below and left of the sample (ViSP's `SIMPLE`).
+    Simple,
+    /// Bilinear in the four texels around the sample (ViSP's `BILINEAR_INTERPOLATION`).
+    #[default]
+    Bilinear,
+}
+
+impl Interpolation {
+    /// The name: `"simple"` or `"bilinear"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Interpolation::Simple => "simple",
+            Interpolation::Bilinear => "bilinear",
+        }
+    }
+}
+
+impl FromStr for Interpolation {
+    type Err = Error;
+
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "simple" => Ok(Interpolation::Simple),
+            "bilinear" => Ok(Interpolation::Bilinear),
+            other => Err(Error::Invalid {
+                input: "interpolation",
+                why: format!("must be \"simple\" or \"bilinear\", got {other:?}"),
+            }),
+        }
+    }
+}
+
+/// The texel value at texture coordinates `(u, v) ∈ (0, 1)²` of the `width × height` row-major `texels`
+/// (`width, height ≥ 1`, `texels.len() = width · height`, checked where the plane is built; a texel that is
+/// not there reads 0).
+#[inline]
+#[allow(
+    clippy::arithmetic_side_effects,
+    reason = "u, v ∈ (0, 1) keep r, c below the sides, so r · width + c < width · height ≤ 2²⁸ and r + 1, c + 1 \
+              do not overflow"
+)]
+pub(crate) fn fetch(texels: &[u8], width: usize, height: usize, interpolation: Interpolation, u: f64, v: f64) -> u8 {
+    let i = v * (height - 1) as f64;
+    let j = u * (width - 1) as f64;
+    let at = |r: usize, c: usize| -> f64 { texels.get(r * width + c).map_or(0.0, |&t| f64::from(t)) };
+    match interpolation {
+        Interpolation::Simple => at(i as usize, j as usize) as u8,
+        Interpolation::Bilinear => {
+            let (r, c) = (i.floor(), j.floor());
+            let (row_w, col_w) = (i - r, j - c);
+            let (row_f, col_f) = (1.0 - row_w, 1.0 - col_w);
+            let (r, c) = (r as usize, c as usize);
+            let (r1, c1) = ((r + 1).min(height - 1), (c + 1).min(width - 1));
+            let value =
+                (at(r, c) * row_f + at(r1, c) * row_w) * col_f + (at(r, c1) * row_f + at(r1, c1) * row_w) * col_w;
+            value.round() as u8
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bilinear_rounds_like_visp() {
+        // 2 × 2 texture 0 10 / 20 30: the centre is 15; 14.9 rounds to 15, 14.4 to 14.
+        let t = [0, 10, 20, 30];
+        assert_eq!(fetch(&t, 2, 2, Interpolation::Bilinear, 0.5, 0.5), 15);
+        assert_eq!(fetch(&t, 2, 2, Interpolation::Bilinear, 0.49, 0.5), 15);
+        assert_eq!(fetch(&t, 2, 2, Interpolation::Bilinear, 0.44, 0.5), 14);
+        assert_eq!(fetch(&t, 2, 2, Interpolation::Simple, 0.99, 0.99), 0);
+        // One row: the horizontal branch.
+        assert_eq!(fetch(&[0, 100], 2, 1, Interpolation::Bilinear, 0.25, 0.5), 25);
+    }
+}
