@@ -10,6 +10,8 @@ core's message, as the subclass of its family where one applies: :class:`ShapeEr
 - :mod:`visual_servoing.features`: every feature as a :class:`Feature` object (``.s``, ``.L``, angles);
   :mod:`visual_servoing.interaction`: aliases of the same names returning only ``L_s`` as ``(k, 6)`` arrays;
   :mod:`visual_servoing.moments`: image moments (:class:`Moments`).
+- :mod:`visual_servoing.image`: grayscale images as (H, W) uint8 arrays: ``read``/``write`` (PGM, PNG),
+  ``render_plane`` (ViSP's ``vpImageSimulator``) and ``render`` of textured planes, polygons, discs, dots.
 - control: :class:`Gain`, :class:`Servo` (``step``, ``step_points``, ``diagnostics``; ``t=`` for continuous
   sequencing, ``de_dt=`` for the feed-forward law) and :class:`Task`, which stacks built-in features with
   features written in Python; position-based and 2½-D laws stepped from poses: :class:`PBVS`,
@@ -72,6 +74,7 @@ from ._vs import (
     __version__,
     exp_se3,
     features,
+    image,
     interaction_from_samples,
     learn_interaction,
     log_se3,
@@ -114,7 +117,7 @@ from . import interaction
 from .task import Task
 
 # The compiled submodules importable by name (`from visual_servoing.features import point`).
-for _name, _mod in (("features", features), ("moments", moments), ("scenario", scenario)):
+for _name, _mod in (("features", features), ("image", image), ("moments", moments), ("scenario", scenario)):
     _sys.modules[f"{__name__}.{_name}"] = _mod
 del _name, _mod
 
@@ -161,6 +164,7 @@ __all__ = [
     "estimate_pose",
     "exp_se3",
     "features",
+    "image",
     "interaction",
     "interaction_from_samples",
     "learn_interaction",

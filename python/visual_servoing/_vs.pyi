@@ -52,6 +52,7 @@ __all__ = [
     "interaction_from_samples",
     "learn_interaction",
     "log_se3",
+    "image",
     "moments",
     "pose",
     "project_circle",
@@ -145,6 +146,47 @@ class _Moments(ModuleType):
     def points(self, points: _ArrayLike) -> Moments: ...
 
 moments: _Moments
+
+_U8 = npt.NDArray[np.uint8]
+
+@final
+class Target:
+    @property
+    def kind(self) -> str: ...
+
+class _Image(ModuleType):
+    Target: type[Target]
+    DEFAULT_SAMPLES: int
+    def read(self, path: Union[str, os.PathLike[str]]) -> _U8: ...
+    def write(self, path: Union[str, os.PathLike[str]], image: _U8) -> None: ...
+    def plane(self, texture: _U8, corners: _ArrayLike, interpolation: str = "bilinear") -> Target: ...
+    def polygon(self, vertices: _ArrayLike, value: int) -> Target: ...
+    def disc(self, centre: _ArrayLike, normal: _ArrayLike, radius: float, value: int) -> Target: ...
+    def dot(self, centre: _ArrayLike, radius: float, value: int) -> Target: ...
+    def render_plane(
+        self,
+        texture: _U8,
+        corners: _ArrayLike,
+        cMo: _ArrayLike,
+        intrinsics: _Intrinsics,
+        size: Tuple[int, int],
+        interpolation: str = "bilinear",
+    ) -> _U8: ...
+    def render(
+        self,
+        targets: list[Target],
+        cMo: _ArrayLike,
+        intrinsics: _Intrinsics,
+        size: Tuple[int, int],
+        *,
+        samples: int = 4,
+        blur: float = 0.0,
+        noise: float = 0.0,
+        seed: int = 0,
+        distortion: Optional[Tuple[float, float]] = None,
+    ) -> _U8: ...
+
+image: _Image
 
 class _Features(ModuleType):
     def point(self, x: float, y: float, Z: float) -> Feature: ...

@@ -9,6 +9,7 @@ mod estimation;
 mod features;
 mod geometry;
 mod hybrid;
+mod image;
 mod interrupt;
 mod joint_servo;
 mod moments;
@@ -41,6 +42,8 @@ mod _vs {
     use crate::geometry::{exp_se3, log_se3, pose, rotation, skew, theta_u, twist_transform};
     #[pymodule_export]
     use crate::hybrid::{PyHybridTask, PyJointLimits, PySecondary, PyVirtualLink};
+    #[pymodule_export]
+    use crate::image::image;
     #[pymodule_export]
     use crate::joint_servo::PyJointServo;
     #[pymodule_export]

@@ -36,6 +36,7 @@ const LINTED: &[&str] = &[
     "vs-py/src/conv.rs",
     "vs-py/src/features.rs",
     "vs-py/src/sim.rs",
+    "vs-py/src/image.rs",
     "vs-py/src/robot_loop.rs",
     "vs-py/src/robot.rs",
 ];

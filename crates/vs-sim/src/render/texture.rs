@@ -24,8 +24,12 @@ pub enum Interpolation {
 }
 
 impl Interpolation {
+    /// The default, bilinear (ViSP's `vpImageSimulator` defaults to `SIMPLE`; the smoother render is the one
+    /// a photometric law wants).
+    pub const DEFAULT: Self = Self::Bilinear;
+
     /// The name: `"simple"` or `"bilinear"`.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             Interpolation::Simple => "simple",
             Interpolation::Bilinear => "bilinear",
