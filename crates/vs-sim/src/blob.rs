@@ -2,8 +2,7 @@
 //! and second-order moments (what ViSP's `vpDot`/`vpDot2` measure), a tracker that follows them from frame
 //! to frame by searching around their last position, and their matching to the predicted image of model
 //! points. A lost blob or two blobs that merge are errors, never guesses.
-#![warn(clippy::indexing_slicing)]
-// Pixel indices stay below `width · height`, checked once per frame: plain arithmetic on them cannot overflow.
+#![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
 use crate::error::{Error, Result};
 use vs_core::image::ImageView;
@@ -175,7 +174,7 @@ impl BlobDetector {
         for v0 in 0..h {
             for u0 in 0..w {
                 let start = image.get(v0, u0).is_some_and(|p| self.config.inside(p));
-                if !start || self.labels.get(v0 * w + u0).is_some_and(|&l| l != 0) {
+                if !start || self.labels.get(at(w, u0, v0)).is_some_and(|&l| l != 0) {
                     continue;
                 }
                 id = id.checked_add(1).ok_or(Error::Invalid { input: "image", why: "too many blobs".into() })?;
@@ -203,7 +202,7 @@ impl BlobDetector {
         let (mut area, mut sums, mut bbox, mut border) = (0usize, Sums::default(), [u0, v0, u0, v0], false);
         self.todo.clear();
         self.todo.push((u0, v0));
-        if let Some(l) = self.labels.get_mut(v0 * w + u0) {
+        if let Some(l) = self.labels.get_mut(at(w, u0, v0)) {
             *l = id;
         }
         while let Some((u, v)) = self.todo.pop() {
@@ -211,11 +210,11 @@ impl BlobDetector {
             let value = image.get(v, u).unwrap_or(0);
             sums.add(cfg.weight(value, true), u, v);
             bbox = [bbox[0].min(u), bbox[1].min(v), bbox[2].max(u), bbox[3].max(v)];
-            border |= u == 0 || v == 0 || u + 1 == w || v + 1 == h;
+            border |= u == 0 || v == 0 || u.saturating_add(1) == w || v.saturating_add(1) == h;
             for (du, dv) in NEIGHBOURS {
                 let (Some(nu), Some(nv)) = (u.checked_add_signed(du), v.checked_add_signed(dv)) else { continue };
                 let Some(p) = image.get(nv, nu) else { continue };
-                let k = nv * w + nu;
+                let k = at(w, nu, nv);
                 if cfg.inside(p) {
                     let diagonal = du != 0 && dv != 0;
                     if (eight || !diagonal) && self.labels.get(k).is_some_and(|&l| l == 0) {
@@ -239,6 +238,13 @@ impl BlobDetector {
         let mu = [sums.uu / sums.w - cu * cu, sums.uv / sums.w - cu * cv, sums.vv / sums.w - cv * cv];
         Some(Blob { area, centroid: [cu, cv], mu, bbox, touches_border: border })
     }
+}
+
+/// The index of pixel `(u, v)` in a row-major buffer of width `w` (past the end, never wrapping, when
+/// out of range).
+#[inline]
+fn at(w: usize, u: usize, v: usize) -> usize {
+    v.saturating_mul(w).saturating_add(u)
 }
 
 /// The eight neighbours `(du, dv)`.
@@ -309,7 +315,9 @@ impl BlobTracker {
             {
                 return Err(lost());
             }
-            let window = image.window(v0, u0, v1 - v0 + 1, u1 - u0 + 1).map_err(Error::from)?;
+            let window = image
+                .window(v0, u0, v1.saturating_sub(v0).saturating_add(1), u1.saturating_sub(u0).saturating_add(1))
+                .map_err(Error::from)?;
             self.detector.detect_into(&window, &mut self.found)?;
             let d2 = |b: &Blob| (b.centroid[0] + u0 as f64 - cu).powi(2) + (b.centroid[1] + v0 as f64 - cv).powi(2);
             let best = self.found.iter().min_by(|a, b| d2(a).total_cmp(&d2(b))).ok_or_else(lost)?;
@@ -318,14 +326,24 @@ impl BlobTracker {
             }
             *new = Blob {
                 centroid: [best.centroid[0] + u0 as f64, best.centroid[1] + v0 as f64],
-                bbox: [best.bbox[0] + u0, best.bbox[1] + v0, best.bbox[2] + u0, best.bbox[3] + v0],
+                bbox: {
+                    let [a, b, c, d] = best.bbox;
+                    [a.saturating_add(u0), b.saturating_add(v0), c.saturating_add(u0), d.saturating_add(v0)]
+                },
                 touches_border: best.touches_border,
                 ..*best
             };
         }
         for (i, a) in next.iter().enumerate() {
-            if let Some(j) = next.iter().skip(i + 1).position(|b| b.bbox == a.bbox && b.centroid == a.centroid) {
-                return Err(Error::BlobsMerged { first: i, second: Some(i + 1 + j), area: a.area, last_area: a.area });
+            if let Some(j) =
+                next.iter().skip(i.saturating_add(1)).position(|b| b.bbox == a.bbox && b.centroid == a.centroid)
+            {
+                return Err(Error::BlobsMerged {
+                    first: i,
+                    second: Some(i.saturating_add(1).saturating_add(j)),
+                    area: a.area,
+                    last_area: a.area,
+                });
             }
         }
         self.blobs = next;
