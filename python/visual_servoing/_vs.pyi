@@ -170,9 +170,42 @@ class _ImageTarget:
     @property
     def kind(self) -> str: ...
 
+@final
+class _BlobTracker:
+    def __init__(
+        self,
+        image: _U8,
+        threshold: Optional[int] = None,
+        polarity: Optional[str] = None,
+        min_area: Optional[int] = None,
+        max_area: Optional[int] = None,
+        connectivity: Optional[int] = None,
+        centroid: Optional[str] = None,
+        background: int = 0,
+        search_radius: Optional[int] = None,
+        max_growth: Optional[float] = None,
+    ) -> None: ...
+    def track(self, image: _U8) -> dict[str, npt.NDArray[Any]]: ...
+    @property
+    def blobs(self) -> dict[str, npt.NDArray[Any]]: ...
+    def __len__(self) -> int: ...
+
 class _Image(ModuleType):
     Target: type[_ImageTarget]
+    BlobTracker: type[_BlobTracker]
     DEFAULT_SAMPLES: int
+    def detect_blobs(
+        self,
+        image: _U8,
+        threshold: Optional[int] = None,
+        polarity: Optional[str] = None,
+        min_area: Optional[int] = None,
+        max_area: Optional[int] = None,
+        connectivity: Optional[int] = None,
+        centroid: Optional[str] = None,
+        background: int = 0,
+    ) -> dict[str, npt.NDArray[Any]]: ...
+    def match_blobs(self, centroids: _ArrayLike, predicted: _ArrayLike, max_distance: float) -> npt.NDArray[np.uintp]: ...
     def read(self, path: Union[str, os.PathLike[str]]) -> _U8: ...
     def write(self, path: Union[str, os.PathLike[str]], image: _U8) -> None: ...
     def plane(self, texture: _U8, corners: _ArrayLike, interpolation: str = "bilinear") -> _ImageTarget: ...

@@ -54,9 +54,9 @@ def test_views_and_weights():
 @pytest.mark.parametrize(
     ("image", "kwargs", "error", "match"),
     [
-        (np.zeros((60, 80), dtype=np.float64), {}, vs.ShapeError, "image: expected a 2-D uint8 array"),
-        (np.zeros((60, 80, 3), dtype=np.uint8), {}, vs.ShapeError, "image: expected a 2-D uint8 array"),
-        ([[0, 255]], {}, vs.ShapeError, "image: expected a 2-D uint8 array"),
+        (np.zeros((60, 80), dtype=np.float64), {}, vs.ShapeError, "image: expected a \\(height, width\\) uint8 array"),
+        (np.zeros((60, 80, 3), dtype=np.uint8), {}, vs.ShapeError, "image: expected a \\(height, width\\) uint8 array"),
+        ([[0, 255]], {}, vs.ShapeError, "image: expected a \\(height, width\\) uint8 array"),
         (np.zeros((0, 80), dtype=np.uint8), {}, vs.VisualServoingError, "image: image size"),
         (np.zeros((60, 80), dtype=np.uint8), {}, vs.DegenerateGeometryError, "image region"),
         (np.full((60, 80), 255, dtype=np.uint8), {"order": 7}, vs.VisualServoingError, "moment order"),

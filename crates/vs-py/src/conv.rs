@@ -329,7 +329,7 @@ pub fn with_gray_u8<T>(
             |_| format!("a {}", ob.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string())),
             |a| format!("an array of shape {:?} and dtype {}", a.shape(), a.dtype()),
         );
-        shape_error(format!("{name}: expected a 2-D uint8 array (h, w), got {what}"))
+        shape_error(format!("{name}: expected a (height, width) uint8 array, got {what}"))
     })?;
     let ro = arr.try_readonly().map_err(|e| shape_error(format!("{name}: {e}")))?;
     let a = ro.as_array();

@@ -2,12 +2,14 @@
 //! rendered by vs-sim's renderer (textured planes, polygons, discs, dots).
 #![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
-use crate::conv::{In2, pose, rows};
+use crate::conv::{In2, pose, rows, with_gray_u8};
 use crate::errors::{IntoPyResult, shape_error};
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2, PyUntypedArray, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use vs_core::math::Vec3;
+use vs_sim::blob::{Blob, BlobConfig, BlobDetector, BlobTracker, Centroid, Connectivity, TrackerConfig};
 use vs_sim::camera::Camera;
 use vs_sim::image::GrayImage;
 use vs_sim::render as vr;
@@ -15,19 +17,12 @@ use vs_sim::render::{Interpolation, RenderOptions, Renderer, Target, TexturedPla
 
 /// Reads a `(H, W)` uint8 array named `name` into an image (one copy).
 fn gray_in(ob: &Bound<'_, PyAny>, name: &'static str) -> PyResult<GrayImage> {
-    let Ok(a) = ob.extract::<PyReadonlyArray2<'_, u8>>() else {
-        let what = match ob.cast::<PyUntypedArray>() {
-            Ok(arr) => format!("an array of shape {:?} and dtype {}", arr.shape(), arr.dtype()),
-            Err(_) => format!("a {}", ob.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string())),
+    with_gray_u8(ob, name, |view| {
+        let (Ok(w), Ok(h)) = (u32::try_from(view.width()), u32::try_from(view.height())) else {
+            return Err(shape_error(format!("{name}: {} × {} pixels is too large", view.height(), view.width())));
         };
-        return Err(shape_error(format!("{name}: expected a (height, width) uint8 array, got {what}")));
-    };
-    let view = a.as_array();
-    let (h, w) = view.dim();
-    let (Ok(w32), Ok(h32)) = (u32::try_from(w), u32::try_from(h)) else {
-        return Err(shape_error(format!("{name}: {h} × {w} pixels is too large")));
-    };
-    vs_sim::image::from_pixels(name, w32, h32, view.iter().copied().collect()).py()
+        vs_sim::image::from_pixels(name, w, h, view.rows().flatten().copied().collect()).py()
+    })
 }
 
 /// The image as a `(H, W)` uint8 array (no copy of the pixels).
@@ -53,6 +48,101 @@ fn corners_in(corners: &In2<'_>) -> PyResult<[Vec3; 4]> {
     <[[f64; 3]; 4]>::try_from(c.as_slice())
         .map(|a| a.map(Vec3::from))
         .map_err(|_| shape_error(format!("corners: expected shape (4, 3), got ({}, 3)", c.len())))
+}
+
+/// A blob detector's settings from `detect_blobs`' arguments; `None` is Rust's default.
+#[allow(clippy::too_many_arguments)]
+fn blob_config(
+    threshold: Option<u8>,
+    polarity: Option<&str>,
+    min_area: Option<usize>,
+    max_area: Option<usize>,
+    connectivity: Option<u32>,
+    centroid: Option<&str>,
+    background: u8,
+) -> PyResult<BlobConfig> {
+    let d = BlobConfig::default();
+    Ok(BlobConfig {
+        threshold: threshold.unwrap_or(d.threshold),
+        polarity: polarity.map_or(Ok(d.polarity), str::parse).py()?,
+        min_area: min_area.unwrap_or(d.min_area),
+        max_area: max_area.unwrap_or(d.max_area),
+        connectivity: connectivity.map_or(Ok(d.connectivity), Connectivity::from_neighbours).py()?,
+        centroid: centroid.map_or(Ok(d.centroid), |c| Centroid::parse(c, background)).py()?,
+    })
+}
+
+/// Blobs as a dict of arrays: `centroid` (n, 2) `(u, v)`, `area` (n,), `mu` (n, 3) `(μ20, μ11, μ02)`,
+/// `bbox` (n, 4) `(u_min, v_min, u_max, v_max)`, `touches_border` (n,).
+fn blobs_out<'py>(py: Python<'py>, blobs: &[Blob]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let n = blobs.len();
+    let flat = |f: &dyn Fn(&Blob) -> Vec<f64>, c: usize| {
+        Array2::from_shape_vec((n, c), blobs.iter().flat_map(f).collect()).map_err(|e| shape_error(e.to_string()))
+    };
+    d.set_item("centroid", flat(&|b| b.centroid.to_vec(), 2)?.into_pyarray(py))?;
+    d.set_item("mu", flat(&|b| b.mu.to_vec(), 3)?.into_pyarray(py))?;
+    d.set_item("area", PyArray1::from_iter(py, blobs.iter().map(|b| b.area)))?;
+    let bbox: Vec<usize> = blobs.iter().flat_map(|b| b.bbox).collect();
+    d.set_item("bbox", Array2::from_shape_vec((n, 4), bbox).map_err(|e| shape_error(e.to_string()))?.into_pyarray(py))?;
+    d.set_item("touches_border", PyArray1::from_iter(py, blobs.iter().map(|b| b.touches_border)))?;
+    Ok(d)
+}
+
+/// Follows blobs from frame to frame (ViSP's dot trackers): each is searched for within `search_radius`
+/// pixels of its last centroid; a lost blob or two that merge raise `TrackingError` and leave the blobs
+/// where they were.
+#[pyclass(module = "visual_servoing.image", name = "BlobTracker")]
+pub struct PyBlobTracker {
+    inner: BlobTracker,
+}
+
+#[pymethods]
+impl PyBlobTracker {
+    /// Tracks every blob of `image` (the detector's arguments as `detect_blobs`'); `search_radius` and
+    /// `max_growth` (the area factor beyond which a blob has merged) default to Rust's.
+    #[new]
+    #[pyo3(signature = (image, threshold = None, polarity = None, min_area = None, max_area = None, connectivity = None, centroid = None, background = 0, search_radius = None, max_growth = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        image: &Bound<'_, PyAny>,
+        threshold: Option<u8>,
+        polarity: Option<&str>,
+        min_area: Option<usize>,
+        max_area: Option<usize>,
+        connectivity: Option<u32>,
+        centroid: Option<&str>,
+        background: u8,
+        search_radius: Option<usize>,
+        max_growth: Option<f64>,
+    ) -> PyResult<Self> {
+        let blob = blob_config(threshold, polarity, min_area, max_area, connectivity, centroid, background)?;
+        let d = TrackerConfig::default();
+        let config = TrackerConfig {
+            blob,
+            search_radius: search_radius.unwrap_or(d.search_radius),
+            max_growth: max_growth.unwrap_or(d.max_growth),
+        };
+        let blobs = with_gray_u8(image, "image", |view| BlobDetector::new(blob).and_then(|mut d| d.detect(view)).py())?;
+        Ok(Self { inner: BlobTracker::new(config, blobs).py()? })
+    }
+
+    /// Finds the blobs in the next `image`; returns them as `detect_blobs` does, in the tracker's order.
+    fn track<'py>(&mut self, py: Python<'py>, image: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+        let inner = &mut self.inner;
+        with_gray_u8(image, "image", |view| inner.track(view).map(|_| ()).py())?;
+        blobs_out(py, &self.inner.blobs)
+    }
+
+    /// The blobs as last seen.
+    #[getter]
+    fn blobs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        blobs_out(py, &self.inner.blobs)
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.blobs.len()
+    }
 }
 
 /// A target of `visual_servoing.image.render`: a textured plane, a polygon, a disc or a dot.
@@ -91,6 +181,48 @@ pub mod image {
     /// Samples per side of an edge pixel by default.
     #[pymodule_export]
     const DEFAULT_SAMPLES: u32 = vr::DEFAULT_SAMPLES;
+
+    #[pymodule_export]
+    use super::PyBlobTracker;
+
+    /// The blobs of a `(H, W)` uint8 image: connected regions brighter than `threshold` (`polarity="dark"`:
+    /// darker), of `min_area` to `max_area` pixels, 4- or 8-`connectivity`, with `centroid="binary"`
+    /// (every pixel weighs 1, ViSP's `vpDot`) or `"intensity"` (weighted by the contrast to `background`,
+    /// the component and its one-pixel ring: sub-pixel and unbiased on anti-aliased dots). Unset arguments
+    /// take Rust's defaults (`BlobConfig::default()`). Returns a dict: `centroid` (n, 2) `(u, v)`, `area`
+    /// (n,), `mu` (n, 3) `(μ20, μ11, μ02)` in pixels², `bbox` (n, 4), `touches_border` (n,).
+    #[pyfunction]
+    #[pyo3(signature = (image, threshold = None, polarity = None, min_area = None, max_area = None, connectivity = None, centroid = None, background = 0))]
+    #[allow(clippy::too_many_arguments)]
+    fn detect_blobs<'py>(
+        py: Python<'py>,
+        image: &Bound<'py, PyAny>,
+        threshold: Option<u8>,
+        polarity: Option<&str>,
+        min_area: Option<usize>,
+        max_area: Option<usize>,
+        connectivity: Option<u32>,
+        centroid: Option<&str>,
+        background: u8,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let config = blob_config(threshold, polarity, min_area, max_area, connectivity, centroid, background)?;
+        let blobs =
+            with_gray_u8(image, "image", |view| BlobDetector::new(config).and_then(|mut d| d.detect(view)).py())?;
+        blobs_out(py, &blobs)
+    }
+
+    /// For each predicted pixel (m, 2) of a model point, the index of its blob among `centroids` (n, 2):
+    /// each must be the other's nearest, within `max_distance` pixels, else `TrackingError` (no guess).
+    #[pyfunction]
+    fn match_blobs<'py>(
+        py: Python<'py>,
+        centroids: In2<'py>,
+        predicted: In2<'py>,
+        max_distance: f64,
+    ) -> PyResult<Bound<'py, PyArray1<usize>>> {
+        let (c, p) = (rows::<2>(&centroids, "centroids")?, rows::<2>(&predicted, "predicted")?);
+        Ok(PyArray1::from_vec(py, vs_sim::blob::match_blobs(&c, &p, max_distance).py()?))
+    }
 
     /// Reads a PGM or PNG file as a (H, W) uint8 array (colour converted to luma).
     #[pyfunction]

@@ -16,6 +16,20 @@ pub enum Polarity {
     Dark,
 }
 
+impl std::str::FromStr for Polarity {
+    type Err = Error;
+    /// `"bright"` or `"dark"`.
+    fn from_str(name: &str) -> Result<Self> {
+        match name {
+            "bright" => Ok(Polarity::Bright),
+            "dark" => Ok(Polarity::Dark),
+            other => {
+                Err(Error::Invalid { input: "polarity", why: format!("must be \"bright\" or \"dark\", got {other:?}") })
+            }
+        }
+    }
+}
+
 /// How a blob's centroid weighs its pixels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Centroid {
@@ -30,6 +44,20 @@ pub enum Centroid {
         /// The background's grey level.
         background: u8,
     },
+}
+
+impl Centroid {
+    /// `"binary"`, or `"intensity"` with the background's grey level.
+    pub fn parse(name: &str, background: u8) -> Result<Self> {
+        match name {
+            "binary" => Ok(Centroid::Binary),
+            "intensity" => Ok(Centroid::Intensity { background }),
+            other => Err(Error::Invalid {
+                input: "centroid",
+                why: format!("must be \"binary\" or \"intensity\", got {other:?}"),
+            }),
+        }
+    }
 }
 
 /// 4- or 8-connected components.
@@ -56,6 +84,17 @@ pub struct BlobConfig {
     pub connectivity: Connectivity,
     /// How the centroid weighs the pixels.
     pub centroid: Centroid,
+}
+
+impl Connectivity {
+    /// From the number of neighbours, 4 or 8.
+    pub fn from_neighbours(n: u32) -> Result<Self> {
+        match n {
+            4 => Ok(Connectivity::Four),
+            8 => Ok(Connectivity::Eight),
+            _ => Err(Error::InvalidOption { option: "connectivity", why: "must be 4 or 8", value: f64::from(n) }),
+        }
+    }
 }
 
 impl Default for BlobConfig {
@@ -351,16 +390,17 @@ impl BlobTracker {
     }
 }
 
-/// Matches blobs to the predicted pixels of model points: point `k` gets blob `b` when each is the other's
-/// nearest and they are within `max_distance` pixels. Returns, for each point, its blob's index.
+/// Matches blob centroids (e.g. [`Blob::centroid`]) to the predicted pixels of model points: point `k` gets
+/// blob `b` when each is the other's nearest and they are within `max_distance` pixels. Returns, for each
+/// point, its blob's index.
 ///
 /// Errors: [`Error::UnmatchedPoint`] for the first point without such a blob (none near, or a blob nearer
 /// to another point: the match would be a guess).
-pub fn match_blobs(blobs: &[Blob], predicted: &[[f64; 2]], max_distance: f64) -> Result<Vec<usize>> {
+pub fn match_blobs(blobs: &[[f64; 2]], predicted: &[[f64; 2]], max_distance: f64) -> Result<Vec<usize>> {
     if !(max_distance > 0.0) {
         return Err(Error::InvalidOption { option: "max_distance", why: "must be > 0 pixels", value: max_distance });
     }
-    let d2 = |b: &Blob, p: &[f64; 2]| (b.centroid[0] - p[0]).powi(2) + (b.centroid[1] - p[1]).powi(2);
+    let d2 = |b: &[f64; 2], p: &[f64; 2]| (b[0] - p[0]).powi(2) + (b[1] - p[1]).powi(2);
     for (k, p) in predicted.iter().enumerate() {
         if let Some(&value) = p.iter().find(|c| !c.is_finite()) {
             return Err(Error::NonFiniteInput { input: "predicted", index: k, value });
@@ -368,7 +408,7 @@ pub fn match_blobs(blobs: &[Blob], predicted: &[[f64; 2]], max_distance: f64) ->
     }
     let nearest =
         |p: &[f64; 2]| blobs.iter().enumerate().map(|(b, blob)| (b, d2(blob, p))).min_by(|a, b| a.1.total_cmp(&b.1));
-    let nearest_point = |blob: &Blob| {
+    let nearest_point = |blob: &[f64; 2]| {
         predicted.iter().enumerate().map(|(k, p)| (k, d2(blob, p))).min_by(|a, b| a.1.total_cmp(&b.1)).map(|m| m.0)
     };
     predicted

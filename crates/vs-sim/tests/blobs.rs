@@ -132,21 +132,25 @@ fn blobs_match_model_points_only_when_unambiguous() {
     let img = dots(&[(20.0, 20.0, 3.0), (60.0, 20.0, 3.0), (60.0, 50.0, 3.0), (20.0, 50.0, 3.0)]);
     let blobs = detector(Centroid::Binary).detect(&ImageView::new(&img, W, H).unwrap()).unwrap();
     let predicted = [[61.0, 51.0], [19.0, 21.0], [58.0, 22.0], [22.0, 49.0]];
-    let m = match_blobs(&blobs, &predicted, 5.0).unwrap();
+    let centroids: Vec<[f64; 2]> = blobs.iter().map(|b| b.centroid).collect();
+    let m = match_blobs(&centroids, &predicted, 5.0).unwrap();
     for (k, &b) in m.iter().enumerate() {
         assert!((blobs[b].centroid[0] - predicted[k][0]).abs() < 3.0);
     }
     // Two points nearest the same blob: the second one is refused, not guessed.
-    let err = match_blobs(&blobs, &[[20.0, 20.0], [21.0, 21.0]], 5.0).unwrap_err();
+    let err = match_blobs(&centroids, &[[20.0, 20.0], [21.0, 21.0]], 5.0).unwrap_err();
     assert!(matches!(err, Error::UnmatchedPoint { index: 1, .. }), "{err}");
     assert!(matches!(
-        match_blobs(&blobs, &[[40.0, 35.0]], 5.0),
+        match_blobs(&centroids, &[[40.0, 35.0]], 5.0),
         Err(Error::UnmatchedPoint { index: 0, nearest: Some(_), .. })
     ));
     assert!(matches!(match_blobs(&[], &[[40.0, 35.0]], 5.0), Err(Error::UnmatchedPoint { nearest: None, .. })));
     assert!(matches!(
-        match_blobs(&blobs, &[[f64::NAN, 0.0]], 5.0),
+        match_blobs(&centroids, &[[f64::NAN, 0.0]], 5.0),
         Err(Error::NonFiniteInput { input: "predicted", .. })
     ));
-    assert!(matches!(match_blobs(&blobs, &predicted, 0.0), Err(Error::InvalidOption { option: "max_distance", .. })));
+    assert!(matches!(
+        match_blobs(&centroids, &predicted, 0.0),
+        Err(Error::InvalidOption { option: "max_distance", .. })
+    ));
 }
