@@ -4,6 +4,7 @@
 
 use super::object::{MomentKind, Moments, Table, ZERO, accumulate_weighted, check_order_arg};
 use crate::error::{Error, Result};
+use crate::features::luminance::Pixel;
 use crate::image::ImageView;
 use crate::intrinsics::Intrinsics;
 
@@ -38,13 +39,13 @@ impl Region {
         }
     }
 
-    /// The weight of a pixel of intensity `v`.
+    /// The weight of a pixel of intensity `v` (grey levels, `0..=255`).
     #[inline]
-    fn weight(&self, v: u8) -> f64 {
+    fn weight(&self, v: f64) -> f64 {
         match *self {
-            Region::Threshold(t) => f64::from(u8::from(v > t)),
-            Region::BrightOnDark => f64::from(v) / 255.0,
-            Region::DarkOnBright => 1.0 - f64::from(v) / 255.0,
+            Region::Threshold(t) => f64::from(u8::from(v > f64::from(t))),
+            Region::BrightOnDark => v / 255.0,
+            Region::DarkOnBright => 1.0 - v / 255.0,
         }
     }
 }
@@ -55,10 +56,13 @@ impl Moments {
     /// centroid (not expanded from `m_ij`, which loses digits far from the principal point). The kind is
     /// [`MomentKind::Dense`]: the region is a planar object, and the dense interaction matrices apply.
     ///
+    /// The pixels are grey levels: `u8`, or `f32`/`f64` on the same `0..=255` scale (a render before its
+    /// rounding, vs-sim's `Renderer::render` into `f32`), weighed by the same [`Region`] rule.
+    ///
     /// Errors: a region with no weight ([`Error::Degenerate`], e.g. no pixel above the threshold), an order
     /// outside `1..=6`. Nothing is allocated; `O(width · height · order²)`.
-    pub fn from_image(
-        image: &ImageView<'_, u8>,
+    pub fn from_image<P: Pixel>(
+        image: &ImageView<'_, P>,
         region: Region,
         intrinsics: &Intrinsics,
         order: usize,
@@ -68,7 +72,7 @@ impl Moments {
             for (i, row) in image.rows().enumerate() {
                 let y = (i as f64 - intrinsics.v0) / intrinsics.py - yg;
                 for (j, &v) in row.iter().enumerate() {
-                    let w = region.weight(v);
+                    let w = region.weight(v.value());
                     if w != 0.0 {
                         accumulate_weighted(m, (j as f64 - intrinsics.u0) / intrinsics.px - xg, y, w, order);
                     }
