@@ -11,6 +11,9 @@
 //!   sample nearest-wins), i.e. its area coverage to `1/s²`. A feature narrower than a pixel spacing that no
 //!   centre sees is missed. `s = 1` is ViSP's render: centre samples only, no anti-aliasing.
 //! - Then the sensor ([`sensor`]): optional Gaussian blur, seeded Gaussian noise, rounding to `u8`.
+//! - The output pixel is generic ([`RenderPixel`]): `u8` grey levels, or `f32` for the values before the
+//!   final rounding (a bilinear weighing, an edge pixel's mean coverage, the blurred and noisy irradiance)
+//!   through the same code, so that finite differences of renders do not see the quantization.
 //! - Rows are drawn in parallel (rayon) for images of [`PARALLEL_MIN_PIXELS`] pixels or more when
 //!   [`RenderOptions::parallel`] is set; each pixel depends only on its inputs (noise on its row's stream),
 //!   so the image is the same bit for bit either way.
@@ -50,6 +53,72 @@ pub const PARALLEL_MIN_PIXELS: usize = 1 << 16;
 
 /// The id of the background in the per-pixel target buffer.
 const BACKGROUND: u32 = u32::MAX;
+
+/// A pixel the renderer writes: `u8` (grey levels, rounded as ViSP rounds) or `f32` (the grey level before
+/// that rounding). Sealed: the renderer's arithmetic is defined for these two.
+pub trait RenderPixel: Copy + Send + Sync + private::Sealed {
+    /// The pixel of a grey level `v ∈ [0, 255]` before rounding (a texel, a bilinear weighing, a target's
+    /// level): `u8` rounds half away from zero (ViSP's `vpMath::round` of the bilinear value).
+    fn level(v: f64) -> Self;
+    /// The pixel of the mean of the `n` samples `levels` of an edge pixel: `u8` rounds each sample, then the
+    /// mean of those to nearest (`(Σ + n/2) / n` in integers); `f32` is the mean of the levels.
+    fn mean(levels: impl Iterator<Item = f64>, n: u32) -> Self;
+    /// The pixel as the sensor's `f32` irradiance.
+    fn to_f32(self) -> f32;
+    /// The pixel of the sensor's output `v` (blurred, noisy): `u8` rounds and clamps to `0..=255`, `f32`
+    /// keeps it.
+    fn from_sensor(v: f64) -> Self;
+}
+
+mod private {
+    pub trait Sealed {}
+    impl Sealed for u8 {}
+    impl Sealed for f32 {}
+}
+
+impl RenderPixel for u8 {
+    /// `f64::round` for `v ≥ 0` (`v − ⌊v⌋` is exact), without the libm call it compiles to on the baseline
+    /// x86-64 target; saturating at 0 and 255.
+    #[inline]
+    fn level(v: f64) -> Self {
+        let t = v as u32;
+        let up = v - f64::from(t) >= 0.5;
+        t.saturating_add(u32::from(up)).min(255) as u8
+    }
+    #[inline]
+    #[allow(clippy::arithmetic_side_effects, reason = "n ≤ 256 samples of ≤ 255 each, so the sum ≤ 2¹⁶; n ≥ 1")]
+    fn mean(levels: impl Iterator<Item = f64>, n: u32) -> Self {
+        let sum: u32 = levels.map(|v| u32::from(Self::level(v))).sum();
+        ((sum + n / 2) / n.max(1)) as u8
+    }
+    #[inline]
+    fn to_f32(self) -> f32 {
+        f32::from(self)
+    }
+    #[inline]
+    fn from_sensor(v: f64) -> Self {
+        v.round().clamp(0.0, 255.0) as u8
+    }
+}
+
+impl RenderPixel for f32 {
+    #[inline]
+    fn level(v: f64) -> Self {
+        v as f32
+    }
+    #[inline]
+    fn mean(levels: impl Iterator<Item = f64>, n: u32) -> Self {
+        (levels.sum::<f64>() / f64::from(n.max(1))) as f32
+    }
+    #[inline]
+    fn to_f32(self) -> f32 {
+        self
+    }
+    #[inline]
+    fn from_sensor(v: f64) -> Self {
+        v as f32
+    }
+}
 
 /// How to render.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -105,12 +174,16 @@ impl Default for RenderOptions {
 }
 
 /// A renderer for one camera: its per-pixel scratch is allocated once, so [`Renderer::render`] allocates
-/// nothing per frame (once it has seen as many targets).
+/// nothing per frame (once it has seen as many targets; `tests/render_no_alloc.rs`).
 #[derive(Debug, Clone)]
 pub struct Renderer {
     camera: Camera,
     options: RenderOptions,
     placed: Vec<Placed>,
+    /// Without distortion, `x` of each column and `y` of each row (`camera.normalized` is separable then);
+    /// empty with distortion.
+    xs: Vec<f64>,
+    ys: Vec<f64>,
     ids: Vec<u32>,
     kernel: Vec<f32>,
     work: Vec<f32>,
@@ -128,10 +201,20 @@ impl Renderer {
         let filtered = options.blur_sigma > 0.0 || options.noise_sigma > 0.0;
         let kernel = if options.blur_sigma > 0.0 { sensor::gaussian_kernel(options.blur_sigma) } else { Vec::new() };
         let float_len = if filtered { n } else { 0 };
+        // The same numbers as `camera.normalized(u, v)` at every pixel: `(u − u0)/px` and `(v − v0)/py`,
+        // times the distortion factor 1.
+        let (xs, ys) = if camera.distortion.is_some() {
+            (Vec::new(), Vec::new())
+        } else {
+            let xs = (0..camera.width).map(|j| camera.normalized(f64::from(j), 0.0).x).collect();
+            (xs, (0..camera.height).map(|i| camera.normalized(0.0, f64::from(i)).y).collect())
+        };
         Ok(Self {
             camera,
             options,
             placed: Vec::new(),
+            xs,
+            ys,
             ids: vec![BACKGROUND; n],
             kernel,
             work: vec![0.0; float_len],
@@ -149,11 +232,11 @@ impl Renderer {
     }
 
     /// Renders `targets` (object frame) seen from `c_from_o` into `out` (`height` rows of `width` pixels,
-    /// row-major).
+    /// row-major): grey levels (`u8`) or the levels before rounding (`f32`, see [`RenderPixel`]).
     ///
     /// Errors, before anything is written: `out` of the wrong length (`LengthMismatch`), a pose that is not
     /// rigid or not finite (naming `cMo`), more than `u32::MAX − 1` targets.
-    pub fn render(&mut self, targets: &[Target], c_from_o: &Pose, out: &mut [u8]) -> Result<()> {
+    pub fn render<P: RenderPixel>(&mut self, targets: &[Target], c_from_o: &Pose, out: &mut [P]) -> Result<()> {
         let width = self.camera.width as usize;
         let n = self.ids.len();
         if out.len() != n {
@@ -178,13 +261,25 @@ impl Renderer {
         }));
         let parallel = self.options.parallel && n >= PARALLEL_MIN_PIXELS;
         let scene = Scene { camera: &camera, targets, placed: &self.placed };
+        let s = self.options.samples;
+        // Only the edge pass reads the ids.
+        let keep_ids = s > 1;
 
         // Pass 1: the centre of every pixel.
-        let centres = |(i, (row, ids)): (usize, (&mut [u8], &mut [u32]))| {
-            for (j, (px, id)) in row.iter_mut().zip(ids.iter_mut()).enumerate() {
-                let (k, value) = scene.sample(j as f64, i as f64);
-                *px = value;
-                *id = k;
+        let (xs, ys): (&[f64], &[f64]) = (&self.xs, &self.ys);
+        let centres = |(i, (row, ids)): (usize, (&mut [P], &mut [u32]))| {
+            let v = i as f64;
+            let put = |(px, id): (&mut P, &mut u32), (k, value): (u32, f64)| {
+                *px = P::level(value);
+                if keep_ids {
+                    *id = k;
+                }
+            };
+            let pixels = row.iter_mut().zip(ids.iter_mut()).enumerate();
+            match ys.get(i) {
+                // No distortion: the normalized coordinates of the row and of each column.
+                Some(&y) => pixels.zip(xs).for_each(|((j, p), &x)| put(p, scene.sample_at(x, y, j as f64, v))),
+                None => pixels.for_each(|(j, p)| put(p, scene.sample(j as f64, v))),
             }
         };
         if parallel {
@@ -194,13 +289,13 @@ impl Renderer {
         }
 
         // Pass 2: the edge pixels, supersampled.
-        let s = self.options.samples;
-        if s > 1 {
+        if keep_ids {
             let ids: &[u32] = &self.ids;
             let height = camera.height as usize;
-            let edges = |(i, row): (usize, &mut [u8])| {
+            let edges = |(i, row): (usize, &mut [P])| {
+                let edge = EdgeRows::new(ids, width, height, i);
                 for (j, px) in row.iter_mut().enumerate() {
-                    if is_edge(ids, width, height, i, j) {
+                    if edge.is_edge(j) {
                         *px = scene.coverage(j as f64, i as f64, s);
                     }
                 }
@@ -215,7 +310,7 @@ impl Renderer {
         // The sensor.
         let o = self.options;
         if o.blur_sigma > 0.0 || o.noise_sigma > 0.0 {
-            self.work.iter_mut().zip(out.iter()).for_each(|(w, &p)| *w = f32::from(p));
+            self.work.iter_mut().zip(out.iter()).for_each(|(w, &p)| *w = p.to_f32());
             if o.blur_sigma > 0.0 {
                 sensor::blur(&mut self.work, &mut self.scratch, width, &self.kernel, parallel);
             }
@@ -247,14 +342,21 @@ struct Scene<'a> {
 }
 
 impl Scene<'_> {
-    /// The nearest target on the ray through pixel `(u, v)` and its grey level, or the background.
+    /// The nearest target on the ray through pixel `(u, v)` and its grey level before rounding, or the
+    /// background.
     #[inline]
-    fn sample(&self, u: f64, v: f64) -> (u32, u8) {
+    fn sample(&self, u: f64, v: f64) -> (u32, f64) {
         let xy = self.camera.normalized(u, v);
-        let mut best = (BACKGROUND, 0u8);
+        self.sample_at(xy.x, xy.y, u, v)
+    }
+
+    /// [`Scene::sample`] of pixel `(u, v)` whose normalized coordinates `(x, y)` are known.
+    #[inline(always)]
+    fn sample_at(&self, x: f64, y: f64, u: f64, v: f64) -> (u32, f64) {
+        let mut best = (BACKGROUND, 0.0);
         let mut nearest = f64::INFINITY;
         for (k, (placed, target)) in self.placed.iter().zip(self.targets).enumerate() {
-            if let Some((z, value)) = hit(placed, target, xy.x, xy.y, u, v)
+            if let Some((z, value)) = hit(placed, target, x, y, u, v)
                 && z < nearest
             {
                 nearest = z;
@@ -264,31 +366,43 @@ impl Scene<'_> {
         best
     }
 
-    /// The mean of `s × s` samples over the square of pixel `(u, v)`, rounded.
-    #[allow(clippy::arithmetic_side_effects, reason = "s ≤ 16: at most 256 samples of ≤ 255 each, and 2 s ≤ 32")]
-    fn coverage(&self, u: f64, v: f64, s: u32) -> u8 {
+    /// The mean of `s × s` samples over the square of pixel `(u, v)` ([`RenderPixel::mean`]).
+    fn coverage<P: RenderPixel>(&self, u: f64, v: f64, s: u32) -> P {
         let step = 1.0 / f64::from(s);
-        let mut sum = 0u32;
-        for a in 0..s {
+        let levels = (0..s).flat_map(|a| {
             let dv = (f64::from(a) + 0.5) * step - 0.5;
-            for b in 0..s {
+            (0..s).map(move |b| {
                 let du = (f64::from(b) + 0.5) * step - 0.5;
-                sum += u32::from(self.sample(u + du, v + dv).1);
-            }
-        }
-        let n = s * s;
-        ((sum + n / 2) / n) as u8
+                self.sample(u + du, v + dv).1
+            })
+        });
+        P::mean(levels, s.saturating_mul(s))
     }
 }
 
-/// Whether a neighbour of pixel `(i, j)` (8-connected, inside the image) sees another target than its centre.
-#[inline]
-fn is_edge(ids: &[u32], width: usize, height: usize, i: usize, j: usize) -> bool {
-    let at = |r: usize, c: usize| ids.get(r.saturating_mul(width).saturating_add(c)).copied();
-    let own = at(i, j);
-    let rows = i.saturating_sub(1)..=i.saturating_add(1).min(height.saturating_sub(1));
-    rows.into_iter().any(|r| {
-        let cols = j.saturating_sub(1)..=j.saturating_add(1).min(width.saturating_sub(1));
-        cols.into_iter().any(|c| at(r, c) != own)
-    })
+/// The rows of ids round row `i` (the row above and below clamped to the image: a clamped row is row `i`
+/// itself, whose comparisons are made anyway), to tell the edge pixels of row `i`.
+struct EdgeRows<'a> {
+    up: &'a [u32],
+    mid: &'a [u32],
+    down: &'a [u32],
+    width: usize,
+}
+
+impl<'a> EdgeRows<'a> {
+    fn new(ids: &'a [u32], width: usize, height: usize, i: usize) -> Self {
+        let line = |r: usize| ids.get(r.saturating_mul(width)..).and_then(|l| l.get(..width)).unwrap_or(&[]);
+        let below = i.saturating_add(1).min(height.saturating_sub(1));
+        Self { up: line(i.saturating_sub(1)), mid: line(i), down: line(below), width }
+    }
+
+    /// Whether a neighbour of pixel `j` of the row (8-connected, inside the image) sees another target than
+    /// its centre.
+    #[inline]
+    fn is_edge(&self, j: usize) -> bool {
+        let Some(&own) = self.mid.get(j) else { return false };
+        let cols = j.saturating_sub(1)..j.saturating_add(2).min(self.width);
+        let differs = |line: &[u32]| line.get(cols.clone()).is_some_and(|w| w.iter().any(|&k| k != own));
+        differs(self.up) || differs(self.mid) || differs(self.down)
+    }
 }

@@ -9,6 +9,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use rayon::prelude::*;
 
+use super::RenderPixel;
+
 /// The normalised kernel `w_k`, `k = −K..=K`, `K = ⌈3σ⌉` (σ > 0 and finite, checked by the caller).
 pub(crate) fn gaussian_kernel(sigma: f64) -> Vec<f32> {
     let half = (3.0 * sigma).ceil() as i32;
@@ -61,10 +63,18 @@ pub(crate) fn blur(image: &mut [f32], scratch: &mut [f32], width: usize, kernel:
     }
 }
 
-/// Adds noise of `sigma` grey levels (stream `seed`, one per row) to `image` and rounds it into `out`.
-pub(crate) fn quantize(image: &[f32], out: &mut [u8], width: usize, sigma: f64, seed: u64, parallel: bool) {
+/// Adds noise of `sigma` grey levels (stream `seed`, one per row) to `image` and writes it into `out`
+/// ([`RenderPixel::from_sensor`]: rounded for `u8`).
+pub(crate) fn quantize<P: RenderPixel>(
+    image: &[f32],
+    out: &mut [P],
+    width: usize,
+    sigma: f64,
+    seed: u64,
+    parallel: bool,
+) {
     let normal = Normal::new(0.0, sigma).ok().filter(|_| sigma > 0.0);
-    let row = |(i, (dst, src)): (usize, (&mut [u8], &[f32]))| {
+    let row = |(i, (dst, src)): (usize, (&mut [P], &[f32]))| {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(i as u64);
         for (d, &s) in dst.iter_mut().zip(src) {
@@ -72,7 +82,7 @@ pub(crate) fn quantize(image: &[f32], out: &mut [u8], width: usize, sigma: f64, 
                 Some(n) => f64::from(s) + n.sample(&mut rng),
                 None => f64::from(s),
             };
-            *d = noisy.round().clamp(0.0, 255.0) as u8;
+            *d = P::from_sensor(noisy);
         }
     };
     if parallel {

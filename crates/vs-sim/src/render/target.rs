@@ -8,7 +8,7 @@
 //! of it (clipped exactly, per ray), and a plane seen edge-on (`d = 0`) draws nothing.
 #![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
-use super::texture::{Interpolation, fetch};
+use super::texture::{Interpolation, Texels};
 use crate::error::{Error, Result};
 use crate::image::{GrayImage, check_size};
 use crate::projection::{Circle3, Polygon3, check_points, orthogonal};
@@ -298,9 +298,9 @@ fn inside(local: &[[f64; 2]], a: f64, b: f64) -> bool {
 }
 
 /// Where ray `(x, y, 1)` through pixel `(u, v)` meets `placed` (built from `target`): the depth and the grey
-/// level there, if it does.
+/// level there before rounding (see [`Texels::fetch`]), if it does.
 #[inline]
-pub(crate) fn hit(placed: &Placed, target: &Target, x: f64, y: f64, u: f64, v: f64) -> Option<(f64, u8)> {
+pub(crate) fn hit(placed: &Placed, target: &Target, x: f64, y: f64, u: f64, v: f64) -> Option<(f64, f64)> {
     let r = Vec3::new(x, y, 1.0);
     match (placed, target) {
         (Placed::Plane { n, d, du, cu, dv, cv }, Target::Plane(p)) => {
@@ -308,21 +308,21 @@ pub(crate) fn hit(placed: &Placed, target: &Target, x: f64, y: f64, u: f64, v: f
             let (tu, tv) = (t * r.dot(du) - cu, t * r.dot(dv) - cv);
             (tu > 0.0 && tv > 0.0 && tu < 1.0 && tv < 1.0).then(|| {
                 let tex = &p.texture;
-                let value = fetch(tex.as_raw(), tex.width() as usize, tex.height() as usize, p.interpolation, tu, tv);
-                (t, value)
+                let texels = Texels::new(tex.as_raw(), tex.width() as usize, tex.height() as usize);
+                (t, texels.fetch(p.interpolation, tu, tv))
             })
         }
         (Placed::Polygon { n, d, e1, c1, e2, c2 }, Target::Polygon(p)) => {
             let t = depth(n, *d, &r)?;
-            inside(&p.local, t * r.dot(e1) - c1, t * r.dot(e2) - c2).then_some((t, p.value))
+            inside(&p.local, t * r.dot(e1) - c1, t * r.dot(e2) - c2).then_some((t, f64::from(p.value)))
         }
         (Placed::Disc { n, d, c, r2 }, Target::Disc(disc)) => {
             let t = depth(n, *d, &r)?;
-            ((r * t - c).norm_squared() < *r2).then_some((t, disc.value))
+            ((r * t - c).norm_squared() < *r2).then_some((t, f64::from(disc.value)))
         }
         (Placed::Dot { uc, vc, r2, z }, Target::Dot(dot)) => {
             let (du, dv) = (u - uc, v - vc);
-            (du * du + dv * dv < *r2).then_some((*z, dot.value))
+            (du * du + dv * dv < *r2).then_some((*z, f64::from(dot.value)))
         }
         _ => None,
     }

@@ -52,30 +52,55 @@ impl FromStr for Interpolation {
     }
 }
 
-/// The texel value at texture coordinates `(u, v) ∈ (0, 1)²` of the `width × height` row-major `texels`
-/// (`width, height ≥ 1`, `texels.len() = width · height`, checked where the plane is built; a texel that is
-/// not there reads 0).
-#[inline]
-#[allow(
-    clippy::arithmetic_side_effects,
-    reason = "u, v ∈ (0, 1) keep r, c below the sides, so r · width + c < width · height ≤ 2²⁸ and r + 1, c + 1 \
-              do not overflow"
-)]
-pub(crate) fn fetch(texels: &[u8], width: usize, height: usize, interpolation: Interpolation, u: f64, v: f64) -> u8 {
-    let i = v * (height - 1) as f64;
-    let j = u * (width - 1) as f64;
-    let at = |r: usize, c: usize| -> f64 { texels.get(r * width + c).map_or(0.0, |&t| f64::from(t)) };
-    match interpolation {
-        Interpolation::Simple => at(i as usize, j as usize) as u8,
-        Interpolation::Bilinear => {
-            let (r, c) = (i.floor(), j.floor());
-            let (row_w, col_w) = (i - r, j - c);
-            let (row_f, col_f) = (1.0 - row_w, 1.0 - col_w);
-            let (r, c) = (r as usize, c as usize);
-            let (r1, c1) = ((r + 1).min(height - 1), (c + 1).min(width - 1));
-            let value =
-                (at(r, c) * row_f + at(r1, c) * row_w) * col_f + (at(r, c1) * row_f + at(r1, c1) * row_w) * col_w;
-            value.round() as u8
+/// A texture's texels and sides, read by [`Texels::fetch`] (`width, height ≥ 1`, `texels.len() = width ·
+/// height`, checked where the plane is built; a texel that is not there reads 0).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Texels<'a> {
+    texels: &'a [u8],
+    width: usize,
+    /// `width − 1` and `height − 1`, as the fetch scales by them.
+    last_col: usize,
+    last_row: usize,
+    cols: f64,
+    rows: f64,
+}
+
+impl<'a> Texels<'a> {
+    /// The `width × height` row-major `texels`.
+    #[inline]
+    pub(crate) fn new(texels: &'a [u8], width: usize, height: usize) -> Self {
+        let (last_col, last_row) = (width.saturating_sub(1), height.saturating_sub(1));
+        Self { texels, width, last_col, last_row, cols: last_col as f64, rows: last_row as f64 }
+    }
+
+    /// The grey level at texture coordinates `(u, v) ∈ (0, 1)²`, before rounding: a texel for
+    /// [`Interpolation::Simple`], the bilinear weighing in `f64` for [`Interpolation::Bilinear`] (which
+    /// ViSP rounds half away from zero, as [`super::RenderPixel`] for `u8` does).
+    ///
+    /// `⌊i⌋` is `i as usize` here (`i ≥ 0`): the same number as `f64::floor`, which compiles to a libm call
+    /// on the baseline x86-64 target.
+    #[inline]
+    #[allow(
+        clippy::arithmetic_side_effects,
+        reason = "u, v ∈ (0, 1) keep r, c below the sides, so r · width + c < width · height ≤ 2²⁸ and r + 1, c + 1 \
+                  do not overflow"
+    )]
+    pub(crate) fn fetch(&self, interpolation: Interpolation, u: f64, v: f64) -> f64 {
+        let i = v * self.rows;
+        let j = u * self.cols;
+        let (r, c) = (i as usize, j as usize);
+        let row = |r: usize| self.texels.get(r * self.width..).unwrap_or(&[]);
+        let at = |line: &[u8], c: usize| -> f64 { line.get(c).map_or(0.0, |&t| f64::from(t)) };
+        match interpolation {
+            Interpolation::Simple => at(row(r), c),
+            Interpolation::Bilinear => {
+                let (row_w, col_w) = (i - r as f64, j - c as f64);
+                let (row_f, col_f) = (1.0 - row_w, 1.0 - col_w);
+                let (r1, c1) = ((r + 1).min(self.last_row), (c + 1).min(self.last_col));
+                let (top, bottom) = (row(r), row(r1));
+                (at(top, c) * row_f + at(bottom, c) * row_w) * col_f
+                    + (at(top, c1) * row_f + at(bottom, c1) * row_w) * col_w
+            }
         }
     }
 }
@@ -83,16 +108,18 @@ pub(crate) fn fetch(texels: &[u8], width: usize, height: usize, interpolation: I
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::RenderPixel;
 
     #[test]
     fn bilinear_rounds_like_visp() {
         // 2 × 2 texture 0 10 / 20 30: the centre is 15; 14.9 rounds to 15, 14.4 to 14.
-        let t = [0, 10, 20, 30];
-        assert_eq!(fetch(&t, 2, 2, Interpolation::Bilinear, 0.5, 0.5), 15);
-        assert_eq!(fetch(&t, 2, 2, Interpolation::Bilinear, 0.49, 0.5), 15);
-        assert_eq!(fetch(&t, 2, 2, Interpolation::Bilinear, 0.44, 0.5), 14);
-        assert_eq!(fetch(&t, 2, 2, Interpolation::Simple, 0.99, 0.99), 0);
+        let t = Texels::new(&[0, 10, 20, 30], 2, 2);
+        let grey = |i, u, v| u8::level(t.fetch(i, u, v));
+        assert_eq!(grey(Interpolation::Bilinear, 0.5, 0.5), 15);
+        assert_eq!(grey(Interpolation::Bilinear, 0.49, 0.5), 15);
+        assert_eq!(grey(Interpolation::Bilinear, 0.44, 0.5), 14);
+        assert_eq!(grey(Interpolation::Simple, 0.99, 0.99), 0);
         // One row: the horizontal branch.
-        assert_eq!(fetch(&[0, 100], 2, 1, Interpolation::Bilinear, 0.25, 0.5), 25);
+        assert_eq!(u8::level(Texels::new(&[0, 100], 2, 1).fetch(Interpolation::Bilinear, 0.25, 0.5)), 25);
     }
 }
