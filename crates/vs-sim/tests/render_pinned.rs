@@ -16,7 +16,8 @@ fn texture() -> image::GrayImage {
 }
 
 fn plane(interpolation: Interpolation) -> Target {
-    let c = [Vec3::new(-0.2, -0.2, 0.0), Vec3::new(0.2, -0.2, 0.0), Vec3::new(0.2, 0.2, 0.0), Vec3::new(-0.2, 0.2, 0.0)];
+    let c =
+        [Vec3::new(-0.2, -0.2, 0.0), Vec3::new(0.2, -0.2, 0.0), Vec3::new(0.2, 0.2, 0.0), Vec3::new(-0.2, 0.2, 0.0)];
     TexturedPlane::new(texture(), c, interpolation).unwrap().into()
 }
 
@@ -46,9 +47,12 @@ fn cases() -> Vec<(&'static str, u64)> {
     }
     let scene = [
         plane(Interpolation::Bilinear),
-        Polygon::new(&[Vec3::new(-0.05, -0.05, -0.05), Vec3::new(0.06, -0.04, -0.05), Vec3::new(0.0, 0.07, -0.05)], 250)
-            .unwrap()
-            .into(),
+        Polygon::new(
+            &[Vec3::new(-0.05, -0.05, -0.05), Vec3::new(0.06, -0.04, -0.05), Vec3::new(0.0, 0.07, -0.05)],
+            250,
+        )
+        .unwrap()
+        .into(),
         Disc::new(&Vec3::new(0.1, 0.1, -0.1), &Vec3::new(0.1, 0.0, 1.0), 0.03, 30).unwrap().into(),
         Dot::new(&Vec3::new(-0.12, 0.1, -0.02), 4.5, 180).unwrap().into(),
     ];
@@ -71,8 +75,18 @@ fn cases() -> Vec<(&'static str, u64)> {
 #[test]
 fn renders_are_pinned() {
     const PINNED: [u64; 12] = [
-        0xc7ebcd6b2b5c2260, 0x91e5047fc84a56cd, 0x8d3cc32821ffb85b, 0xcfff5193452482aa, 0xe54fbbeb55f866d8, 0x21e393e1aba3d970,
-        0xbd740c352e85e1ca, 0xa24fc848fa72bd0a, 0xa1495fc011f1b352, 0xbbb4effb7f8c37d3, 0x4d9454140efd4b39, 0x79a5020ada5c264f,
+        0xc7ebcd6b2b5c2260,
+        0x91e5047fc84a56cd,
+        0x8d3cc32821ffb85b,
+        0xcfff5193452482aa,
+        0xe54fbbeb55f866d8,
+        0x21e393e1aba3d970,
+        0xbd740c352e85e1ca,
+        0xa24fc848fa72bd0a,
+        0xa1495fc011f1b352,
+        0xbbb4effb7f8c37d3,
+        0x4d9454140efd4b39,
+        0x79a5020ada5c264f,
     ];
     let got: Vec<u64> = cases().into_iter().map(|(_, h)| h).collect();
     assert_eq!(got, PINNED, "a render moved (see the printed hashes)");
