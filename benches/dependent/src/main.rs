@@ -11,6 +11,7 @@
 //!   `panda_hand`), over 1024 random configurations within the limits: FK, FK + Jacobian (tip = `LOCAL`,
 //!   base = `LOCAL_WORLD_ALIGNED`);
 //! * `simulate_points_per_iteration`: scenario A's whole 400-iteration run, divided by 400;
+//! * `render_640x480_bilinear`: ViSP's textured plane filling a 640 × 480 image, bilinear, one core.
 //! * `convergence_map_iterations_per_s`: 1000 runs × 400 iterations on every core (wall time, a throughput).
 //!
 //! Usage: `vs-as-dependency [--quick] [--json OUT]`. Prints one line per case: name, median, min (ns).
@@ -25,6 +26,8 @@ use vs_core::math::Pose;
 use vs_core::se3::exp_se3;
 use vs_core::stack::Stack;
 use vs_sim::batch::{Progress, convergence_map};
+use vs_sim::camera::Camera;
+use vs_sim::render::{Interpolation, RenderOptions, Renderer, Target, TexturedPlane};
 use vs_sim::robot::{JacobianFrame, Robot};
 use vs_sim::scenario::{self, SQUARE};
 use vs_sim::simulator::{Config, simulate_points};
@@ -209,6 +212,21 @@ fn main() {
         black_box(simulate_points(&pts, black_box(&c0), &cd, &cfg).expect("runs"));
     });
     report(t.map(|t| Timing { median: t.median / cfg.iterations as f64, min: t.min / cfg.iterations as f64, ..t }));
+
+    // The renderer: a 640 × 480 bilinear render of ViSP's textured plane filling the image, one core.
+    let texture = vs_sim::image::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/visp_images/texture.pgm"))
+        .expect("texture");
+    let corners =
+        [Vector3::new(-0.2, -0.2, 0.0), Vector3::new(0.2, -0.2, 0.0), Vector3::new(0.2, 0.2, 0.0), Vector3::new(-0.2, 0.2, 0.0)];
+    let plane = TexturedPlane::new(texture, corners, Interpolation::Bilinear).expect("plane");
+    let targets = [Target::from(plane)];
+    let cam = Camera::new(800.0, 800.0, 320.0, 240.0, 640, 480).expect("camera");
+    let c_from_o = Pose::new(Vector3::new(0.01, -0.02, 0.3), Vector3::new(0.05, -0.03, 0.1));
+    let mut renderer = Renderer::new(cam, RenderOptions { parallel: false, ..RenderOptions::VISP }).expect("renderer");
+    let mut image = vec![0u8; 640 * 480];
+    report(time_calls("render_640x480_bilinear", n / 2000 + 1, repeats, |_| {
+        renderer.render(black_box(&targets), &c_from_o, &mut image).expect("render");
+    }));
 
     // The batch engine: iterations per second on every core (wall clock).
     let initial: Vec<Pose> = (0..1000)

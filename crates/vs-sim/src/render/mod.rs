@@ -278,7 +278,10 @@ impl Renderer {
             let pixels = row.iter_mut().zip(ids.iter_mut()).enumerate();
             match ys.get(i) {
                 // No distortion: the normalized coordinates of the row and of each column.
-                Some(&y) => pixels.zip(xs).for_each(|((j, p), &x)| put(p, scene.sample_at(x, y, j as f64, v))),
+                // `j < width ≤ 2²⁸`: through `u32`, one conversion instruction (`usize` takes a sequence).
+                Some(&y) => {
+                    pixels.zip(xs).for_each(|((j, p), &x)| put(p, scene.sample_at(x, y, f64::from(j as u32), v)))
+                }
                 None => pixels.for_each(|(j, p)| put(p, scene.sample(j as f64, v))),
             }
         };

@@ -8,7 +8,7 @@
 //! of it (clipped exactly, per ray), and a plane seen edge-on (`d = 0`) draws nothing.
 #![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
-use super::texture::{Interpolation, Texels};
+use super::texture::{Interpolation, Sides, Texels};
 use crate::error::{Error, Result};
 use crate::image::{GrayImage, check_size};
 use crate::projection::{Circle3, Polygon3, check_points, orthogonal};
@@ -34,6 +34,7 @@ pub struct TexturedPlane {
     normal: Vec3,
     dual_u: Vec3,
     dual_v: Vec3,
+    sides: Sides,
 }
 
 impl TexturedPlane {
@@ -69,6 +70,7 @@ impl TexturedPlane {
         let (uu, uv, vv) = (bu.dot(&bu), bu.dot(&bv), bv.dot(&bv));
         let det = uu * vv - uv * uv;
         Ok(Self {
+            sides: Sides::new(texture.width() as usize, texture.height() as usize),
             texture,
             corners,
             interpolation,
@@ -280,7 +282,8 @@ impl Target {
 #[inline]
 fn depth(n: &Vec3, d: f64, r: &Vec3) -> Option<f64> {
     let t = d / n.dot(r);
-    (t > 0.0 && t.is_finite()).then_some(t)
+    // `0 < t < ∞` (false for NaN): `is_finite` compiles to integer bit tests on the baseline target.
+    (t > 0.0 && t < f64::INFINITY).then_some(t)
 }
 
 /// Even-odd test of point `(a, b)` against the closed polygon `local`.
@@ -306,11 +309,8 @@ pub(crate) fn hit(placed: &Placed, target: &Target, x: f64, y: f64, u: f64, v: f
         (Placed::Plane { n, d, du, cu, dv, cv }, Target::Plane(p)) => {
             let t = depth(n, *d, &r)?;
             let (tu, tv) = (t * r.dot(du) - cu, t * r.dot(dv) - cv);
-            (tu > 0.0 && tv > 0.0 && tu < 1.0 && tv < 1.0).then(|| {
-                let tex = &p.texture;
-                let texels = Texels::new(tex.as_raw(), tex.width() as usize, tex.height() as usize);
-                (t, texels.fetch(p.interpolation, tu, tv))
-            })
+            (tu > 0.0 && tv > 0.0 && tu < 1.0 && tv < 1.0)
+                .then(|| (t, Texels::with_sides(p.texture.as_raw(), p.sides).fetch(p.interpolation, tu, tv)))
         }
         (Placed::Polygon { n, d, e1, c1, e2, c2 }, Target::Polygon(p)) => {
             let t = depth(n, *d, &r)?;

@@ -57,6 +57,13 @@ impl FromStr for Interpolation {
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Texels<'a> {
     texels: &'a [u8],
+    sides: Sides,
+}
+
+/// A texture's sides as the fetch reads them, computed once per texture (the integer-to-float conversions
+/// cost more than the fetch on the baseline x86-64 target).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Sides {
     width: usize,
     /// `width − 1` and `height − 1`, as the fetch scales by them.
     last_col: usize,
@@ -65,19 +72,32 @@ pub(crate) struct Texels<'a> {
     rows: f64,
 }
 
+impl Sides {
+    /// The sides of a `width × height` texture.
+    pub(crate) fn new(width: usize, height: usize) -> Self {
+        let (last_col, last_row) = (width.saturating_sub(1), height.saturating_sub(1));
+        Self { width, last_col, last_row, cols: last_col as f64, rows: last_row as f64 }
+    }
+}
+
 impl<'a> Texels<'a> {
     /// The `width × height` row-major `texels`.
-    #[inline]
+    #[cfg(test)]
     pub(crate) fn new(texels: &'a [u8], width: usize, height: usize) -> Self {
-        let (last_col, last_row) = (width.saturating_sub(1), height.saturating_sub(1));
-        Self { texels, width, last_col, last_row, cols: last_col as f64, rows: last_row as f64 }
+        Self { texels, sides: Sides::new(width, height) }
+    }
+
+    /// The row-major `texels` of a texture of `sides`.
+    #[inline]
+    pub(crate) fn with_sides(texels: &'a [u8], sides: Sides) -> Self {
+        Self { texels, sides }
     }
 
     /// The grey level at texture coordinates `(u, v) ∈ (0, 1)²`, before rounding: a texel for
     /// [`Interpolation::Simple`], the bilinear weighing in `f64` for [`Interpolation::Bilinear`] (which
     /// ViSP rounds half away from zero, as [`super::RenderPixel`] for `u8` does).
     ///
-    /// `⌊i⌋` is `i as usize` here (`i ≥ 0`): the same number as `f64::floor`, which compiles to a libm call
+    /// `⌊i⌋` is `i as u32` here (`i ≥ 0`): the same number as `f64::floor`, which compiles to a libm call
     /// on the baseline x86-64 target.
     #[inline]
     #[allow(
@@ -86,17 +106,20 @@ impl<'a> Texels<'a> {
                   do not overflow"
     )]
     pub(crate) fn fetch(&self, interpolation: Interpolation, u: f64, v: f64) -> f64 {
-        let i = v * self.rows;
-        let j = u * self.cols;
-        let (r, c) = (i as usize, j as usize);
-        let row = |r: usize| self.texels.get(r * self.width..).unwrap_or(&[]);
+        let i = v * self.sides.rows;
+        let j = u * self.sides.cols;
+        // Through `u32` (the sides are below 2²⁸): one conversion instruction each way, where `usize` takes
+        // an unsigned 64-bit sequence on the baseline target.
+        let (r32, c32) = (i as u32, j as u32);
+        let (r, c) = (r32 as usize, c32 as usize);
+        let row = |r: usize| self.texels.get(r * self.sides.width..).unwrap_or(&[]);
         let at = |line: &[u8], c: usize| -> f64 { line.get(c).map_or(0.0, |&t| f64::from(t)) };
         match interpolation {
             Interpolation::Simple => at(row(r), c),
             Interpolation::Bilinear => {
-                let (row_w, col_w) = (i - r as f64, j - c as f64);
+                let (row_w, col_w) = (i - f64::from(r32), j - f64::from(c32));
                 let (row_f, col_f) = (1.0 - row_w, 1.0 - col_w);
-                let (r1, c1) = ((r + 1).min(self.last_row), (c + 1).min(self.last_col));
+                let (r1, c1) = ((r + 1).min(self.sides.last_row), (c + 1).min(self.sides.last_col));
                 let (top, bottom) = (row(r), row(r1));
                 (at(top, c) * row_f + at(bottom, c) * row_w) * col_f
                     + (at(top, c1) * row_f + at(bottom, c1) * row_w) * col_w
