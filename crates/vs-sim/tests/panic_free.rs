@@ -31,6 +31,8 @@ const LINTED: &[&str] = &[
     "vs-sim/src/camera.rs",
     "vs-sim/src/basis.rs",
     "vs-sim/src/blob.rs",
+    "vs-sim/src/photometric_loop.rs",
+    "vs-sim/src/rendered_points.rs",
     "vs-sim/src/render/mod.rs",
     "vs-sim/src/render/target.rs",
     "vs-sim/src/render/texture.rs",
@@ -39,6 +41,7 @@ const LINTED: &[&str] = &[
     "vs-py/src/features.rs",
     "vs-py/src/sim.rs",
     "vs-py/src/image.rs",
+    "vs-py/src/pixel_loop.rs",
     "vs-py/src/robot_loop.rs",
     "vs-py/src/robot.rs",
 ];
