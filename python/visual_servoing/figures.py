@@ -13,6 +13,11 @@ writes into ``--out``:
 - ``sphere_hybrid.png`` — the hybrid task on a sphere [6.92]–[6.97]: the ellipse kept centred at its size
   (3 constraints, a pivot-ball link) while a constant secondary velocity along x, through the projector
   ``I − W⁺W``, turns the camera round the sphere: the components of ``s`` and of ``v_c``;
+- ``photometric.png`` — photometric servoing (Collewet & Marchand, ViSP's law and defaults) on a textured
+  plane through rendered 160 × 120 images from a start 7 cm and 5° off: initial, desired and difference
+  images at the start and the end, ``‖I − I*‖`` per iteration, ``v_c``;
+- ``points_rendered.png`` — scenario A's 4-point IBVS on discs rendered in each frame and measured as blob
+  centroids, against the analytic run: image trajectories, ``‖e‖``, the centroid bias;
 - ``convergence_map.png`` — a batch run: iterations to ``‖e‖ < 1e-3`` of 4-point IBVS over initial
   rotations about the optical axis and tilts;
 - ``summary.csv`` — per figure: iterations to ``‖e‖ < 1e-3``, final ``‖e‖``, peak ``|v|`` (cm/s) and
@@ -35,7 +40,18 @@ import numpy as np
 
 from . import _vs
 from ._vs import scenario
-from .simulation import HybridRun, Result, convergence_map, simulate_lines, simulate_points, simulate_sphere_hybrid
+from .simulation import (
+    HybridRun,
+    PhotometricResult,
+    RenderedResult,
+    Result,
+    convergence_map,
+    simulate_lines,
+    simulate_photometric,
+    simulate_points,
+    simulate_points_rendered,
+    simulate_sphere_hybrid,
+)
 
 TOL = 1e-3
 #: The scenario's gain, sampling period and run length (:mod:`visual_servoing.scenario`).
@@ -121,6 +137,35 @@ def convergence_grid(
     return rz, tilt, values.reshape(len(tilt), len(rz))
 
 
+def texture(size: int = 200) -> np.ndarray:
+    """A smooth procedural texture (size, size) uint8: a sum of sinusoids of periods 80 to 150 texels (6 to 12 cm
+    on the 0.4 m plane: a photometric loop converges from a few centimetres off; periods of 40 texels do not)."""
+    i, j = np.mgrid[0:size, 0:size].astype(float)
+    t = 128 + 50 * np.sin(2 * np.pi * j / 80.0) * np.cos(2 * np.pi * i / 110.0) + 40 * np.sin(2 * np.pi * (i + j) / 150.0)
+    return np.clip(np.rint(t), 0, 255).astype(np.uint8)
+
+
+#: The textured 0.4 m square of the photometric figure (texture top-left, top-right, bottom-right, bottom-left).
+PLANE_CORNERS = np.array([[-0.2, -0.2, 0.0], [0.2, -0.2, 0.0], [0.2, 0.2, 0.0], [-0.2, 0.2, 0.0]])
+
+
+def photometric_run(iterations: int = 150) -> PhotometricResult:
+    """Photometric servoing from ``(3, −2, 65) cm, (3, −2, 4)°`` to ``(0, 0, 60) cm`` on :func:`texture` with
+    a 160 × 120 camera, ``px = py = 300``: ViSP's law (λ = 30, μ = 0.01 then 1e-4, H of the desired image)."""
+    cdMo = _vs.pose([0.0, 0.0, 0.6], [0.0, 0.0, 0.0])
+    cMo = _vs.pose([0.03, -0.02, 0.65], np.radians([3.0, -2.0, 4.0]))
+    return simulate_photometric(texture(), PLANE_CORNERS, cMo, cdMo, (300.0, 300.0, 80.0, 60.0), (120, 160),
+                                iterations=iterations)
+
+
+def rendered_points_run() -> Tuple[RenderedResult, Result]:
+    """Scenario A through rendered discs (2 cm radius) and the analytic run from the same start."""
+    cMo, cdMo = scenario.poses_a()
+    rendered = simulate_points_rendered(scenario.square(), cMo, cdMo, "current", **_SCENARIO)
+    analytic = simulate_points(scenario.square(), cMo, cdMo, "ibvs", "current", **_SCENARIO)
+    return rendered, analytic
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m visual_servoing.figures", description=__doc__.split("\n")[0])
     parser.add_argument("--out", default="figures", help="output folder (created if needed)")
@@ -153,6 +198,24 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     fig = plot.hybrid_figure(sphere, title=r"hybrid task: sphere centred at its size, $v_2 = (0.2, 0, 0, 0, 0, 0)$ "
                                            r"through $I - W^+W$")
     path = out / "sphere_hybrid.png"
+    fig.savefig(path, dpi=args.dpi)
+    plt.close(fig)
+    written.append(path)
+    photo = photometric_run()
+    t_err, r_err = photo.pose_error()
+    print(f"photometric: {len(photo)} iterations, final ‖I − I*‖ = {photo.error_norm[-1]:.3g}, "
+          f"pose error {t_err * 1e3:.3g} mm / {r_err:.3g}°, {photo.status}")
+    fig = plot.photometric_figure(photo, title="photometric servoing (Collewet & Marchand), ViSP's law: "
+                                               f"final pose error {t_err * 1e3:.2g} mm, {r_err:.2g}°")
+    path = out / "photometric.png"
+    fig.savefig(path, dpi=args.dpi)
+    plt.close(fig)
+    written.append(path)
+    rendered, analytic = rendered_points_run()
+    rows.append(_row("points_rendered", rendered))
+    fig = plot.rendered_points_figure(rendered, analytic, title=r"4-point IBVS through rendered discs, "
+                                      r"$\hat L = L_s$, against the analytic run")
+    path = out / "points_rendered.png"
     fig.savefig(path, dpi=args.dpi)
     plt.close(fig)
     written.append(path)

@@ -6,6 +6,8 @@
 - :func:`camera_trajectory`: the camera centre's 3-D trajectory in the desired camera frame;
 - :func:`error_norm`: ``‖e‖`` on a log scale;
 - :func:`result_figure`: the four in one figure; :func:`convergence_map`: a batch run's outcome over a grid;
+- :func:`photometric_figure`: a photometric run (images, differences, ``‖e‖``, ``v_c``);
+  :func:`rendered_points_figure`: IBVS on rendered discs against the analytic run, with the centroid bias;
 - :func:`feature_components` and :func:`hybrid_figure`: a hybrid-task run (the chapter's sphere figure: the
   components of ``s`` and of ``v_c`` per iteration, and the camera's path round the sphere).
 
@@ -22,10 +24,10 @@ if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from .simulation import HybridRun, Result
+    from .simulation import HybridRun, PhotometricResult, RenderedResult, Result
 
 __all__ = ["image_trajectories", "velocities", "camera_trajectory", "error_norm", "result_figure", "convergence_map",
-           "feature_components", "hybrid_figure"]
+           "feature_components", "hybrid_figure", "photometric_figure", "rendered_points_figure"]
 
 _COLOURS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:gray"]
 
@@ -226,5 +228,71 @@ def hybrid_figure(run: "HybridRun", *, title: Optional[str] = None, figsize: Seq
     ax.set_title("camera centre round the sphere")
     ax.legend(loc="upper right", fontsize=8)
     fig.suptitle(title or "hybrid task: sphere centred at a given size, secondary velocity through the projector")
+    fig.tight_layout()
+    return fig
+
+
+def photometric_figure(run: "PhotometricResult", *, title: Optional[str] = None,
+                       figsize: Sequence[float] = (13, 7)) -> "Figure":
+    """A photometric run as Collewet & Marchand draw it: the initial image ``I``, the desired image ``I*``,
+    the difference ``I − I*`` at the start and at the end (grey 0, ±255 black/white), ``‖e‖`` per iteration
+    (log) and ``v_c``."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, 3, figsize=tuple(figsize))
+    d0 = run.initial_image.astype(float) - run.desired_image
+    d1 = run.final_image.astype(float) - run.desired_image
+    panels = [(run.initial_image, "initial image $I$", "gray", (0, 255)),
+              (run.desired_image, "desired image $I^*$", "gray", (0, 255)),
+              (d0, "$I - I^*$ at the start", "gray", (-255, 255)),
+              (d1, "$I - I^*$ at the end", "gray", (-255, 255))]
+    for ax, (im, name, cmap, (lo, hi)) in zip(axes.flat, panels):
+        ax.imshow(im, cmap=cmap, vmin=lo, vmax=hi, interpolation="nearest")
+        ax.set_title(name)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    ax = axes[1, 1]
+    ax.semilogy(np.arange(len(run)), run.error_norm, color="tab:blue")
+    ax.set_xlabel("iteration")
+    ax.set_title(r"$\|e\| = \|I - I^*\|$ (grey levels)")
+    velocities(run, axes[1, 2])  # type: ignore[arg-type]
+    fig.suptitle(title or "photometric visual servoing")
+    fig.tight_layout()
+    return fig
+
+
+def rendered_points_figure(rendered: "RenderedResult", analytic: "Result", *, title: Optional[str] = None,
+                           figsize: Sequence[float] = (15, 4.5)) -> "Figure":
+    """IBVS on rendered discs against the analytic run from the same start: the image trajectories (blob
+    centroids solid, analytic points dashed), ``‖e‖`` of both, and the bias per iteration (largest over the
+    points) of the centroids to the discs' ellipse centres and to the images of their centres."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 3, figsize=tuple(figsize))
+    ax = axes[0]
+    uv = analytic.image_points()
+    for i in range(rendered.centroids.shape[1]):
+        c = _COLOURS[i % len(_COLOURS)]
+        ax.plot(rendered.centroids[:, i, 0], rendered.centroids[:, i, 1], color=c, lw=1.5)
+        ax.plot(uv[:, i, 0], uv[:, i, 1], "--", color="k", lw=0.8)
+        ax.plot(*rendered.desired_centroids[i], "x", color=c, ms=8, mew=2)
+    ax.set_xlim(0.0, float(rendered.camera.width))
+    ax.set_ylim(float(rendered.camera.height), 0.0)
+    ax.set_aspect("equal")
+    ax.set_xlabel("u (pixels)")
+    ax.set_ylabel("v (pixels)")
+    ax.set_title("image: blob centroids (—), analytic points (--)")
+    ax = axes[1]
+    ax.semilogy(rendered.error_norm, label="rendered discs")
+    ax.semilogy(analytic.error_norm, "--", color="k", label="analytic")
+    ax.set_xlabel("iteration")
+    ax.set_title(r"$\|e\|$")
+    ax.legend(fontsize=8)
+    ax = axes[2]
+    ax.plot(rendered.centroid_bias("ellipse").max(axis=1), label="centroid − ellipse centre")
+    ax.plot(rendered.centroid_bias("centre").max(axis=1), label="centroid − image of the disc's centre")
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("pixels (largest over the points)")
+    ax.set_title("centroid bias")
+    ax.legend(fontsize=8)
+    fig.suptitle(title or "4-point IBVS through rendered images")
     fig.tight_layout()
     return fig

@@ -36,6 +36,10 @@ __all__ = [
     "RobotResult",
     "simulate_robot",
     "simulate_task",
+    "RenderedResult",
+    "simulate_points_rendered",
+    "PhotometricResult",
+    "simulate_photometric",
 ]
 
 GainLike = Union[float, Gain, tuple]
@@ -694,3 +698,102 @@ def simulate_robot(
                            noise=noise, quantize=quantize, seed=seed,
                            model_intrinsics=_intrinsics(model_intrinsics), depth_scale=depth_scale, scene=scene)
     return RobotResult(**d)
+
+
+@dataclasses.dataclass
+class RenderedResult(Result):
+    """A :class:`Result` of IBVS on discs measured as blobs in rendered frames
+    (:func:`simulate_points_rendered`), with per iteration and point the pixels (N, n, 2) of the blob
+    centroids, of the centres of the discs' image ellipses and of the images of the discs' centres (what the
+    analytic :func:`simulate_points` servoes on; under perspective the two centres differ)."""
+
+    centroids: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 0, 2)))
+    ellipse_centres: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 0, 2)))
+    centre_images: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 0, 2)))
+    desired_centroids: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 2)))
+
+    def centroid_bias(self, reference: Literal["ellipse", "centre"] = "ellipse") -> np.ndarray:
+        """Pixel distance (N, n) of each centroid to the ellipse centre or to the image of the centre."""
+        ref = self.ellipse_centres if reference == "ellipse" else self.centre_images
+        return np.linalg.norm(self.centroids - ref, axis=-1)
+
+
+def simulate_points_rendered(
+    points: Any,
+    cMo: Any,
+    cdMo: Any,
+    interaction: str = "current",
+    gain: GainLike = _scenario.GAIN,
+    dt: float = _scenario.DT,
+    iterations: int = _scenario.ITERATIONS,
+    *,
+    camera: Optional[Camera] = None,
+    model_intrinsics: Optional[Sequence[float]] = None,
+    **options: Any,
+) -> RenderedResult:
+    """Image-based servoing on discs round object ``points`` (n, 3) on the plane z = 0, each frame rendered,
+    the discs found as blobs (intensity-weighted centroids), matched to the model then tracked
+    (vs-sim's ``rendered_points``). ``options``: ``depth_scale``, ``radius`` (m), ``samples``, ``blur``,
+    ``noise`` (the renderer's), ``seed``, ``search_radius``, ``match_distance`` (pixels), ``stop_error``,
+    ``target_twist``. A lost or merged blob stops the run: ``status_kind == "failed"`` and ``status`` says
+    which blob."""
+    cam = _camera(camera)
+    pts = np.asarray(points, dtype=np.float64)
+    d = _vs.simulate_points_rendered(pts, cMo, cdMo, interaction, gain, dt, iterations, camera=cam,
+                                     model_intrinsics=_intrinsics(model_intrinsics), **options)
+    base = _result(d, pts.reshape(-1, 3).copy(), cdMo, cam, dt, "points")
+    return RenderedResult(**{f.name: getattr(base, f.name) for f in dataclasses.fields(base)}, centroids=d["centroids"],
+                          ellipse_centres=d["ellipse_centres"], centre_images=d["centre_images"],
+                          desired_centroids=d["desired_centroids"])
+
+
+@dataclasses.dataclass
+class PhotometricResult:
+    """The record of a photometric run (:func:`simulate_photometric`); row ``i`` is before the ``i``-th
+    velocity."""
+
+    error_norm: np.ndarray  #: ‖s − s*‖ (grey levels) (N,)
+    mse: np.ndarray  #: mean squared grey-level error (N,)
+    velocity: np.ndarray  #: (N, 6)
+    cMo: np.ndarray  #: (N, 4, 4)
+    final_cMo: np.ndarray  #: (4, 4)
+    cdMo: np.ndarray  #: (4, 4)
+    initial_image: np.ndarray  #: (h, w) uint8
+    desired_image: np.ndarray  #: (h, w) uint8
+    final_image: np.ndarray  #: (h, w) uint8
+    pixels: int  #: luminance features (pixels inside the border)
+    dt: float
+    status: str
+    status_kind: str
+    stop_iteration: Optional[int]
+
+    def __len__(self) -> int:
+        return int(self.velocity.shape[0])
+
+    def pose_error(self) -> Tuple[float, float]:
+        """(translation in m, rotation in degrees) of the final pose to ``cdMo``."""
+        D = self.final_cMo @ np.linalg.inv(self.cdMo)
+        angle = math.acos(max(-1.0, min(1.0, (np.trace(D[:3, :3]) - 1.0) / 2.0)))
+        return float(np.linalg.norm(D[:3, 3])), math.degrees(angle)
+
+
+def simulate_photometric(
+    texture: Any, corners: Any, cMo: Any, cdMo: Any, intrinsics: Optional[Sequence[float]] = None,
+    size: Optional[Sequence[int]] = None, **options: Any,
+) -> PhotometricResult:
+    """Photometric servoing (Collewet & Marchand) of a free-flying camera on the textured plane ``texture``
+    ((h, w) uint8) at ``corners`` (4, 3) (top-left, top-right, bottom-right, bottom-left, as
+    :func:`visual_servoing.image.render_plane`), from ``cMo`` to the image seen at ``cdMo``, with
+    ``intrinsics = (px, py, u0, v0)`` and ``size = (height, width)`` (default: the scenario's camera).
+    ``options``: ``interpolation``, ``gain`` (λ, ViSP's 30), ``mu`` (0.01), ``mu_switch`` ((89, 1e-4), None
+    for none), ``hessian`` (``"desired"``: H of the desired image, ViSP's example; or ``"current"``),
+    ``border``, ``depth`` (Z of L; default the desired distance), ``dt``, ``iterations``, ``samples``, ``blur``,
+    ``noise``, ``seed``, ``stop_mse``. Runs in Rust without the GIL."""
+    m = None if intrinsics is None else tuple(float(x) for x in intrinsics)
+    s = None if size is None else tuple(int(x) for x in size)
+    d = _vs.simulate_photometric(texture, corners, cMo, cdMo, m, s, **options)
+    return PhotometricResult(
+        error_norm=d["error_norm"], mse=d["mse"], velocity=d["velocity"], cMo=d["cMo"], final_cMo=d["final_cMo"],
+        cdMo=np.asarray(cdMo, dtype=np.float64).copy(), initial_image=d["initial_image"],
+        desired_image=d["desired_image"], final_image=d["final_image"], pixels=int(d["pixels"]), dt=float(d["dt"]),
+        status=d["status"], status_kind=d["status_kind"], stop_iteration=d["stop_iteration"])

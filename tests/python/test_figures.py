@@ -15,18 +15,22 @@ def test_figures_main_job(tmp_path):
                          capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     stems = ["pbvs_cto", "pbvs_cdtc", "2.5d", "2.5d_second", "ibvs_current", "ibvs_desired", "ibvs_mean",
-             "lines_desired", "sphere_hybrid", "convergence_map"]
+             "lines_desired", "sphere_hybrid", "photometric", "points_rendered", "convergence_map"]
     for s in stems:
         png = tmp_path / f"{s}.png"
         assert png.exists() and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", s
     with open(tmp_path / "summary.csv") as f:
         rows = list(csv.DictReader(f))
-    assert [r["figure"] for r in rows] == stems[:-1]
+    # Every figure but the photometric one (its error is in grey levels) and the map has a row.
+    assert [r["figure"] for r in rows] == [s for s in stems[:-1] if s != "photometric"]
     by = {r["figure"]: r for r in rows}
     assert by["ibvs_current"]["iterations_to_1e-3"] == "314"
     assert all(r["status"] == "completed" for r in rows)
     assert by["sphere_hybrid"]["law"] == "hybrid" and float(by["sphere_hybrid"]["final_error"]) < 5e-6
-    assert "ibvs_desired" in out.stdout and "wrote 10 figures" in out.stdout
+    assert "ibvs_desired" in out.stdout and "wrote 12 figures" in out.stdout
+    # The rendered-disc run converges as the analytic one does (314 iterations to 1e-3, give or take).
+    assert abs(int(by["points_rendered"]["iterations_to_1e-3"]) - 314) <= 3
+    assert "photometric: 150 iterations" in out.stdout and "completed" in out.stdout
 
 
 def _lines(ax):

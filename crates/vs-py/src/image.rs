@@ -14,7 +14,7 @@ use vs_sim::render as vr;
 use vs_sim::render::{Interpolation, RenderOptions, Renderer, Target, TexturedPlane};
 
 /// Reads a `(H, W)` uint8 array named `name` into an image (one copy).
-fn gray_in(ob: &Bound<'_, PyAny>, name: &'static str) -> PyResult<GrayImage> {
+pub(crate) fn gray_in(ob: &Bound<'_, PyAny>, name: &'static str) -> PyResult<GrayImage> {
     let Ok(a) = ob.extract::<PyReadonlyArray2<'_, u8>>() else {
         let what = match ob.cast::<PyUntypedArray>() {
             Ok(arr) => format!("an array of shape {:?} and dtype {}", arr.shape(), arr.dtype()),
@@ -31,7 +31,7 @@ fn gray_in(ob: &Bound<'_, PyAny>, name: &'static str) -> PyResult<GrayImage> {
 }
 
 /// The image as a `(H, W)` uint8 array (no copy of the pixels).
-fn gray_out<'py>(py: Python<'py>, image: GrayImage) -> PyResult<Bound<'py, PyArray2<u8>>> {
+pub(crate) fn gray_out<'py>(py: Python<'py>, image: GrayImage) -> PyResult<Bound<'py, PyArray2<u8>>> {
     let (w, h) = (image.width() as usize, image.height() as usize);
     let a = Array2::from_shape_vec((h, w), image.into_raw()).map_err(|e| shape_error(e.to_string()))?;
     Ok(a.into_pyarray(py))
@@ -39,7 +39,11 @@ fn gray_out<'py>(py: Python<'py>, image: GrayImage) -> PyResult<Bound<'py, PyArr
 
 /// The camera of `intrinsics = (px, py, u0, v0)` and `size = (height, width)`, with `distortion = (k_ud,
 /// k_du)` if given.
-fn camera(intrinsics: (f64, f64, f64, f64), size: (u32, u32), distortion: Option<(f64, f64)>) -> PyResult<Camera> {
+pub(crate) fn camera(
+    intrinsics: (f64, f64, f64, f64),
+    size: (u32, u32),
+    distortion: Option<(f64, f64)>,
+) -> PyResult<Camera> {
     let (px, py, u0, v0) = intrinsics;
     let cam = Camera::new(px, py, u0, v0, size.1, size.0).py()?;
     match distortion {
@@ -48,7 +52,7 @@ fn camera(intrinsics: (f64, f64, f64, f64), size: (u32, u32), distortion: Option
     }
 }
 
-fn corners_in(corners: &In2<'_>) -> PyResult<[Vec3; 4]> {
+pub(crate) fn corners_in(corners: &In2<'_>) -> PyResult<[Vec3; 4]> {
     let c = rows::<3>(corners, "corners")?;
     <[[f64; 3]; 4]>::try_from(c.as_slice())
         .map(|a| a.map(Vec3::from))

@@ -16,6 +16,7 @@ mod moments;
 mod parts;
 mod pbvs;
 mod photometric;
+mod pixel_loop;
 mod pose;
 mod projection;
 mod robot;
@@ -53,6 +54,8 @@ mod _vs {
     use crate::pbvs::{PyPbvs, PyTwoHalfD, PyTwoHalfDSecond};
     #[pymodule_export]
     use crate::photometric::{PyLuminanceBasis, PyPhotometricServo, luminance};
+    #[pymodule_export]
+    use crate::pixel_loop::{simulate_photometric, simulate_points_rendered};
     #[pymodule_export]
     use crate::pose::{calibrate_eye_in_hand, calibrate_eye_to_hand, estimate_pose, refine_pose};
     #[pymodule_export]

@@ -171,18 +171,18 @@ pub(crate) fn controller_model(
 
 /// The options of a run besides the law, gain and time step.
 pub struct Options<'py> {
-    camera: Option<Bound<'py, PyCamera>>,
-    model_intrinsics: Option<(f64, f64, f64, f64)>,
-    depth_scale: f64,
-    noise: f64,
-    quantize: bool,
-    seed: u64,
-    stop_error: Option<f64>,
-    target_twist: Option<In1<'py>>,
-    integration: &'py str,
-    substeps: usize,
-    secondary: Option<SecondaryTask>,
-    occlusion: Option<Occlusion>,
+    pub(crate) camera: Option<Bound<'py, PyCamera>>,
+    pub(crate) model_intrinsics: Option<(f64, f64, f64, f64)>,
+    pub(crate) depth_scale: f64,
+    pub(crate) noise: f64,
+    pub(crate) quantize: bool,
+    pub(crate) seed: u64,
+    pub(crate) stop_error: Option<f64>,
+    pub(crate) target_twist: Option<In1<'py>>,
+    pub(crate) integration: &'py str,
+    pub(crate) substeps: usize,
+    pub(crate) secondary: Option<SecondaryTask>,
+    pub(crate) occlusion: Option<Occlusion>,
 }
 
 impl<'py> Options<'py> {
@@ -214,7 +214,7 @@ impl<'py> Options<'py> {
 }
 
 /// Builds the configuration of a run (vs-sim validates it).
-fn config(
+pub(crate) fn config(
     law: &str,
     interaction: &str,
     gain: Option<&Bound<'_, PyAny>>,
@@ -246,7 +246,13 @@ fn config(
 
 /// A run's record as a dict of arrays (wrapped by the Python `Result`): the records are moved into numpy,
 /// not copied; the keys are interned (made once per interpreter).
-fn run_dict<'py>(py: Python<'py>, run: Run, points: usize, interaction: &str, dt: f64) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn run_dict<'py>(
+    py: Python<'py>,
+    run: Run,
+    points: usize,
+    interaction: &str,
+    dt: f64,
+) -> PyResult<Bound<'py, PyDict>> {
     let n = run.len();
     let d = PyDict::new(py);
     let six = |v: &[Vec6]| -> PyResult<Bound<'py, PyArray2<f64>>> {

@@ -114,8 +114,7 @@ fn bad_input_is_a_typed_error_naming_it() {
     assert!(err(PhotometricLoopConfig { depth: Some(f64::NAN), ..config() }, start(), desired()).contains("depth"));
     assert!(err(PhotometricLoopConfig { border: 70, ..config() }, start(), desired()).contains("border"));
     assert!(err(PhotometricLoopConfig { border: 1, ..config() }, start(), desired()).contains("border"));
-    let mut law = vs_core::photometric::PhotometricConfig::default();
-    law.gain = -1.0;
+    let law = vs_core::photometric::PhotometricConfig { gain: -1.0, ..Default::default() };
     assert!(err(PhotometricLoopConfig { law, ..config() }, start(), desired()).contains("gain"));
     assert!(
         err(PhotometricLoopConfig { iterations: usize::MAX, ..config() }, start(), desired()).contains("iterations")
