@@ -5,6 +5,7 @@
 //!
 //! It fails if the renderer allocates per frame (e.g. a scratch `Vec` in `render`, or `placed` rebuilt).
 
+#[path = "../../vs-core/tests/counting_alloc/mod.rs"]
 mod counting_alloc;
 use counting_alloc::allocations;
 
