@@ -91,3 +91,37 @@ fn renders_are_pinned() {
     let got: Vec<u64> = cases().into_iter().map(|(_, h)| h).collect();
     assert_eq!(got, PINNED, "a render moved (see the printed hashes)");
 }
+
+/// A plane alone takes the renderer's own row loop; with a second target (never hit) the general per-pixel
+/// path. Both must give the same pixels, `u8` and `f32`, at every pose (a difference in one operation of
+/// the row loop fails this).
+#[test]
+fn the_lone_plane_row_loop_equals_the_general_path() {
+    let cam = Camera::new(800.0, 800.0, 320.0, 240.0, 640, 480).unwrap();
+    let far: Target = Polygon::new(&[Vec3::new(5.0, 5.0, 0.0), Vec3::new(5.1, 5.0, 0.0), Vec3::new(5.0, 5.1, 0.0)], 99)
+        .unwrap()
+        .into();
+    let visp = RenderOptions { parallel: false, ..RenderOptions::VISP };
+    let poses = [
+        Pose::new(Vec3::new(0.01, -0.02, 0.3), Vec3::new(0.05, -0.03, 0.1)),
+        Pose::new(Vec3::new(-0.03, 0.02, 0.5), Vec3::new(0.4, -0.3, 0.2)),
+        Pose::new(Vec3::new(0.1, 0.0, 0.4), Vec3::new(0.0, 1.2, 0.0)),
+        Pose::translation(0.0, 0.0, 0.8),
+    ];
+    for interp in [Interpolation::Bilinear, Interpolation::Simple] {
+        let alone = [plane(interp)];
+        let with_far = [plane(interp), far.clone()];
+        for pose in &poses {
+            let mut r = Renderer::new(cam, visp).unwrap();
+            let (mut a, mut b) = (vec![0u8; 640 * 480], vec![0u8; 640 * 480]);
+            r.render(&alone, pose, &mut a).unwrap();
+            r.render(&with_far, pose, &mut b).unwrap();
+            assert!(a == b, "u8, {interp:?}, {pose:?}");
+            let (mut fa, mut fb) = (vec![0f32; 640 * 480], vec![0f32; 640 * 480]);
+            r.render(&alone, pose, &mut fa).unwrap();
+            r.render(&with_far, pose, &mut fb).unwrap();
+            assert!(fa.iter().zip(&fb).all(|(x, y)| x.to_bits() == y.to_bits()), "f32, {interp:?}, {pose:?}");
+            assert!(a.iter().any(|&p| p != 0), "the plane is in view");
+        }
+    }
+}

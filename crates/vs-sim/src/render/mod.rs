@@ -39,7 +39,7 @@ use crate::error::{Error, Result};
 use crate::image::{GrayImage, check_size};
 use crate::projection::check_pose;
 use rayon::prelude::*;
-use target::{Placed, hit};
+use target::{Placed, hit, plane_row};
 use vs_core::math::Pose;
 
 /// Samples per side of an edge pixel by default (16 samples: coverage to 1/16).
@@ -267,7 +267,17 @@ impl Renderer {
 
         // Pass 1: the centre of every pixel.
         let (xs, ys): (&[f64], &[f64]) = (&self.xs, &self.ys);
+        // One textured plane alone, no ids to keep: its own row loop (the same numbers, no dispatch).
+        let lone_plane = match (self.placed.as_slice(), targets) {
+            ([placed @ Placed::Plane { .. }], [Target::Plane(plane)]) if !keep_ids => Some((placed, plane)),
+            _ => None,
+        };
         let centres = |(i, (row, ids)): (usize, (&mut [P], &mut [u32]))| {
+            if let (Some((placed, plane)), Some(&y)) = (lone_plane, ys.get(i))
+                && plane_row(placed, plane, xs, y, row)
+            {
+                return;
+            }
             let v = i as f64;
             let put = |(px, id): (&mut P, &mut u32), (k, value): (u32, f64)| {
                 *px = P::level(value);

@@ -8,6 +8,7 @@
 //! of it (clipped exactly, per ray), and a plane seen edge-on (`d = 0`) draws nothing.
 #![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
+use super::RenderPixel;
 use super::texture::{Interpolation, Sides, Texels};
 use crate::error::{Error, Result};
 use crate::image::{GrayImage, check_size};
@@ -298,6 +299,36 @@ fn inside(local: &[[f64; 2]], a: f64, b: f64) -> bool {
         prev = p;
     }
     odd
+}
+
+/// Row `y` of a frame that holds one textured plane and nothing else, into `row` (the columns' `xs`):
+/// [`hit`]'s arithmetic operation for operation (each dot product `(x·a_x + y·a_y) + a_z`, its `y·a_y`
+/// formed once per row), without the per-pixel dispatch over targets. `false` (nothing written) unless
+/// `placed` is a visible plane.
+pub(crate) fn plane_row<P: RenderPixel>(
+    placed: &Placed,
+    plane: &TexturedPlane,
+    xs: &[f64],
+    y: f64,
+    row: &mut [P],
+) -> bool {
+    let Placed::Plane { n, d, du, cu, dv, cv } = placed else { return false };
+    let texels = Texels::with_sides(plane.texture.as_raw(), plane.sides);
+    let (yn, ydu, ydv) = (y * n.y, y * du.y, y * dv.y);
+    for (px, &x) in row.iter_mut().zip(xs) {
+        let t = d / ((x * n.x + yn) + n.z);
+        let mut value = 0.0;
+        // `hit` also refuses t = ∞; here an infinite t makes `tu`, `tv` infinite or NaN, which the bounds
+        // below refuse just the same (and the finiteness test costs a dozen integer instructions).
+        if t > 0.0 {
+            let (tu, tv) = (t * ((x * du.x + ydu) + du.z) - cu, t * ((x * dv.x + ydv) + dv.z) - cv);
+            if tu > 0.0 && tv > 0.0 && tu < 1.0 && tv < 1.0 {
+                value = texels.fetch(plane.interpolation, tu, tv);
+            }
+        }
+        *px = P::level(value);
+    }
+    true
 }
 
 /// Where ray `(x, y, 1)` through pixel `(u, v)` meets `placed` (built from `target`): the depth and the grey

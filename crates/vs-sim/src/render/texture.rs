@@ -112,17 +112,16 @@ impl<'a> Texels<'a> {
         // an unsigned 64-bit sequence on the baseline target.
         let (r32, c32) = (i as u32, j as u32);
         let (r, c) = (r32 as usize, c32 as usize);
-        let row = |r: usize| self.texels.get(r * self.sides.width..).unwrap_or(&[]);
-        let at = |line: &[u8], c: usize| -> f64 { line.get(c).map_or(0.0, |&t| f64::from(t)) };
+        // Texel `(r, c)` at `r · width + c` of the row-major texels (0 if not there).
+        let w = self.sides.width;
+        let at = |r: usize, c: usize| -> f64 { self.texels.get(r * w + c).map_or(0.0, |&t| f64::from(t)) };
         match interpolation {
-            Interpolation::Simple => at(row(r), c),
+            Interpolation::Simple => at(r, c),
             Interpolation::Bilinear => {
                 let (row_w, col_w) = (i - f64::from(r32), j - f64::from(c32));
                 let (row_f, col_f) = (1.0 - row_w, 1.0 - col_w);
                 let (r1, c1) = ((r + 1).min(self.sides.last_row), (c + 1).min(self.sides.last_col));
-                let (top, bottom) = (row(r), row(r1));
-                (at(top, c) * row_f + at(bottom, c) * row_w) * col_f
-                    + (at(top, c1) * row_f + at(bottom, c1) * row_w) * col_w
+                (at(r, c) * row_f + at(r1, c) * row_w) * col_f + (at(r, c1) * row_f + at(r1, c1) * row_w) * col_w
             }
         }
     }
