@@ -9,7 +9,7 @@
 #![warn(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
 
 use super::RenderPixel;
-use super::texture::{Interpolation, Sides, Texels};
+use super::texture::{Interpolation, Sides, Texels, pad};
 use crate::error::{Error, Result};
 use crate::image::{GrayImage, check_size};
 use crate::projection::{Circle3, Polygon3, check_points, orthogonal};
@@ -36,6 +36,8 @@ pub struct TexturedPlane {
     dual_u: Vec3,
     dual_v: Vec3,
     sides: Sides,
+    /// The texels padded for the fetch ([`pad`]).
+    padded: Vec<u8>,
 }
 
 impl TexturedPlane {
@@ -72,6 +74,7 @@ impl TexturedPlane {
         let det = uu * vv - uv * uv;
         Ok(Self {
             sides: Sides::new(texture.width() as usize, texture.height() as usize),
+            padded: pad(texture.as_raw(), texture.width() as usize),
             texture,
             corners,
             interpolation,
@@ -313,7 +316,7 @@ pub(crate) fn plane_row<P: RenderPixel>(
     row: &mut [P],
 ) -> bool {
     let Placed::Plane { n, d, du, cu, dv, cv } = placed else { return false };
-    let texels = Texels::with_sides(plane.texture.as_raw(), plane.sides);
+    let texels = Texels::with_sides(&plane.padded, plane.sides);
     let (yn, ydu, ydv) = (y * n.y, y * du.y, y * dv.y);
     for (px, &x) in row.iter_mut().zip(xs) {
         let t = d / ((x * n.x + yn) + n.z);
@@ -341,7 +344,7 @@ pub(crate) fn hit(placed: &Placed, target: &Target, x: f64, y: f64, u: f64, v: f
             let t = depth(n, *d, &r)?;
             let (tu, tv) = (t * r.dot(du) - cu, t * r.dot(dv) - cv);
             (tu > 0.0 && tv > 0.0 && tu < 1.0 && tv < 1.0)
-                .then(|| (t, Texels::with_sides(p.texture.as_raw(), p.sides).fetch(p.interpolation, tu, tv)))
+                .then(|| (t, Texels::with_sides(&p.padded, p.sides).fetch(p.interpolation, tu, tv)))
         }
         (Placed::Polygon { n, d, e1, c1, e2, c2 }, Target::Polygon(p)) => {
             let t = depth(n, *d, &r)?;
