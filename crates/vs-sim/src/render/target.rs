@@ -304,9 +304,32 @@ fn inside(local: &[[f64; 2]], a: f64, b: f64) -> bool {
     odd
 }
 
-/// Row `y` of a frame that holds one textured plane and nothing else, into `row` (the columns' `xs`):
-/// [`hit`]'s arithmetic operation for operation (each dot product `(x·a_x + y·a_y) + a_z`, its `y·a_y`
-/// formed once per row), without the per-pixel dispatch over targets. `false` (nothing written) unless
+/// Where ray `(x, y, 1)` meets a placed textured plane: `(t, tu, tv)` with depth `t > 0` and texture
+/// coordinates in `(0, 1)²`, given `y`'s products `yn = y·n_y`, `ydu = y·du_y`, `ydv = y·dv_y` (so that a
+/// row forms them once). Each dot product is `(x·a_x + y·a_y) + a_z`, as `Vec3::dot` of `(x, y, 1)`. An
+/// infinite `t` makes `tu`, `tv` infinite or NaN, which the bounds refuse.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn plane_uv(
+    n: &Vec3,
+    d: f64,
+    du: &Vec3,
+    cu: f64,
+    dv: &Vec3,
+    cv: f64,
+    x: f64,
+    [yn, ydu, ydv]: [f64; 3],
+) -> Option<(f64, f64, f64)> {
+    let t = d / ((x * n.x + yn) + n.z);
+    if !(t > 0.0) {
+        return None;
+    }
+    let (tu, tv) = (t * ((x * du.x + ydu) + du.z) - cu, t * ((x * dv.x + ydv) + dv.z) - cv);
+    (tu > 0.0 && tv > 0.0 && tu < 1.0 && tv < 1.0).then_some((t, tu, tv))
+}
+
+/// Row `y` of a frame that holds one textured plane and nothing else, into `row` (the columns' `xs`): the
+/// pixels [`hit`] gives, without its per-pixel dispatch over targets. `false` (nothing written) unless
 /// `placed` is a visible plane.
 pub(crate) fn plane_row<P: RenderPixel>(
     placed: &Placed,
@@ -317,18 +340,10 @@ pub(crate) fn plane_row<P: RenderPixel>(
 ) -> bool {
     let Placed::Plane { n, d, du, cu, dv, cv } = placed else { return false };
     let texels = Texels::with_sides(&plane.padded, plane.sides);
-    let (yn, ydu, ydv) = (y * n.y, y * du.y, y * dv.y);
+    let ys = [y * n.y, y * du.y, y * dv.y];
     for (px, &x) in row.iter_mut().zip(xs) {
-        let t = d / ((x * n.x + yn) + n.z);
-        let mut value = 0.0;
-        // `hit` also refuses t = ∞; here an infinite t makes `tu`, `tv` infinite or NaN, which the bounds
-        // below refuse just the same (and the finiteness test costs a dozen integer instructions).
-        if t > 0.0 {
-            let (tu, tv) = (t * ((x * du.x + ydu) + du.z) - cu, t * ((x * dv.x + ydv) + dv.z) - cv);
-            if tu > 0.0 && tv > 0.0 && tu < 1.0 && tv < 1.0 {
-                value = texels.fetch(plane.interpolation, tu, tv);
-            }
-        }
+        let value = plane_uv(n, *d, du, *cu, dv, *cv, x, ys)
+            .map_or(0.0, |(_, tu, tv)| texels.fetch(plane.interpolation, tu, tv));
         *px = P::level(value);
     }
     true
@@ -341,10 +356,8 @@ pub(crate) fn hit(placed: &Placed, target: &Target, x: f64, y: f64, u: f64, v: f
     let r = Vec3::new(x, y, 1.0);
     match (placed, target) {
         (Placed::Plane { n, d, du, cu, dv, cv }, Target::Plane(p)) => {
-            let t = depth(n, *d, &r)?;
-            let (tu, tv) = (t * r.dot(du) - cu, t * r.dot(dv) - cv);
-            (tu > 0.0 && tv > 0.0 && tu < 1.0 && tv < 1.0)
-                .then(|| (t, Texels::with_sides(&p.padded, p.sides).fetch(p.interpolation, tu, tv)))
+            let (t, tu, tv) = plane_uv(n, *d, du, *cu, dv, *cv, x, [y * n.y, y * du.y, y * dv.y])?;
+            Some((t, Texels::with_sides(&p.padded, p.sides).fetch(p.interpolation, tu, tv)))
         }
         (Placed::Polygon { n, d, e1, c1, e2, c2 }, Target::Polygon(p)) => {
             let t = depth(n, *d, &r)?;
