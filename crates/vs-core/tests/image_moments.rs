@@ -1,37 +1,16 @@
 //! Dense moments of image regions against ViSP 3.5's `vpMomentObject::fromImage` (`DENSE_FULL_OBJECT`,
 //! `tests/data/visp_images`), and the grayscale-weighted regions against the binary ones.
+mod common;
+
 use serde_json::Value;
 use vs_core::Error;
 use vs_core::features::moments::{MomentKind, Moments, Region};
 use vs_core::image::ImageView;
 use vs_core::intrinsics::Intrinsics;
 
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/visp_images");
-
-/// A binary PGM (P5, maxval 255): width, height, pixels.
-fn pgm(name: &str) -> (usize, usize, Vec<u8>) {
-    let bytes = std::fs::read(format!("{DATA}/{name}")).expect("pgm");
-    let mut fields = Vec::new();
-    let mut k = 0;
-    while fields.len() < 4 {
-        while bytes[k].is_ascii_whitespace() {
-            k += 1;
-        }
-        let start = k;
-        while !bytes[k].is_ascii_whitespace() {
-            k += 1;
-        }
-        fields.push(String::from_utf8(bytes[start..k].to_vec()).expect("header"));
-    }
-    assert_eq!((fields[0].as_str(), fields[3].as_str()), ("P5", "255"));
-    let (w, h): (usize, usize) = (fields[1].parse().expect("w"), fields[2].parse().expect("h"));
-    let pixels = bytes[k + 1..].to_vec();
-    assert_eq!(pixels.len(), w * h);
-    (w, h, pixels)
-}
-
 fn refs() -> Value {
-    serde_json::from_str(&std::fs::read_to_string(format!("{DATA}/images.json")).expect("json")).expect("parse")
+    serde_json::from_str(&std::fs::read_to_string(format!("{}/images.json", common::VISP_IMAGES)).expect("json"))
+        .expect("parse")
 }
 
 fn camera(r: &Value) -> Intrinsics {
@@ -46,7 +25,7 @@ fn binary_regions_match_visp_dense_full_object() {
     let cam = camera(&r);
     let mut worst: f64 = 0.0;
     for case in r["dense_moments"].as_array().expect("cases") {
-        let (w, h, px) = pgm(case["image"].as_str().expect("image"));
+        let (w, h, px) = common::read_pgm(case["image"].as_str().expect("image"));
         let t = case["threshold"].as_u64().expect("threshold") as u8;
         let order = case["order"].as_u64().expect("order") as usize;
         let mo = Moments::from_image(&ImageView::new(&px, w, h).expect("view"), Region::Threshold(t), &cam, order)
@@ -68,7 +47,7 @@ fn binary_regions_match_visp_dense_full_object() {
 fn centred_moments_agree_with_the_raw_ones() {
     let r = refs();
     let cam = camera(&r);
-    let (w, h, px) = pgm("binary_0.pgm");
+    let (w, h, px) = common::read_pgm("binary_0.pgm");
     let mo = Moments::from_image(&ImageView::new(&px, w, h).unwrap(), Region::Threshold(128), &cam, 3).unwrap();
     let (m00, xg, yg) = (mo.m(0, 0).unwrap(), mo.centroid().x, mo.centroid().y);
     // μ20 = m20 − m00 xg², μ11 = m11 − m00 xg yg, μ30 = m30 − 3 xg m20 + 2 m00 xg³ [6.38].
@@ -89,7 +68,7 @@ fn centred_moments_agree_with_the_raw_ones() {
 fn grayscale_weights_generalize_the_binary_region() {
     let r = refs();
     let cam = camera(&r);
-    let (w, h, px) = pgm("binary_1.pgm");
+    let (w, h, px) = common::read_pgm("binary_1.pgm");
     let view = ImageView::new(&px, w, h).unwrap();
     let binary = Moments::from_image(&view, Region::Threshold(128), &cam, 4).unwrap();
     // 255 weighs exactly 1 and 0 weighs 0: the same sums, bit for bit.

@@ -4,6 +4,7 @@
 
 #![allow(clippy::needless_range_loop)] // index loops over the 6 columns read as the maths
 
+mod common;
 use nalgebra::DMatrix;
 use serde_json::Value;
 use vs_core::Error;
@@ -12,33 +13,6 @@ use vs_core::features::eigenspace::Subspace;
 use vs_core::features::luminance::{DEFAULT_BORDER, Depth, Luminance, error};
 use vs_core::image::ImageView;
 use vs_core::intrinsics::Intrinsics;
-
-fn data_dir() -> String {
-    format!("{}/../../tests/data/visp_images", env!("CARGO_MANIFEST_DIR"))
-}
-
-/// A binary PGM (P5, maxval 255): `(width, height, pixels)`.
-fn read_pgm(path: &str) -> (usize, usize, Vec<u8>) {
-    let bytes = std::fs::read(path).expect("read PGM");
-    // Header: four whitespace-separated tokens ("P5", width, height, maxval), then one whitespace byte.
-    let mut tokens = Vec::new();
-    let mut k = 0;
-    while tokens.len() < 4 {
-        while bytes[k].is_ascii_whitespace() {
-            k += 1;
-        }
-        let start = k;
-        while !bytes[k].is_ascii_whitespace() {
-            k += 1;
-        }
-        tokens.push(std::str::from_utf8(&bytes[start..k]).expect("ascii header").to_string());
-    }
-    assert_eq!((tokens[0].as_str(), tokens[3].as_str()), ("P5", "255"));
-    let (w, h): (usize, usize) = (tokens[1].parse().expect("width"), tokens[2].parse().expect("height"));
-    let pixels = bytes[k + 1..].to_vec();
-    assert_eq!(pixels.len(), w * h);
-    (w, h, pixels)
-}
 
 fn camera() -> Intrinsics {
     Intrinsics::new(200.0, 200.0, 40.0, 30.0).expect("intrinsics")
@@ -51,7 +25,7 @@ struct Reference {
 }
 
 fn references() -> Vec<Reference> {
-    let text = std::fs::read_to_string(format!("{}/images.json", data_dir())).expect("images.json");
+    let text = std::fs::read_to_string(format!("{}/images.json", common::VISP_IMAGES)).expect("images.json");
     let json: Value = serde_json::from_str(&text).expect("json");
     let mut out = Vec::new();
     for r in json["renders"].as_array().expect("renders") {
@@ -78,7 +52,7 @@ fn matches_visp_feature_luminance() {
     assert_eq!(refs.len(), 2);
     let lum = Luminance::new(camera(), DEFAULT_BORDER).expect("luminance");
     for r in &refs {
-        let (w, h, pixels) = read_pgm(&format!("{}/{}", data_dir(), r.name));
+        let (w, h, pixels) = common::read_pgm(&r.name);
         let image = ImageView::new(&pixels, w, h).expect("view");
         let n = lum.len(&image).expect("n");
         assert_eq!(n, r.s.len());
@@ -105,7 +79,7 @@ fn matches_visp_feature_luminance() {
 
 #[test]
 fn float_views_and_depth_maps_agree_with_u8() {
-    let (w, h, pixels) = read_pgm(&format!("{}/render_1_bilinear.pgm", data_dir()));
+    let (w, h, pixels) = common::read_pgm("render_1_bilinear.pgm");
     let lum = Luminance::new(camera(), 10).expect("luminance");
     let n = 40 * 60;
     type Write<'a> = &'a dyn Fn(&mut [f64], &mut [[f64; 6]]) -> vs_core::Result<usize>;
@@ -200,7 +174,7 @@ fn bad_input_is_a_typed_error() {
 
 /// `(s, L)` of the first bilinear render.
 fn render_features() -> (Vec<f64>, Vec<[f64; 6]>) {
-    let (w, h, pixels) = read_pgm(&format!("{}/render_0_bilinear.pgm", data_dir()));
+    let (w, h, pixels) = common::read_pgm("render_0_bilinear.pgm");
     let lum = Luminance::new(camera(), 10).expect("luminance");
     let image = ImageView::new(&pixels, w, h).expect("view");
     let n = lum.len(&image).expect("n");

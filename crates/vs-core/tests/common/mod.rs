@@ -11,6 +11,32 @@ use vs_core::math::{Mat3, Mat4, Pose, Vec3, Vec6, pose_from_matrix, wrap_angle};
 use vs_core::se3::exp_se3;
 use vs_core::theta_u::rotation;
 
+/// ViSP 3.5's image references (`tests/data/visp_images`, with their origin in its README).
+pub const VISP_IMAGES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/visp_images");
+
+/// A binary PGM (P5, maxval 255) of [`VISP_IMAGES`]: `(width, height, pixels)`.
+pub fn read_pgm(name: &str) -> (usize, usize, Vec<u8>) {
+    let bytes = std::fs::read(format!("{VISP_IMAGES}/{name}")).expect("read PGM");
+    // Header: four whitespace-separated tokens ("P5", width, height, maxval), then one whitespace byte.
+    let mut tokens = Vec::new();
+    let mut k = 0;
+    while tokens.len() < 4 {
+        while bytes[k].is_ascii_whitespace() {
+            k += 1;
+        }
+        let start = k;
+        while !bytes[k].is_ascii_whitespace() {
+            k += 1;
+        }
+        tokens.push(std::str::from_utf8(&bytes[start..k]).expect("ascii header").to_string());
+    }
+    assert_eq!((tokens[0].as_str(), tokens[3].as_str()), ("P5", "255"));
+    let (w, h): (usize, usize) = (tokens[1].parse().expect("width"), tokens[2].parse().expect("height"));
+    let pixels = bytes[k + 1..].to_vec();
+    assert_eq!(pixels.len(), w * h);
+    (w, h, pixels)
+}
+
 /// Tolerance on every value of ViSP 3.5's records.
 pub const VISP_TOL: f64 = 1e-9;
 
