@@ -106,7 +106,7 @@ impl PyBlobTracker {
     /// Tracks every blob of `image` (the detector's arguments as `detect_blobs`'); `search_radius` and
     /// `max_growth` (the area factor beyond which a blob has merged) default to Rust's.
     #[new]
-    #[pyo3(signature = (image, threshold = None, polarity = None, min_area = None, max_area = None, connectivity = None, centroid = None, background = 0, search_radius = None, max_growth = None))]
+    #[pyo3(signature = (image, threshold = None, polarity = None, min_area = None, max_area = None, connectivity = None, centroid = None, background = Centroid::DEFAULT_BACKGROUND, search_radius = None, max_growth = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         image: &Bound<'_, PyAny>,
@@ -196,7 +196,7 @@ pub mod image {
     /// take Rust's defaults (`BlobConfig::default()`). Returns a dict: `centroid` (n, 2) `(u, v)`, `area`
     /// (n,), `mu` (n, 3) `(μ20, μ11, μ02)` in pixels², `bbox` (n, 4), `touches_border` (n,).
     #[pyfunction]
-    #[pyo3(signature = (image, threshold = None, polarity = None, min_area = None, max_area = None, connectivity = None, centroid = None, background = 0))]
+    #[pyo3(signature = (image, threshold = None, polarity = None, min_area = None, max_area = None, connectivity = None, centroid = None, background = Centroid::DEFAULT_BACKGROUND))]
     #[allow(clippy::too_many_arguments)]
     fn detect_blobs<'py>(
         py: Python<'py>,

@@ -174,7 +174,7 @@ pub mod moments {
     use super::PyMoments;
     use crate::conv::{In2, rows};
     use pyo3::prelude::*;
-    use vs_core::features::moments::IMAGE_MOMENTS_ORDER;
+    use vs_core::features::moments::{IMAGE_MOMENTS_ORDER, Region};
 
     /// The moments of the region bounded by a polygon, vertices (n, 2) in normalized coordinates.
     #[pyfunction]
@@ -194,7 +194,7 @@ pub mod moments {
     /// `1 − I/255` on a `"white"` one. Each pixel is a sample of area `1/(px·py)` at its normalized
     /// coordinates; `intrinsics = (px, py, u0, v0)`.
     #[pyfunction]
-    #[pyo3(signature = (image, threshold, intrinsics, order = IMAGE_MOMENTS_ORDER, background = "black"))]
+    #[pyo3(signature = (image, threshold, intrinsics, order = IMAGE_MOMENTS_ORDER, background = Region::DEFAULT_BACKGROUND))]
     fn image(
         image: &Bound<'_, PyAny>,
         threshold: Option<u8>,

@@ -47,6 +47,9 @@ pub enum Centroid {
 }
 
 impl Centroid {
+    /// The background grey level of [`Centroid::Intensity`] unless told: black.
+    pub const DEFAULT_BACKGROUND: u8 = 0;
+
     /// `"binary"`, or `"intensity"` with the background's grey level.
     pub fn parse(name: &str, background: u8) -> Result<Self> {
         match name {

@@ -26,6 +26,9 @@ pub enum Region {
 }
 
 impl Region {
+    /// The background [`Region::weighted`] is given unless told: black (a bright object).
+    pub const DEFAULT_BACKGROUND: &'static str = "black";
+
     /// The accepted background names of [`Region::weighted`].
     pub const BACKGROUNDS: &'static str = "\"black\" (bright object), \"white\" (dark object)";
 
